@@ -1,0 +1,66 @@
+"""berkeley: touch teaches vision.
+
+A robot that bumps into things learns, from touch alone, which visual feature matters
+(correlation with a discounted tactile stimulus, eq. 1), how to cut it into a few states
+(ChiMerge, eq. 2), and then learns to reach the ball on those states (Q-learning, eq. 3).
+
+The public names below are imported lazily, so ``import berkeley`` stays quick and a
+notebook that only needs ChiMerge never loads the simulator.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+__version__ = "0.1.0"
+
+# public name -> module that defines it
+_EXPORTS: dict[str, str] = {
+    # the world
+    "WorldConfig": "config",
+    "FieldConfig": "config",
+    "BallConfig": "config",
+    "RobotConfig": "config",
+    "CameraConfig": "config",
+    "PhysicsConfig": "config",
+    "ACTIONS": "config",
+    "World": "world",
+    "Bumper": "bumper",
+    "Camera": "camera",
+    "render_topdown": "topdown",
+    "blob_features": "features",
+    "FEATURE_IDS": "features",
+    "FEATURE_NAMES": "features",
+    "BallReachEnv": "env",
+    # the analysis
+    "discounted_stimulus": "stimulus",
+    "stimulus_class": "stimulus",
+    "pearson_r": "selection",
+    "select_features": "selection",
+    "chimerge": "chimerge",
+    "ChiMerge": "chimerge",
+    "pair_chi2": "chimerge",
+    "QLearner": "qlearning",
+    "q_update": "qlearning",
+    "IntervalStates": "qlearning",
+    # the experiment
+    "run_experiment": "experiment",
+    "reproduce": "reproduce",
+    "paper": "paper",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module 'berkeley' has no attribute {name!r}")
+    module = importlib.import_module(f"berkeley.{_EXPORTS[name]}")
+    value = module if name == _EXPORTS[name] else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

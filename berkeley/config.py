@@ -1,0 +1,206 @@
+"""Every size and constant of the simulated world, in one frozen object.
+
+The paper (section 4) leaves the world's geometry open: field, robot and ball sizes,
+the camera, how long an action lasts. This module fixes them. Units are SI throughout:
+metres, seconds, kilograms, radians (angles given in degrees say so in their name).
+
+Coordinates: the field spans ``0 <= x <= field.length`` and ``0 <= y <= field.width``;
+a pose ``(x, y, theta)`` has ``theta`` counter-clockwise from the +x axis. The robot's
+camera and bumper face along ``theta``.
+
+A config is frozen: change it with :func:`dataclasses.replace` or
+:meth:`WorldConfig.replace`, which validate again. :meth:`WorldConfig.to_dict` is what
+caches hash, so every parameter that shapes a dataset is part of its key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+# The paper's five actions (section 4, Figure 3): (left, right) wheel speeds as a
+# fraction of the maximum wheel speed. a1 and a5 pivot about one stopped wheel.
+ACTIONS: tuple[tuple[float, float], ...] = (
+    (0.0, 1.0),  # a1: pivot left about the left wheel
+    (0.5, 1.0),  # a2: arc left
+    (1.0, 1.0),  # a3: straight ahead
+    (1.0, 0.5),  # a4: arc right
+    (1.0, 0.0),  # a5: pivot right about the right wheel
+)
+ACTION_NAMES: tuple[str, ...] = ("a1", "a2", "a3", "a4", "a5")
+
+# Colours of the rendered world, BGR (OpenCV's order). The paper's Table 1: objects are
+# coloured by their physical property.
+GREEN: tuple[int, int, int] = (0, 160, 0)  # ground: horizontal plane
+WHITE: tuple[int, int, int] = (255, 255, 255)  # walls: heavy, vertical plane
+RED: tuple[int, int, int] = (0, 0, 255)  # ball: light, globe
+BLUE: tuple[int, int, int] = (255, 0, 0)  # one goal (not a feature)
+YELLOW: tuple[int, int, int] = (0, 255, 255)  # the other goal (not a feature)
+BACKGROUND: tuple[int, int, int] = (40, 40, 40)  # above the walls: matches no colour
+
+
+def _check(condition: bool, name: str, expected: str, value: Any) -> None:
+    """Raise ``ValueError`` naming the argument when ``condition`` is false."""
+    if not condition:
+        raise ValueError(f"{name} must be {expected}, got {value!r}")
+
+
+def _positive(name: str, value: float) -> None:
+    _check(
+        isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
+        name,
+        "a finite number > 0",
+        value,
+    )
+
+
+@dataclass(frozen=True)
+class FieldConfig:
+    """The field: green ground inside four white walls, two goals on the short walls."""
+
+    length: float = 3.0  # x extent, m
+    width: float = 2.4  # y extent, m
+    wall_height: float = 0.4  # m
+    goal_width: float = 0.8  # m, drawn on the walls at x = 0 and x = length
+    goal_height: float = 0.25  # m
+    goals: bool = True  # draw the goals (they are never a feature)
+
+    def __post_init__(self) -> None:
+        for name in ("length", "width", "wall_height", "goal_width", "goal_height"):
+            _positive(f"field.{name}", getattr(self, name))
+        _check(self.goal_width < self.width, "field.goal_width", "< field.width", self.goal_width)
+        _check(
+            self.goal_height <= self.wall_height,
+            "field.goal_height",
+            "<= field.wall_height",
+            self.goal_height,
+        )
+
+
+@dataclass(frozen=True)
+class BallConfig:
+    """The red ball: light, so it gives way when the robot pushes it."""
+
+    radius: float = 0.11  # m (a size-5 football); the bumper sits at its equator
+    mass: float = 0.45  # kg
+    friction: float = 0.5  # Coulomb friction with robot and walls
+    elasticity: float = 0.3
+    damping: float = 0.6  # fraction of the ball's speed lost per second of rolling
+    wall_margin: float = 0.6  # m: a new ball is at least this far from every wall
+    robot_clearance: float = 0.5  # m: and at least this far from the robot's centre
+
+    def __post_init__(self) -> None:
+        for name in ("radius", "mass", "wall_margin", "robot_clearance"):
+            _positive(f"ball.{name}", getattr(self, name))
+        for name in ("friction", "elasticity", "damping"):
+            value = getattr(self, name)
+            _check(0 <= value <= 1, f"ball.{name}", "in [0, 1]", value)
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """A differential-drive robot with a 16-sensor bumper across its front."""
+
+    length: float = 0.30  # m, front to back
+    width: float = 0.36  # m, also the wheel base
+    mass: float = 15.0  # kg: heavy next to the ball
+    max_wheel_speed: float = 0.5  # m/s at wheel speed 1.0
+    action_duration: float = 0.4  # s: every action lasts this long
+    n_sensors: int = 16  # the paper's bumper
+    wall_margin: float = 0.3  # m: a new robot's centre is at least this far from walls
+    # The reflex at a wall (the paper leaves it open): a bumper touch on a wall makes the
+    # robot back off by ``reflex_backoff`` and turn on the spot by a random angle in
+    # [reflex_turn_min_deg, 180] to either side, so a random walk is not pinned there.
+    reflex_backoff: float = 0.15  # m
+    reflex_turn_min_deg: float = 90.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "length",
+            "width",
+            "mass",
+            "max_wheel_speed",
+            "action_duration",
+            "wall_margin",
+            "reflex_backoff",
+        ):
+            _positive(f"robot.{name}", getattr(self, name))
+        _check(
+            isinstance(self.n_sensors, int) and self.n_sensors >= 1,
+            "robot.n_sensors",
+            "an int >= 1",
+            self.n_sensors,
+        )
+        _check(
+            0 <= self.reflex_turn_min_deg <= 180,
+            "robot.reflex_turn_min_deg",
+            "in [0, 180]",
+            self.reflex_turn_min_deg,
+        )
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """A forward pinhole camera on the robot, rendered with OpenCV."""
+
+    width_px: int = 160
+    height_px: int = 120
+    hfov_deg: float = 90.0  # horizontal field of view; square pixels fix the vertical
+    height: float = 0.20  # m above the ground
+    tilt_deg: float = 15.0  # downward pitch of the optical axis
+    forward: float = 0.15  # m ahead of the robot's centre (its front edge)
+
+    def __post_init__(self) -> None:
+        for name in ("width_px", "height_px"):
+            value = getattr(self, name)
+            _check(isinstance(value, int) and value >= 8, f"camera.{name}", "an int >= 8", value)
+        _check(0 < self.hfov_deg < 170, "camera.hfov_deg", "in (0, 170)", self.hfov_deg)
+        _positive("camera.height", self.height)
+        _check(-80 <= self.tilt_deg <= 89, "camera.tilt_deg", "in [-80, 89]", self.tilt_deg)
+        _check(self.forward >= 0, "camera.forward", ">= 0", self.forward)
+
+    @property
+    def focal_px(self) -> float:
+        """Focal length in pixels, from the horizontal field of view."""
+        return (self.width_px / 2) / math.tan(math.radians(self.hfov_deg) / 2)
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """How pymunk integrates one action."""
+
+    substeps: int = 8  # pymunk steps per action
+    iterations: int = 10  # pymunk solver iterations
+
+    def __post_init__(self) -> None:
+        for name in ("substeps", "iterations"):
+            value = getattr(self, name)
+            _check(isinstance(value, int) and value >= 1, f"physics.{name}", "an int >= 1", value)
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """The whole world: field, ball, robot, camera and physics."""
+
+    field: FieldConfig = dataclasses.field(default_factory=FieldConfig)
+    ball: BallConfig = dataclasses.field(default_factory=BallConfig)
+    robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
+    camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
+    physics: PhysicsConfig = dataclasses.field(default_factory=PhysicsConfig)
+
+    def __post_init__(self) -> None:
+        free = min(self.field.length, self.field.width) - 2 * self.ball.wall_margin
+        _check(free > 0, "ball.wall_margin", "less than half the field's width", self.ball.wall_margin)
+
+    def replace(self, **parts: Any) -> WorldConfig:
+        """A copy with some parts replaced, e.g. ``cfg.replace(camera=CameraConfig(...))``."""
+        return dataclasses.replace(self, **parts)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Every parameter, nested by part: what cache keys hash."""
+        return dataclasses.asdict(self)
+
+
+DEFAULT = WorldConfig()
