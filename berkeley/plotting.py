@@ -1,0 +1,157 @@
+"""Figures. The algorithms return data; every picture is drawn here.
+
+Each function takes plain arrays (or the library's result objects), draws on a given
+matplotlib ``Axes`` (or a new figure) and returns the figure, so notebooks and
+``berkeley reproduce`` share one drawing of each of the paper's figures.
+
+:func:`threshold_player` is the static book's stand-in for a slider: without a kernel a
+slider cannot redraw, so it renders one frame per threshold value into a self-contained
+HTML player (matplotlib's ``to_jshtml``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation
+
+N_CLASSES = 10
+CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
+
+
+def stimulus_histogram(
+    values: np.ndarray,
+    classes: np.ndarray,
+    bounds: Sequence[float] | None = None,
+    *,
+    feature_name: str = "f3 (red area, px)",
+    bins: int | np.ndarray = 60,
+    ax: plt.Axes | None = None,
+    title: str = "Stimulus classes over the feature (Figure 4)",
+) -> plt.Figure:
+    """The paper's Figure 4: a stacked histogram of the stimulus classes over a feature,
+    with ChiMerge's interval boundaries as arrows."""
+    fig, ax = _axes(ax, figsize=(9, 4))
+    values = np.asarray(values, dtype=float)
+    classes = np.asarray(classes)
+    edges = np.histogram_bin_edges(values, bins=bins)
+    stacks = [values[classes == k] for k in range(1, N_CLASSES + 1)]
+    ax.hist(stacks, bins=edges, stacked=True, color=CLASS_COLOURS, label=_class_labels())
+    if bounds is not None:
+        top = ax.get_ylim()[1]
+        for b in list(bounds)[1:]:
+            ax.annotate(
+                "", xy=(b, 0), xytext=(b, top * 0.25), arrowprops={"arrowstyle": "->", "color": "k"}
+            )
+        ax.set_title(f"{title}: {len(bounds)} intervals")
+    else:
+        ax.set_title(title)
+    ax.set_xlabel(feature_name)
+    ax.set_ylabel("examples")
+    ax.legend(title="stimulus class", ncol=2, fontsize="small", loc="upper right")
+    return fig
+
+
+def _class_labels() -> list[str]:
+    ends = [")"] * (N_CLASSES - 1) + ["]"]
+    return [f"{k}: [{(k - 1) / 10:.1f}, {k / 10:.1f}{ends[k - 1]}" for k in range(1, N_CLASSES + 1)]
+
+
+def paper_beside_ours(
+    ours: Mapping[str, float],
+    paper: Mapping[str, float],
+    *,
+    names: Mapping[str, str] | None = None,
+    ylabel: str = "r",
+    title: str = "Ours beside the paper's",
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """Paired bars, one pair per feature: our value beside the paper's (Tables 2, 3)."""
+    fig, ax = _axes(ax, figsize=(9, 3.5))
+    keys = list(paper)
+    x = np.arange(len(keys))
+    ax.bar(x - 0.2, [paper[k] for k in keys], width=0.4, label="paper", color="0.6")
+    ax.bar(x + 0.2, [ours.get(k, np.nan) for k in keys], width=0.4, label="ours", color="C0")
+    ax.set_xticks(x, [f"{k}\n{names[k]}" if names else k for k in keys], fontsize="small")
+    ax.axhline(0, color="k", lw=0.8)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    return fig
+
+
+def learning_curves(
+    curves: Mapping[str, np.ndarray],
+    *,
+    window: int = 50,
+    ylabel: str = "success rate (moving average)",
+    title: str = "Q-learning: learning curves",
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """Moving averages of per-episode outcomes, one line per state space (or seed)."""
+    fig, ax = _axes(ax, figsize=(8, 3.5))
+    for name, outcome in curves.items():
+        outcome = np.asarray(outcome, dtype=float)
+        w = max(1, min(window, len(outcome)))
+        smooth = np.convolve(outcome, np.ones(w) / w, mode="valid")
+        ax.plot(np.arange(w, len(outcome) + 1), smooth, label=name)
+    ax.set_xlabel("episode")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend()
+    return fig
+
+
+def image_row(
+    images: Sequence[np.ndarray],
+    captions: Sequence[str] | None = None,
+    *,
+    bgr: bool = True,
+    title: str | None = None,
+) -> plt.Figure:
+    """Camera frames side by side (OpenCV BGR by default)."""
+    fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.2), squeeze=False)
+    for i, (ax, image) in enumerate(zip(axes[0], images, strict=True)):
+        ax.imshow(image[..., ::-1] if bgr else image)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        if captions:
+            ax.set_title(captions[i], fontsize="small")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def threshold_player(
+    draw: Callable[[plt.Axes, float], None],
+    values: Sequence[float],
+    *,
+    figsize: tuple[float, float] = (8, 3.5),
+    interval_ms: int = 700,
+) -> str:
+    """A self-contained HTML player with one frame per threshold value.
+
+    ``draw(ax, value)`` draws the frame for one value on a cleared ``ax``. The result is
+    HTML (matplotlib's ``to_jshtml``): display it with ``IPython.display.HTML``. It needs
+    no kernel, so the static book shows each threshold's effect as a scrubbable frame.
+    """
+    fig, ax = plt.subplots(figsize=figsize)
+
+    def frame(i: int) -> None:
+        ax.clear()
+        draw(ax, values[i])
+
+    animation = FuncAnimation(fig, frame, frames=len(values), interval=interval_ms)
+    html = animation.to_jshtml(default_mode="once")
+    plt.close(fig)
+    return html
+
+
+def _axes(ax: plt.Axes | None, figsize: tuple[float, float]) -> tuple[plt.Figure, plt.Axes]:
+    if ax is not None:
+        return ax.figure, ax
+    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    return fig, ax
