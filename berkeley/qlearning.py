@@ -349,6 +349,8 @@ class IntervalStates(gymnasium.ObservationWrapper):
 
     Raises
     ------
+    TypeError
+        If the env's observation space is not a 1-D ``Box``.
     ValueError
         On unknown or repeated features, bounds that are empty, non-finite or not
         strictly increasing, and (at run time) a chosen feature that is NaN or infinite.
