@@ -173,11 +173,19 @@ class PhysicsConfig:
 
     substeps: int = 8  # pymunk steps per action
     iterations: int = 10  # pymunk solver iterations
+    # Overlap pymunk tolerates before pushing shapes apart. Its default, 0.1, assumes
+    # pixels; in metres that would let the robot sink 10 cm into a wall.
+    collision_slop: float = 0.001  # m
+    # The walls' collision thickness, outside the field. Nothing tunnels through a wall
+    # as long as nothing moves this far in one substep (checked by WorldConfig).
+    wall_thickness: float = 0.2  # m
 
     def __post_init__(self) -> None:
         for name in ("substeps", "iterations"):
             value = getattr(self, name)
             _check(isinstance(value, int) and value >= 1, f"physics.{name}", "an int >= 1", value)
+        for name in ("collision_slop", "wall_thickness"):
+            _positive(f"physics.{name}", getattr(self, name))
 
 
 @dataclass(frozen=True)
@@ -192,7 +200,59 @@ class WorldConfig:
 
     def __post_init__(self) -> None:
         free = min(self.field.length, self.field.width) - 2 * self.ball.wall_margin
-        _check(free > 0, "ball.wall_margin", "less than half the field's width", self.ball.wall_margin)
+        margin = self.ball.wall_margin
+        _check(free > 0, "ball.wall_margin", "less than half the field's width", margin)
+        self._check_placement()
+        self._check_tunnelling()
+
+    def _check_placement(self) -> None:
+        """Random placements (``World.reset``) must exist and never overlap anything."""
+        field, ball, robot = self.field, self.ball, self.robot
+        reach = math.hypot(robot.length, robot.width) / 2  # centre to corner
+        _check(
+            robot.wall_margin >= reach,
+            "robot.wall_margin",
+            f">= the robot's half-diagonal {reach:.3f} m (else a new robot overlaps a wall)",
+            robot.wall_margin,
+        )
+        _check(
+            2 * robot.wall_margin < min(field.length, field.width),
+            "robot.wall_margin",
+            "less than half the field's width",
+            robot.wall_margin,
+        )
+        _check(
+            ball.wall_margin >= ball.radius,
+            "ball.wall_margin",
+            f">= ball.radius {ball.radius} m",
+            ball.wall_margin,
+        )
+        _check(
+            ball.robot_clearance >= reach + ball.radius,
+            "ball.robot_clearance",
+            f">= robot half-diagonal + ball.radius = {reach + ball.radius:.3f} m",
+            ball.robot_clearance,
+        )
+        # the ball's allowed rectangle must stick out of the disc kept clear around the robot
+        free = math.hypot(field.length - 2 * ball.wall_margin, field.width - 2 * ball.wall_margin)
+        _check(
+            free > 2 * ball.robot_clearance,
+            "ball.robot_clearance",
+            f"< {free / 2:.3f} m (half the diagonal of the ball's allowed area)",
+            ball.robot_clearance,
+        )
+
+    def _check_tunnelling(self) -> None:
+        """No body may move a wall's thickness in one substep (pushed ball: <= 2x robot)."""
+        robot, physics = self.robot, self.physics
+        substep = 2 * robot.max_wheel_speed * robot.action_duration / physics.substeps
+        _check(
+            substep < physics.wall_thickness,
+            "physics.substeps",
+            f"large enough that 2 * max_wheel_speed * action_duration / substeps "
+            f"< physics.wall_thickness = {physics.wall_thickness} m",
+            physics.substeps,
+        )
 
     def replace(self, **parts: Any) -> WorldConfig:
         """A copy with some parts replaced, e.g. ``cfg.replace(camera=CameraConfig(...))``."""
