@@ -1,0 +1,92 @@
+"""The paper's own numbers, loaded from the CSV files shipped in ``berkeley/paper/``.
+
+Everything here is a number printed in the paper (section 4, Tables 2-4), so tests and
+notebooks can put our results beside them without retyping:
+
+- :data:`TABLE2`: the variance of each feature f1..f9 (Table 2);
+- :data:`TABLE3`: Pearson r of each feature with the stimulus, eq. (1) (Table 3);
+- :data:`TABLE4`: ChiMerge on f3 at significance 0.95 (Table 4): 14 intervals, their
+  lower bounds, class frequencies and chi2 with the next interval, eq. (2);
+- the experiment's size: :data:`ACTIONS` random actions, :data:`TOUCH_SERIES` series.
+
+``ACTIONS`` here is a count (58,223); the five actions themselves are
+``berkeley.config.ACTIONS``.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from importlib import resources
+
+import numpy as np
+
+ACTIONS = 58223  # random actions in the paper's experiment
+TOUCH_SERIES = 459  # action series ended by touching the ball
+SIGNIFICANCE = 0.95  # ChiMerge's significance level in Table 4
+CHI2_THRESHOLD = 16.92  # chi2.ppf(0.95, df=9), as the paper rounds it
+TABLE4_EXAMPLES = 2381  # examples counted in Table 4 (the sum of its frequencies)
+
+
+def _read(name: str) -> list[dict[str, str]]:
+    text = resources.files("berkeley").joinpath("paper", name).read_text(encoding="utf-8")
+    return list(csv.DictReader(text.splitlines()))
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+@dataclass(frozen=True)
+class Table4:
+    """ChiMerge's result on f3 in the paper (Table 4); arrays are read-only.
+
+    Attributes
+    ----------
+    bounds
+        Lower bound of each of the 14 intervals of f3 (red area), ascending.
+    counts
+        ``(14, 10)`` ints: examples of stimulus class 1..10 in each interval.
+    chi2
+        ``(13,)``: chi2 of each interval with the next one, as printed.
+    """
+
+    bounds: np.ndarray
+    counts: np.ndarray
+    chi2: np.ndarray
+
+
+_table2 = _read("table2_variance.csv")
+_table3 = _read("table3_correlation.csv")
+_table4 = _read("table4_chimerge.csv")
+
+FEATURE_IDS: tuple[str, ...] = tuple(row["feature"] for row in _table2)
+FEATURE_NAMES: tuple[str, ...] = tuple(row["name"] for row in _table2)
+TABLE2: dict[str, float] = {row["feature"]: float(row["variance"]) for row in _table2}
+TABLE3: dict[str, float] = {row["feature"]: float(row["r"]) for row in _table3}
+TABLE4 = Table4(
+    bounds=_frozen(np.array([float(row["interval_lower_bound"]) for row in _table4])),
+    counts=_frozen(np.array([[int(row[f"class{k}"]) for k in range(1, 11)] for row in _table4])),
+    chi2=_frozen(np.array([float(row["chi2_with_next"]) for row in _table4[:-1]])),
+)
+
+
+def table4_examples() -> tuple[np.ndarray, np.ndarray]:
+    """Examples rebuilt from Table 4's frequencies: ``(values, labels)``.
+
+    Each interval's count of class ``k`` becomes that many examples with value the
+    interval's lower bound and label ``k`` (1..10). ChiMerge on them starts from the
+    paper's 14 intervals, which is how the tests check eq. (2) against Table 4.
+
+    Returns
+    -------
+    values : numpy.ndarray
+        ``(2381,)`` floats, ascending.
+    labels : numpy.ndarray
+        ``(2381,)`` ints in 1..10.
+    """
+    cells = TABLE4.counts.ravel()
+    values = np.repeat(np.repeat(TABLE4.bounds, TABLE4.counts.shape[1]), cells)
+    labels = np.repeat(np.tile(np.arange(1, 11), len(TABLE4.bounds)), cells)
+    return values, labels

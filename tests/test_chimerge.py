@@ -1,0 +1,413 @@
+"""ChiMerge, eq. (2): against the paper's Table 4, scipy, and an exact naive reference."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+import scipy.stats
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from berkeley import chimerge as chimerge_module
+from berkeley.chimerge import ChiMerge, NotFittedError, chimerge, pair_chi2
+from berkeley.paper import CHI2_THRESHOLD, TABLE4, table4_examples
+
+# --------------------------------------------------------------------------------------
+# an independent reference: naive, O(k^2) per merge, every chi2 an exact Fraction
+# --------------------------------------------------------------------------------------
+
+
+def reference_chi2(a, b, empty="skip"):
+    """eq. (2) cell by cell in fractions, straight from the definition."""
+    Ra, Rb = sum(a), sum(b)
+    N = Ra + Rb
+    total = Fraction(0)
+    for j in range(len(a)):
+        C = a[j] + b[j]
+        for A, R in ((a[j], Ra), (b[j], Rb)):
+            E = Fraction(R * C, N)
+            if empty == "kerber" and E == 0:
+                E = Fraction(1, 10)
+            if empty == "floor":
+                E = max(E, Fraction(1, 2))
+            if E == 0:
+                continue
+            total += (A - E) ** 2 / E
+    return total
+
+
+def reference_chimerge(
+    values, labels, threshold, empty="skip", min_intervals=1, max_intervals=None
+):
+    """Rescan every pair before every merge; merge the leftmost lowest while allowed."""
+    classes = sorted(set(labels))
+    distinct = sorted(set(values))
+    rows = {v: [0] * len(classes) for v in distinct}
+    for v, y in zip(values, labels, strict=True):
+        rows[v][classes.index(y)] += 1
+    bounds, counts = list(distinct), [rows[v] for v in distinct]
+    limit = Fraction(threshold)
+    merges = []
+    while len(counts) > min_intervals:
+        chi2 = [reference_chi2(counts[i], counts[i + 1], empty) for i in range(len(counts) - 1)]
+        if not chi2:
+            break
+        low = min(chi2)
+        i = chi2.index(low)  # leftmost of the lowest
+        over = max_intervals is not None and len(counts) > max_intervals
+        if low >= limit and not over:
+            break
+        counts[i] = [x + y for x, y in zip(counts[i], counts[i + 1], strict=True)]
+        merges.append((bounds[i], bounds[i + 1], low))
+        del counts[i + 1], bounds[i + 1]
+    chi2 = [reference_chi2(counts[i], counts[i + 1], empty) for i in range(len(counts) - 1)]
+    return bounds, counts, chi2, merges
+
+
+def assert_matches_reference(values, labels, threshold, **options):
+    result = chimerge(values, labels, threshold, **options)
+    bounds, counts, chi2, merges = reference_chimerge(
+        list(values), list(labels), threshold, **options
+    )
+    np.testing.assert_array_equal(result.bounds, bounds)
+    np.testing.assert_array_equal(result.counts, counts)
+    assert result.chi2.tolist() == [float(c) for c in chi2]  # nearest float, exactly
+    got = [(m.left_bound, m.right_bound, m.chi2) for m in result.merges]
+    assert got == [(a, b, float(c)) for a, b, c in merges]
+    return result
+
+
+def tie_heavy_feature(n, seed):
+    """A continuous feature (n distinct values) with two interleaved label patterns:
+    many pairs have exactly equal chi2 reached by different sums."""
+    rng = np.random.default_rng(seed)
+    values = np.sort(rng.random(n)) * 100
+    block = np.array([1, 2, 1, 2, 3, 3, 1, 1, 2, 3])
+    labels = np.tile(block, n // len(block) + 1)[:n]
+    flips = rng.random(n) < 0.1
+    labels[flips] = rng.integers(1, 4, flips.sum())
+    return values, labels
+
+
+# --------------------------------------------------------------------------------------
+# the paper's Table 4
+# --------------------------------------------------------------------------------------
+
+
+def test_table4_examples_stay_14_intervals_with_the_papers_chi2():
+    result = chimerge(*table4_examples(), CHI2_THRESHOLD)
+    assert result.n_intervals == 14
+    np.testing.assert_array_equal(result.bounds, TABLE4.bounds)
+    np.testing.assert_array_equal(result.counts, TABLE4.counts)
+    np.testing.assert_allclose(result.chi2, TABLE4.chi2, atol=0.05 + 1e-9)
+    assert len(result.merges) == 0
+
+
+def test_default_threshold_is_significance_095_with_df_9():
+    result = chimerge(*table4_examples())
+    assert result.threshold == pytest.approx(scipy.stats.chi2.ppf(0.95, 9))
+    assert round(result.threshold, 2) == CHI2_THRESHOLD
+    assert result.n_intervals == 14
+
+
+def test_kerber_convention_adds_0_1_per_empty_cell():
+    # the first pair of Table 4 has class 9 empty in both: two cells of 0.1 each
+    skip = pair_chi2(TABLE4.counts[0], TABLE4.counts[1])
+    kerber = pair_chi2(TABLE4.counts[0], TABLE4.counts[1], empty="kerber")
+    assert round(skip, 1) == 73.1
+    assert round(kerber, 1) == 73.3
+    assert kerber - skip == pytest.approx(0.2)
+
+
+def test_a_higher_threshold_merges_table4_and_every_final_pair_passes_it():
+    result = assert_matches_reference(*table4_examples(), 30.0)
+    assert result.n_intervals < 14
+    assert (result.chi2 >= 30.0).all()
+
+
+# --------------------------------------------------------------------------------------
+# pair chi2
+# --------------------------------------------------------------------------------------
+
+
+@given(
+    st.lists(st.integers(1, 500), min_size=2, max_size=10).flatmap(
+        lambda a: st.tuples(
+            st.just(a), st.lists(st.integers(1, 500), min_size=len(a), max_size=len(a))
+        )
+    )
+)
+def test_pair_chi2_equals_scipy_without_empty_classes(pair):
+    a, b = pair
+    expected = scipy.stats.chi2_contingency(np.array([a, b]), correction=False)[0]
+    assert pair_chi2(a, b) == pytest.approx(expected, rel=1e-9, abs=1e-9)
+
+
+@given(st.lists(st.tuples(st.integers(0, 30), st.integers(0, 30)), min_size=2, max_size=8))
+def test_pair_chi2_is_the_nearest_float_to_the_exact_value(cells):
+    a, b = [c[0] for c in cells], [c[1] for c in cells]
+    if sum(a) == 0 or sum(b) == 0:
+        return
+    for empty in ("skip", "kerber", "floor"):
+        assert pair_chi2(a, b, empty) == float(reference_chi2(a, b, empty))
+
+
+def test_pair_chi2_hand_computed():
+    # two pure intervals of different classes: chi2 = N
+    assert pair_chi2([3, 0], [0, 2]) == 5.0
+    # proportional intervals: chi2 = 0
+    assert pair_chi2([2, 4, 0], [1, 2, 0]) == 0.0
+    # a = (1, 1), b = (1, 0): T = 3/2 + 1, chi2 = 3 * 2.5 / 2 - 3 = 0.75
+    assert pair_chi2([1, 1], [1, 0]) == 0.75
+
+
+# --------------------------------------------------------------------------------------
+# equality with the exact reference, invariants
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_tie_heavy_continuous_feature_equals_the_exact_reference(seed):
+    values, labels = tie_heavy_feature(300, seed)
+    result = assert_matches_reference(values, labels, 4.6)
+    assert len(result.merges) > 200
+
+
+def test_fraction_keys_give_the_same_result_as_float_keys():
+    values, labels = tie_heavy_feature(400, 7)
+    _, codes = chimerge_module._encode_labels(labels, None)
+    _, counts = chimerge_module.count_table(values, codes, 3)
+    P, Q = chimerge_module._initial_keys(counts, "skip")
+    run = chimerge_module._run_merger
+    floats = run(counts, P, Q, 5.99, 1, float("inf"), "skip")
+    fractions = run(counts, P, Q, 5.99, 1, float("inf"), "skip", exact_keys=True)
+    assert floats == fractions
+    assert len(floats[0]) > 300
+
+
+@pytest.mark.parametrize("empty", ["kerber", "floor"])
+def test_other_empty_conventions_equal_the_reference(empty):
+    values, labels = tie_heavy_feature(120, 3)
+    assert_matches_reference(values, labels, 4.6, empty=empty)
+
+
+def test_max_and_min_intervals_equal_the_reference():
+    values, labels = table4_examples()
+    result = assert_matches_reference(values, labels, CHI2_THRESHOLD, max_intervals=5)
+    assert result.n_intervals == 5
+    assert result.merges[-1].chi2 >= CHI2_THRESHOLD  # merged past the threshold
+    values, labels = tie_heavy_feature(200, 1)
+    result = assert_matches_reference(values, labels, 1000.0, min_intervals=7)
+    assert result.n_intervals == 7
+    assert (result.chi2 < 1000.0).any()  # stopped below the threshold
+
+
+def test_min_intervals_stops_inside_the_chi2_zero_pass():
+    values = np.arange(10.0)
+    labels = np.array([1, 1, 1, 1, 2, 2, 2, 1, 1, 2])
+    result = assert_matches_reference(values, labels, 100.0, min_intervals=6)
+    assert result.n_intervals == 6
+
+
+labelled_examples = st.integers(2, 60).flatmap(
+    lambda n: st.tuples(
+        st.lists(st.integers(0, 12), min_size=n, max_size=n),
+        st.lists(st.integers(0, 3), min_size=n, max_size=n),
+    )
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(labelled_examples, st.sampled_from([0.5, 2.0, 4.6, 7.81, 50.0]))
+def test_property_equals_reference_and_invariants(examples, threshold):
+    values, labels = (np.array(v) for v in examples)
+    if len(set(labels.tolist())) < 2:
+        return
+    result = assert_matches_reference(values.astype(float), labels, threshold)
+    assert (result.chi2 >= threshold).all()  # every final pair passes the threshold
+    assert result.bounds[0] == values.min() and np.all(np.diff(result.bounds) > 0)
+    assert result.counts.sum() == len(values)  # the intervals cover every value
+    index = result.interval_of(values)
+    for i in range(result.n_intervals):
+        in_i = index == i
+        assert in_i.any()
+        np.testing.assert_array_equal(
+            result.counts[i], [(labels[in_i] == c).sum() for c in result.classes]
+        )
+    assert len(result.merges) == len(set(values.tolist())) - result.n_intervals
+
+
+@settings(max_examples=30, deadline=None)
+@given(labelled_examples, st.randoms(use_true_random=False))
+def test_property_result_does_not_depend_on_input_order(examples, random):
+    values, labels = (np.array(v) for v in examples)
+    if len(set(labels.tolist())) < 2:
+        return
+    order = list(range(len(values)))
+    random.shuffle(order)
+    first = chimerge(values, labels, 3.0)
+    second = chimerge(values[order], labels[order], 3.0)
+    np.testing.assert_array_equal(first.bounds, second.bounds)
+    np.testing.assert_array_equal(first.counts, second.counts)
+    np.testing.assert_array_equal(first.chi2, second.chi2)
+    assert list(first.merges) == list(second.merges)
+
+
+def test_result_does_not_depend_on_the_order_of_the_classes():
+    values, labels = tie_heavy_feature(300, 5)
+    relabelled = np.choose(labels - 1, [30, 10, 20])  # same classes, other column order
+    first, second = chimerge(values, labels, 4.6), chimerge(values, relabelled, 4.6)
+    np.testing.assert_array_equal(first.bounds, second.bounds)
+    np.testing.assert_array_equal(first.chi2, second.chi2)
+
+
+def test_merge_history_replays_to_the_result():
+    values, labels = tie_heavy_feature(200, 2)
+    result = chimerge(values, labels, 4.6)
+    history = result.merges
+    start = history.state(0)
+    assert len(start.bounds) == 200
+    end = history.state(len(history))
+    np.testing.assert_array_equal(end.bounds, result.bounds)
+    np.testing.assert_array_equal(end.counts, result.counts)
+    np.testing.assert_array_equal(end.chi2, result.chi2)
+    for s in (1, 50, 120):
+        state = history.state(s)
+        assert len(state.bounds) == history[s - 1].n_intervals == 200 - s
+        assert history[s - 1].left_bound in state.bounds
+        assert history[s - 1].right_bound not in state.bounds
+
+
+def test_explicit_classes_keep_an_empty_column():
+    values, labels = [1.0, 2.0, 3.0, 4.0], [1, 1, 3, 3]
+    result = chimerge(values, labels, 2.0, classes=[1, 2, 3])
+    assert result.counts.shape[1] == 3 and result.counts[:, 1].sum() == 0
+    np.testing.assert_array_equal(result.classes, [1, 2, 3])
+
+
+def test_string_labels_and_nan_drop():
+    values = [1.0, 2.0, np.nan, 3.0, 4.0]
+    labels = np.array(["far", "far", "near", "near", "near"], dtype=object)
+    result = chimerge(values, labels, 2.0, nan="drop")
+    assert result.n_dropped == 1
+    np.testing.assert_array_equal(result.bounds, [1.0, 3.0])
+    np.testing.assert_array_equal(result.classes, ["far", "near"])
+
+
+# --------------------------------------------------------------------------------------
+# the transformer
+# --------------------------------------------------------------------------------------
+
+
+def test_transformer_fit_transform():
+    values, labels = table4_examples()
+    model = ChiMerge(threshold=CHI2_THRESHOLD)
+    assert not hasattr(model, "bounds_")  # the constructor only stores parameters
+    index = model.fit_transform(values, labels)
+    np.testing.assert_array_equal(model.bounds_, TABLE4.bounds)
+    assert model.n_intervals_ == 14 and model.chi2_.shape == (13,)
+    np.testing.assert_array_equal(index, np.repeat(np.arange(14), TABLE4.counts.sum(axis=1)))
+    np.testing.assert_array_equal(model.transform([-1.0, 0.0, 2.9, 3.0, 1e9]), [0, 0, 0, 1, 13])
+    np.testing.assert_array_equal(model.transform([[4.0], [80.0]]), [[1], [13]])
+    assert model.get_params()["threshold"] == CHI2_THRESHOLD
+    assert "threshold=16.92" in repr(model)
+
+
+def test_transformer_errors():
+    with pytest.raises(NotFittedError, match="fit"):
+        ChiMerge().transform([1.0])
+    with pytest.raises(ValueError, match="x must be 1-D or one column"):
+        ChiMerge().fit(np.zeros((3, 2)), [1, 2, 1])
+    with pytest.raises(ValueError, match="parameter name"):
+        ChiMerge().set_params(treshold=3)
+    model = ChiMerge().fit(*table4_examples())
+    with pytest.raises(ValueError, match="x must be finite"):
+        model.transform([np.nan])
+
+
+# --------------------------------------------------------------------------------------
+# bad input
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "match"),
+    [
+        ({"values": [1.0, 2.0], "labels": [1, 2, 1]}, ValueError, "same length"),
+        ({"values": [], "labels": []}, ValueError, "values must hold at least 1"),
+        ({"values": [1.0, np.nan], "labels": [1, 2]}, ValueError, "values must not contain NaN"),
+        (
+            {"values": [1.0, 2.0], "labels": [1.0, np.nan]},
+            ValueError,
+            "labels must not contain NaN",
+        ),
+        ({"values": [1.0, np.inf], "labels": [1, 2]}, ValueError, "values must be finite"),
+        ({"values": [1.0, 2.0], "labels": [1, 1]}, ValueError, "at least 2 classes"),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "threshold": 0},
+            ValueError,
+            "threshold must be > 0",
+        ),
+        ({"values": [1.0, 2.0], "labels": [1, 2], "threshold": -3}, ValueError, "threshold"),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "significance": 1.0},
+            ValueError,
+            r"significance must be in \(0, 1\)",
+        ),
+        ({"values": [1.0, 2.0], "labels": [1, 2], "significance": 0}, ValueError, "significance"),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "threshold": 3, "significance": 0.9},
+            ValueError,
+            "not both",
+        ),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "empty": "zero"},
+            ValueError,
+            "empty must be one of",
+        ),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "nan": "ignore"},
+            ValueError,
+            "nan must be one of",
+        ),
+        ({"values": [1.0, 2.0], "labels": [1, 2], "min_intervals": 0}, ValueError, "min_intervals"),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "min_intervals": 4, "max_intervals": 3},
+            ValueError,
+            "min_intervals",
+        ),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "max_intervals": 2.5},
+            TypeError,
+            "max_intervals must be an int",
+        ),
+        ({"values": [1.0, 2.0], "labels": [1, 5], "classes": [1, 2]}, ValueError, "not in classes"),
+        (
+            {"values": [1.0, 2.0], "labels": [1, 2], "classes": [1, 1, 2]},
+            ValueError,
+            "classes must not repeat",
+        ),
+        ({"values": ["a", "b"], "labels": [1, 2]}, TypeError, "values must hold real numbers"),
+        ({"values": [[1.0], [2.0]], "labels": [1, 2]}, ValueError, "values must be 1-D"),
+    ],
+)
+def test_bad_input_names_the_argument(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        chimerge(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "match"),
+    [
+        ([1, 2], [1, 2, 3], "same length"),
+        ([0, 0], [1, 2], "counts_a must hold at least one example"),
+        ([1, -1], [1, 2], "counts_a must hold non-negative integer"),
+        ([1, 2], [1.5, 2], "counts_b must hold non-negative integer"),
+        ([1, 2], [np.nan, 2], "counts_b must be finite"),
+    ],
+)
+def test_pair_chi2_bad_input(a, b, match):
+    with pytest.raises(ValueError, match=match):
+        pair_chi2(a, b)
