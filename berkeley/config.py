@@ -172,7 +172,10 @@ class PhysicsConfig:
     """How pymunk integrates one action."""
 
     substeps: int = 8  # pymunk steps per action
-    iterations: int = 10  # pymunk solver iterations
+    # pymunk solver iterations. The robot is 33 times heavier than the ball, and a ball
+    # wedged between robot and wall needs about 50 for the robot not to sink into it by
+    # more than one substep's travel (pymunk's default, 10, lets it sink 10 cm).
+    iterations: int = 50
     # Overlap pymunk tolerates before pushing shapes apart. Its default, 0.1, assumes
     # pixels; in metres that would let the robot sink 10 cm into a wall.
     collision_slop: float = 0.001  # m

@@ -397,16 +397,20 @@ class World:
 
 
 def motor_force(config: WorldConfig) -> tuple[float, float]:
-    """The motors' force (N) and torque (N m): full speed from rest in half a substep.
+    """The motors' force (N) and torque (N m): full speed from rest in one substep, +20%.
 
-    Strong enough to follow any action even from rest, weak enough that the static walls
-    hold the robot without a fight in the solver.
+    Strong enough to follow any action from rest, weak enough that the static walls (and
+    a ball wedged against them) hold the robot without a long fight in the solver.
     """
     robot = config.robot
-    dt = robot.action_duration / config.physics.substeps / 2
+    dt = robot.action_duration / config.physics.substeps
     inertia = pymunk.moment_for_box(robot.mass, (robot.length, robot.width))
     top_turn_rate = 2 * robot.max_wheel_speed / robot.width  # wheels at +-max
-    return robot.mass * robot.max_wheel_speed / dt, inertia * top_turn_rate / dt
+    margin = 1.2
+    return (
+        margin * robot.mass * robot.max_wheel_speed / dt,
+        margin * inertia * top_turn_rate / dt,
+    )
 
 
 def robot_distance(config: WorldConfig, pose: Pose, xy: tuple[float, float]) -> float:
