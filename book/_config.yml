@@ -1,0 +1,102 @@
+# The static book of the course (jupyter-book 1.x; 2.x cannot build offline).
+# Build it with `python scripts/build_book.py` from the repository root: that script
+# fetches the JavaScript below from the npm registry (`npm ci`), copies it into
+# book/vendor/, then runs `jupyter-book build -W --keep-going --all book`.
+
+title: "Touch teaches vision"
+author: The berkeley authors
+copyright: "2024"
+logo: ""
+
+# Only the pages the table of contents lists; never the exercise solutions.
+only_build_toc_files: true
+exclude_patterns:
+  - _build
+  - node_modules
+  - vendor
+  - "exercises/source"
+  - "exercises/source/**"
+  - "exercises/_build"
+  - "exercises/_build/**"
+  - "**.ipynb_checkpoints"
+
+execute:
+  # Every notebook runs top to bottom at every build: a page never shows stale output.
+  execute_notebooks: force
+  # Seconds one cell may take before the build fails.
+  timeout: 300
+  # A cell that raises fails the build (with -W); its traceback is written to
+  # _build/html/reports/<page>.err.log.
+  allow_errors: false
+  # Output on stderr (a printed Python warning, for one) is a build warning, so with
+  # -W it fails the build too; the output is still shown on the page.
+  stderr_output: warn
+  # The student exercises are published as students get them: unexecuted, with stubs
+  # that a reader fills in. Their checks are tested elsewhere (tests of exercises/).
+  exclude_patterns:
+    - "exercises/*"
+
+parse:
+  myst_enable_extensions:
+    - amsmath
+    - colon_fence
+    - dollarmath
+    - linkify
+  myst_dmath_double_inline: true
+
+html:
+  # A favicon of our own, or every browser asks the site for a missing /favicon.ico.
+  favicon: assets/favicon.svg
+  use_multitoc_numbering: false
+  home_page_in_navbar: true
+  use_edit_page_button: false
+  use_repository_button: false
+  use_issues_button: false
+  extra_footer: ""
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: ""
+  jupyterhub_url: ""
+  colab_url: ""
+  deepnote_url: ""
+  thebe: false
+
+sphinx:
+  # Merge the settings below into jupyter-book's (instead of replacing whole dicts).
+  recursive_update: true
+  local_extensions:
+    offline: _ext
+  config:
+    # jupyter-book's extensions without sphinx_thebe, whose pages name a CDN copy of
+    # thebe (no launch button here uses it), plus `offline` (book/_ext/offline.py),
+    # which keeps cell outputs from loading anything from another host.
+    extensions:
+      - sphinx_togglebutton
+      - sphinx_copybutton
+      - myst_nb
+      - jupyter_book
+      - sphinx_comments
+      - sphinx_external_toc
+      - sphinx_design
+      - sphinx_book_theme
+      - offline
+    # book/vendor/ (filled by scripts/build_book.py from node_modules) is copied into
+    # _build/html/_static/, so the pages load every script from the site itself.
+    # book/assets/ holds the book's own small scripts.
+    html_static_path: [vendor, assets]
+    html_theme_options:
+      # No top navbar: with pydata-sphinx-theme 0.17 it would hold a second search
+      # field above the one in the sidebar.
+      navbar_persistent: []
+    html_context:
+      # Light by default (the figures are drawn on white); the theme's script rejects
+      # its own empty default with a console error ("Got invalid theme mode").
+      default_mode: light
+    mathjax_path: mathjax/tex-mml-chtml.js
+    # The widget manager, its loader and where the loader finds it (book/assets/), for
+    # pages with ipywidgets (myst-nb adds these only to pages that carry widget state).
+    nb_ipywidgets_js:
+      require/require.js: {}
+      widgets-paths.js: {}
+      html-manager/embed-amd.js: {}

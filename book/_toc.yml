@@ -1,0 +1,28 @@
+# The book's pages, in reading order. tests/test_book.py opens every page listed here.
+# Entries go through the symlinks book/notebooks -> ../notebooks and
+# book/exercises -> ../exercises: a toc entry outside book/ is silently dropped.
+# Only the student versions of the exercises are listed; exercises/source/ (with the
+# solutions) and exercises/_build/ are excluded in _config.yml as well.
+format: jb-book
+root: intro
+parts:
+  - caption: The course
+    chapters:
+      - file: notebooks/00_idea
+      - file: notebooks/01_world
+      - file: notebooks/02_camera
+      - file: notebooks/03_selection
+      - file: notebooks/04_chimerge
+      - file: notebooks/05_qlearning
+      - file: notebooks/06_beyond
+  - caption: Exercises
+    chapters:
+      - file: exercises/01_stimulus
+      - file: exercises/02_selection
+      - file: exercises/03_pair_chi2
+      - file: exercises/04_chimerge
+      - file: exercises/05_qlearning
+      - file: exercises/06_blobs
+  - caption: Reference
+    chapters:
+      - file: references
