@@ -21,8 +21,8 @@ from berkeley._validate import as_finite_1d, check_int, check_real, check_unit_i
 N_CLASSES = 10  # the paper's ten stimulus classes, so ChiMerge has 10 - 1 = 9 degrees of freedom
 GAMMA = 0.9  # the paper's discount
 # 10 * s can land a hair below an integer by rounding (10 * 0.7 is fine, but a stimulus
-# computed another way might give 6.999999999999999); within this of a class boundary
-# counts as on it.
+# computed another way might give 6.999999999999999); 10 * s within this below an
+# integer counts as on it, i.e. s within 1e-10 below a class boundary.
 _BOUNDARY_TOLERANCE = 1e-9
 
 
@@ -66,7 +66,7 @@ def stimulus_classes(s: ArrayLike) -> np.ndarray:
     :func:`stimulus_class`); the result has the shape of ``s``.
 
     Class ``k`` is ``[(k - 1) / 10, k / 10)``; class 10 is ``[0.9, 1.0]``. The class is a
-    floor, not a rounding: 0.19 is class 2. Values within 1e-9 below a boundary count
+    floor, not a rounding: 0.19 is class 2. Values within 1e-10 below a boundary count
     as on it, so ``0.9 ** 1`` is class 10 and ``0.9 ** 2 = 0.81`` class 9 whatever the
     last bit of their floating-point value.
     """

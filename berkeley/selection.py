@@ -1,0 +1,292 @@
+"""Which visual feature matters? Correlation with the tactile stimulus, eq. (1).
+
+For each feature ``f_n`` the paper computes Pearson's r with the discounted stimulus,
+pooled over every step of every touch-ended series:
+
+.. math::
+
+    r_n = \\frac{\\sum_j (f_{n,j} - \\bar f_n)(s_j - \\bar s)}
+               {\\sqrt{\\sum_j (f_{n,j} - \\bar f_n)^2 \\sum_j (s_j - \\bar s)^2}}
+
+and keeps the features whose r passes a threshold (Table 3). It then drops f2 (red y)
+although its r (0.62) is the highest: its variance is only 2.9 (Table 2), so it barely
+changes along a series and cannot tell the steps of a series apart. That second,
+implicit criterion is made explicit here as the **variation** of a feature:
+
+- on a full dataset: the pooled within-series standard deviation,
+  ``sqrt(sum over series of sum_j (f_j - mean of its series)^2 / n)``, in the
+  feature's own units (pixels for a position, pixels^2 for an area): how far the
+  feature typically moves within one series;
+- on summary numbers (the paper's tables give only the overall variance): the overall
+  standard deviation ``sqrt(variance)``. It bounds the within-series one from above
+  (total sum of squares = within + between), so a feature rejected on the tables would
+  be rejected on the data too.
+
+A feature is selected when its r passes ``r_threshold`` (signed, ``r >= r_threshold``,
+as the paper selects on positive r; or ``mode="absolute"``, ``|r| >= r_threshold``) and
+its variation is at least ``min_variation`` (default 2.0 feature units: a blob that
+moves by less than about two pixels over a series cannot order its steps). On the
+paper's numbers this keeps f3 (variation 160) and rejects f2 (1.7), with r-threshold
+0.5. The notebook ``03_selection`` shows both tables.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from berkeley._validate import (
+    as_1d,
+    as_finite_1d,
+    as_finite_2d,
+    check_choice,
+    check_real,
+    check_same_length,
+)
+
+R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
+MIN_VARIATION = 2.0  # feature units (pixels): f2's sqrt(2.9) = 1.7 falls below
+MODES = ("signed", "absolute")
+
+
+def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
+    """Pearson's correlation coefficient of ``x`` and ``y``, eq. (1).
+
+    Parameters
+    ----------
+    x, y
+        Finite numbers, the same length, at least 2 of them.
+
+    Returns
+    -------
+    float
+        r in [-1, 1]; equals ``scipy.stats.pearsonr(x, y).statistic``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` or ``y`` is constant: r is undefined then (0 / 0), and this says so
+        rather than return NaN.
+    """
+    xs = as_finite_1d("x", x, min_length=2)
+    ys = as_finite_1d("y", y, min_length=2)
+    check_same_length(x=xs, y=ys)
+    for name, raw in (("x", xs), ("y", ys)):
+        if np.ptp(raw) == 0:
+            raise ValueError(f"{name} is constant ({raw[0]!r}): Pearson r is undefined")
+    dx, dy = xs - xs.mean(), ys - ys.mean()
+    # scale first so the products cannot overflow or underflow
+    dx, dy = dx / np.abs(dx).max(), dy / np.abs(dy).max()
+    r = float(np.dot(dx, dy) / math.sqrt(np.dot(dx, dx) * np.dot(dy, dy)))
+    return max(-1.0, min(1.0, r))
+
+
+def feature_variances(features: ArrayLike) -> np.ndarray:
+    """The variance of each column of ``features`` ``(n, k)`` (population, ``ddof=0``).
+
+    Table 2's quantity: over every step of every series.
+    """
+    return as_finite_2d("features", features).var(axis=0)
+
+
+def within_series_variation(features: ArrayLike, series: ArrayLike) -> np.ndarray:
+    """Pooled within-series standard deviation of each column of ``features``.
+
+    ``sqrt(sum_series sum_j (f_j - mean_series)^2 / n)``, in the feature's units: how
+    much the feature moves along one series, typically.
+    """
+    values = as_finite_2d("features", features)
+    ids = as_1d("series", series)
+    check_same_length(features=values, series=ids)
+    _, group = np.unique(ids, return_inverse=True)
+    sums = np.zeros((group.max() + 1, values.shape[1]))
+    np.add.at(sums, group, values)
+    means = sums / np.bincount(group)[:, None]
+    return np.sqrt(((values - means[group]) ** 2).mean(axis=0))
+
+
+@dataclass(frozen=True)
+class FeatureRow:
+    """One feature's line in the selection table."""
+
+    id: str
+    name: str
+    variance: float
+    r: float | None  # None: undefined (the feature is constant)
+    variation: float
+    selected: bool
+    reason: str
+
+
+@dataclass(frozen=True)
+class SelectionResult:
+    """The selection table: one :class:`FeatureRow` per feature, and the rule used."""
+
+    rows: tuple[FeatureRow, ...]
+    r_threshold: float
+    mode: str
+    min_variation: float
+
+    @property
+    def selected(self) -> list[str]:
+        """Ids of the selected features, in table order."""
+        return [row.id for row in self.rows if row.selected]
+
+    def to_records(self) -> list[dict[str, object]]:
+        """The table as a list of plain dicts (``pandas.DataFrame(result.to_records())``)."""
+        return [asdict(row) for row in self.rows]
+
+    def to_markdown(self) -> str:
+        """The table in Markdown: id, name, variance, r, variation, selected, why."""
+        lines = [
+            "| feature | name | variance | r | variation | selected | why |",
+            "|---|---|---:|---:|---:|:---:|---|",
+        ]
+        for row in self.rows:
+            r = "undefined" if row.r is None else f"{row.r:+.2f}"
+            mark = "yes" if row.selected else "no"
+            variance = f"{row.variance:.1f}" if row.variance >= 0.1 else f"{row.variance:.3g}"
+            lines.append(
+                f"| {row.id} | {row.name} | {variance} | {r} | "
+                f"{row.variation:.3g} | {mark} | {row.reason} |"
+            )
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.to_markdown()
+
+    def _repr_markdown_(self) -> str:
+        return self.to_markdown()
+
+
+def _decide(r: float | None, variation: float, rule: tuple[float, str, float]) -> tuple[bool, str]:
+    """``(selected, reason)`` of one feature; ``rule = (r_threshold, mode, min_variation)``."""
+    r_threshold, mode, min_variation = rule
+    if r is None:
+        return False, "constant: r undefined"
+    score, shown = (r, f"r = {r:+.2f}") if mode == "signed" else (abs(r), f"|r| = {abs(r):.2f}")
+    if score < r_threshold:
+        return False, f"{shown} < {r_threshold:g}"
+    if variation < min_variation:
+        return False, (
+            f"{shown} passes, but variation {variation:.3g} < {min_variation:g}: "
+            "almost no change along a series"
+        )
+    return True, f"{shown} >= {r_threshold:g} and variation {variation:.3g} >= {min_variation:g}"
+
+
+def _rule(r_threshold: float, mode: str, min_variation: float) -> tuple[float, str, float]:
+    check_choice("mode", mode, MODES)
+    r_threshold = check_real("r_threshold", r_threshold)
+    if not -1 <= r_threshold <= 1:
+        raise ValueError(f"r_threshold must be in [-1, 1], got {r_threshold!r}")
+    min_variation = check_real("min_variation", min_variation)
+    if min_variation < 0:
+        raise ValueError(f"min_variation must be >= 0, got {min_variation!r}")
+    return r_threshold, mode, min_variation
+
+
+def _ids_and_names(k: int, ids: Sequence[str] | None, names: Sequence[str] | None):
+    ids = [f"f{i + 1}" for i in range(k)] if ids is None else [str(i) for i in ids]
+    names = list(ids) if names is None else [str(n) for n in names]
+    for label, given in (("ids", ids), ("names", names)):
+        if len(given) != k:
+            raise ValueError(f"{label} must have one entry per feature ({k}), got {len(given)}")
+    return ids, names
+
+
+def select_features(
+    features: ArrayLike,
+    stimulus: ArrayLike,
+    series: ArrayLike,
+    *,
+    names: Sequence[str] | None = None,
+    ids: Sequence[str] | None = None,
+    r_threshold: float = R_THRESHOLD,
+    mode: str = "signed",
+    min_variation: float = MIN_VARIATION,
+) -> SelectionResult:
+    """Select features by correlation with the stimulus (eq. 1) and by variation.
+
+    Parameters
+    ----------
+    features
+        ``(n, k)``: every step of every series (rows), one column per feature.
+    stimulus
+        ``(n,)``: the discounted stimulus of each step (:func:`discounted_stimulus`).
+    series
+        ``(n,)``: the id of the series each step belongs to; r is pooled over all.
+    names, ids
+        Feature names and ids for the table (default ids ``f1, f2, ...``).
+    r_threshold, mode
+        Keep a feature when ``r >= r_threshold`` (``"signed"``, the paper's) or
+        ``|r| >= r_threshold`` (``"absolute"``).
+    min_variation
+        ... and its pooled within-series standard deviation is at least this (feature
+        units); see the module's docstring.
+
+    Returns
+    -------
+    SelectionResult
+        ``.rows`` (id, name, variance, r, variation, selected, reason), ``.selected``.
+    """
+    rule = _rule(r_threshold, mode, min_variation)
+    values = as_finite_2d("features", features)
+    s = as_finite_1d("stimulus", stimulus)
+    check_same_length(features=values, stimulus=s, series=as_1d("series", series))
+    ids, names = _ids_and_names(values.shape[1], ids, names)
+    variances = feature_variances(values)
+    variation = within_series_variation(values, series)
+    if np.ptp(s) == 0:
+        raise ValueError(f"stimulus is constant ({s[0]!r}): Pearson r is undefined")
+    rows = []
+    for n in range(values.shape[1]):
+        column = values[:, n]
+        r = None if np.ptp(column) == 0 else pearson_r(column, s)  # None: undefined
+        selected, reason = _decide(r, float(variation[n]), rule)
+        rows.append(
+            FeatureRow(
+                ids[n], names[n], float(variances[n]), r, float(variation[n]), selected, reason
+            )
+        )
+    return SelectionResult(tuple(rows), *rule)
+
+
+def select_from_summary(
+    r: Mapping[str, float | None],
+    variance: Mapping[str, float],
+    *,
+    names: Sequence[str] | None = None,
+    r_threshold: float = R_THRESHOLD,
+    mode: str = "signed",
+    min_variation: float = MIN_VARIATION,
+) -> SelectionResult:
+    """The same rule on summary numbers, e.g. the paper's Tables 3 (r) and 2 (variance).
+
+    The variation is ``sqrt(variance)``, an upper bound of the within-series one. ``r``
+    and ``variance`` map feature ids to numbers (``None`` for an undefined r), with the
+    same ids.
+
+    >>> from berkeley.paper import TABLE2, TABLE3
+    >>> select_from_summary(TABLE3, TABLE2).selected
+    ['f3']
+    """
+    rule = _rule(r_threshold, mode, min_variation)
+    if set(r) != set(variance):
+        raise ValueError(
+            f"r and variance must have the same feature ids: {sorted(r)} vs {sorted(variance)}"
+        )
+    ids, names = _ids_and_names(len(r), list(r), names)
+    rows = []
+    for i, name in zip(ids, names, strict=True):
+        v = check_real(f"variance[{i!r}]", variance[i])
+        if v < 0:
+            raise ValueError(f"variance[{i!r}] must be >= 0, got {v!r}")
+        ri = None if r[i] is None else check_real(f"r[{i!r}]", r[i])
+        selected, reason = _decide(ri, math.sqrt(v), rule)
+        rows.append(FeatureRow(i, name, v, ri, math.sqrt(v), selected, reason))
+    return SelectionResult(tuple(rows), *rule)
