@@ -34,12 +34,15 @@ LOCK_STAMP = NODE_MODULES / ".berkeley-lock-sha256"
 
 # What each page may load: (package folder in node_modules, what to copy, vendor folder).
 # MathJax is copied whole: its fonts and TeX extensions are fetched on demand. Each
-# package keeps its licence (LICENSE, or the package.json that names it).
+# package keeps its licence (LICENSE, or the package.json that names it). Left out:
+# source maps, and the manager's bundles the pages never load (embed-amd.js holds it all).
 ASSETS: tuple[tuple[str, tuple[str, ...], str], ...] = (
     ("mathjax", ("es5", "LICENSE"), "mathjax"),
     ("requirejs", ("require.js", "package.json"), "require"),
     ("@jupyter-widgets/html-manager", ("dist", "package.json"), "html-manager"),
 )
+
+UNUSED = shutil.ignore_patterns("*.map", "embed.js", "libembed-amd.js")
 
 
 def lock_digest() -> str:
@@ -72,7 +75,7 @@ def copy_assets() -> None:
                     source,
                     VENDOR / target,
                     dirs_exist_ok=True,
-                    ignore=shutil.ignore_patterns("*.map"),
+                    ignore=UNUSED,
                 )
             else:
                 (VENDOR / target).mkdir(parents=True, exist_ok=True)
