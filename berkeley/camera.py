@@ -1,0 +1,377 @@
+"""The robot's forward camera: a pinhole model drawn with OpenCV polygons (Figure 2).
+
+The paper's robot sees the field through one forward camera; section 4.1 reads nine
+colour-blob features off its images (:mod:`berkeley.features`). The paper gives no camera
+model, so this module fixes one, with every number in :class:`berkeley.config.CameraConfig`.
+
+The model
+---------
+The camera sits ``camera.forward`` ahead of the robot's centre along its heading
+``theta``, ``camera.height`` above the ground, and is pitched down by ``camera.tilt_deg``
+(no roll). It is an ideal pinhole with square pixels: a point at camera coordinates
+``(X, Y, Z)`` (X right, Y down, Z along the optical axis) lands on pixel
+
+.. math::
+
+    u = c_x + f X / Z, \\qquad v = c_y + f Y / Z,
+
+with the principal point at the image centre, ``c_x = (W - 1) / 2``, ``c_y = (H - 1) / 2``
+(pixel centres sit at integer coordinates, the top-left pixel's centre at ``(0, 0)``),
+and focal length ``f = (W / 2) / tan(hfov / 2)`` pixels (:attr:`CameraConfig.focal_px`).
+
+Defaults (``CameraConfig()``): 160 x 120 pixels, horizontal field of view 90 deg, so
+``f = 80`` px, vertical field of view ``2 atan(60 / 80) = 73.7`` deg, principal point
+``(79.5, 59.5)``. The camera is 0.20 m high and 0.15 m ahead of the centre (the robot's
+front edge), tilted 15 deg down: the horizon lies on row ``c_y - f tan(tilt) = 38.1``,
+and the nearest ground it sees is ``0.20 / tan(15 + 36.9 deg) = 0.16`` m ahead of it.
+
+How it draws
+------------
+The room is a convex box open at the top, and the camera is inside it, so every ray of
+sight leaves through exactly one of: the green floor, the open top (colour
+``BACKGROUND``), or one of the four white walls. The renderer therefore fills the image
+white, paints the goals on it (coloured panels on the short walls), then the projections
+of the open top and of the floor, then the red ball, which stands inside the room in
+front of everything. No two of these overlap except the ball, so painter's order is exact.
+
+Each face is clipped in 3-D against the four planes of the view frustum (Sutherland and
+Hodgman's polygon clipping), which also removes everything behind the camera, projected,
+and filled with ``cv2.fillConvexPoly`` in fixed point (``shift`` = 8 fractional bits) for
+sub-pixel accuracy. Edges are not antialiased, so every pixel has exactly one of the
+scene's colours.
+
+The ball's outline is the exact conic: the image of the circle where the cone of rays
+from the camera touches the sphere. It is drawn as that circle sampled at 64 points
+(every vertex lies on the exact conic; the polygon's radius is scaled so that its area
+equals the circle's). The same code covers a ball half beside the camera, whose outline
+is no longer an ellipse. A ball behind the camera is not drawn; a camera inside the ball
+sees only red.
+
+If the robot's centre is so close to a wall that the camera would sit in or behind it
+(pymunk lets bodies overlap by ``physics.collision_slop``), the camera is moved back to
+1 mm inside the field: a real camera cannot see through the wall it touches.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import cv2
+import numpy as np
+
+from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
+
+_SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
+_CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
+_BALL_VERTICES = 32  # vertices of the polygon that draws the ball's outline
+_WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
+
+# The unit circle as a polygon for the ball's outline, its radius scaled so that its area
+# is the circle's (a regular n-gon of radius rho has area (n / 2) rho^2 sin(2 pi / n)).
+_PHI = 2 * np.pi * np.arange(_BALL_VERTICES) / _BALL_VERTICES
+_AREA_SCALE = math.sqrt(2 * math.pi / (_BALL_VERTICES * math.sin(2 * math.pi / _BALL_VERTICES)))
+_UNIT_CIRCLE = _AREA_SCALE * np.column_stack((np.cos(_PHI), np.sin(_PHI)))
+
+Polygon = list[tuple[float, float, float]]
+
+
+def _as_floats(value: Sequence[float], n: int, name: str) -> tuple[float, ...]:
+    """``value`` as a tuple of ``n`` finite floats, or a ``ValueError`` naming it."""
+    try:
+        out = tuple(float(v) for v in value)
+    except (TypeError, ValueError):
+        out = ()
+    if len(out) != n or not all(math.isfinite(v) for v in out):
+        raise ValueError(f"{name} must be {n} finite numbers, got {value!r}")
+    return out
+
+
+def clip_polygon(polygon: Polygon, planes: Sequence[Sequence[float]]) -> Polygon:
+    """Clip a convex 3-D polygon to the half-spaces ``a x + b y + c z >= 0``.
+
+    Sutherland and Hodgman's algorithm: walk around the polygon once per plane, keep
+    the vertices inside, and put a new vertex where an edge crosses the plane. Plain
+    Python, because the polygons are small (a few vertices) and numpy's per-call cost
+    would dominate.
+
+    Parameters
+    ----------
+    polygon : list of (x, y, z)
+        Vertices in order around a convex polygon.
+    planes : sequence of (a, b, c)
+        Inward normals of planes through the origin.
+
+    Returns
+    -------
+    list of (x, y, z)
+        The clipped polygon, empty if nothing is left.
+    """
+    for a, b, c in planes:
+        d = [a * x + b * y + c * z for x, y, z in polygon]
+        if not d or min(d) >= 0:  # nothing left, or nothing to cut by this plane
+            continue
+        if max(d) < 0:
+            return []
+        kept = []
+        (px, py, pz), dp = polygon[-1], d[-1]
+        for (qx, qy, qz), dq in zip(polygon, d, strict=True):
+            if (dp >= 0) != (dq >= 0):  # the edge p -> q crosses: cut it where d = 0
+                t = dp / (dp - dq)
+                kept.append((px + t * (qx - px), py + t * (qy - py), pz + t * (qz - pz)))
+            if dq >= 0:
+                kept.append((qx, qy, qz))
+            px, py, pz, dp = qx, qy, qz, dq
+        polygon = kept
+    return polygon
+
+
+class Camera:
+    """The robot's forward pinhole camera (see the module docstring for the model).
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world; ``config.camera`` gives resolution, intrinsics and mounting,
+        ``config.field`` the room it looks at, ``config.ball`` the ball's radius.
+
+    Examples
+    --------
+    >>> from berkeley.config import WorldConfig
+    >>> camera = Camera(WorldConfig())
+    >>> camera.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape
+    (120, 160, 3)
+    """
+
+    def __init__(self, config: WorldConfig) -> None:
+        if not isinstance(config, WorldConfig):
+            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
+        cam, field = config.camera, config.field
+        if cam.height >= field.wall_height:
+            raise ValueError(
+                f"config.camera.height must be < config.field.wall_height = "
+                f"{field.wall_height} m (the camera looks out from inside the walls), "
+                f"got {cam.height!r}"
+            )
+        self.config = config
+        self.width_px = cam.width_px
+        self.height_px = cam.height_px
+        self.focal_px = cam.focal_px
+        self.principal_point = ((cam.width_px - 1) / 2, (cam.height_px - 1) / 2)
+        tilt = math.radians(cam.tilt_deg)
+        self._cos_tilt, self._sin_tilt = math.cos(tilt), math.sin(tilt)
+        self._draw_planes = self._frustum(_CLIP_MARGIN_PX)
+        self._view_planes = self._frustum(0.0)
+        # camera frame -> (u * 2^shift * Z, v * 2^shift * Z, Z, distances to the planes)
+        one, (cx, cy) = 1 << _SHIFT, self.principal_point
+        intrinsics = [
+            [one * self.focal_px, 0, one * cx],
+            [0, one * self.focal_px, one * cy],
+            [0, 0, 1],
+        ]
+        self._project_and_test = np.array(intrinsics + self._draw_planes, dtype=float).T
+        self._walls = np.empty((cam.height_px, cam.width_px, 3), np.uint8)
+        self._walls[:] = WHITE
+        self._corners, self._faces = self._room_faces()
+
+    # ----------------------------------------------------------------- geometry
+
+    def _frustum(self, margin_px: float) -> list[tuple[float, float, float]]:
+        """Inward normals of the four side planes of the view frustum, camera frame."""
+        f = self.focal_px
+        half_w = self.width_px / 2 + margin_px
+        half_h = self.height_px / 2 + margin_px
+        # e.g. the left plane: u - c_x >= -half_w  <=>  f X + half_w Z >= 0
+        return [(f, 0.0, half_w), (-f, 0.0, half_w), (0.0, f, half_h), (0.0, -f, half_h)]
+
+    def _room_faces(self) -> tuple[np.ndarray, list[tuple[slice, tuple[int, int, int]]]]:
+        """The faces drawn over the white walls, in painter's order.
+
+        Returns the corners of all faces as one (n, 3) world array, so one matrix product
+        moves them all into the camera frame, and per face its rows and its colour.
+        """
+        field = self.config.field
+        length, width, top = field.length, field.width, field.wall_height
+        corners: list[list[float]] = []
+        faces = []
+
+        def add(polygon: list[list[float]], colour: tuple[int, int, int]) -> None:
+            faces.append((slice(len(corners), len(corners) + len(polygon)), colour))
+            corners.extend(polygon)
+
+        if field.goals:
+            y0, y1, z = (
+                (width - field.goal_width) / 2,
+                (width + field.goal_width) / 2,
+                field.goal_height,
+            )
+            add([[0, y0, 0], [0, y1, 0], [0, y1, z], [0, y0, z]], BLUE)
+            add([[length, y0, 0], [length, y1, 0], [length, y1, z], [length, y0, z]], YELLOW)
+        add([[0, 0, top], [length, 0, top], [length, width, top], [0, width, top]], BACKGROUND)
+        add([[0, 0, 0], [length, 0, 0], [length, width, 0], [0, width, 0]], GREEN)  # floor last
+        return np.array(corners, dtype=float), faces
+
+    def frame(self, pose: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        """The camera's position and orientation for a robot pose.
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's centre (m) and heading (rad, counter-clockwise from +x).
+
+        Returns
+        -------
+        origin : ndarray, shape (3,)
+            The camera's centre in world coordinates (m), clamped 1 mm inside the walls.
+        rotation : ndarray, shape (3, 3)
+            Rows are the camera's X (right), Y (down) and Z (optical axis) axes in world
+            coordinates, so ``rotation @ (p - origin)`` is ``p`` in the camera frame.
+        """
+        x, y, theta = _as_floats(pose, 3, "pose")
+        cam, field = self.config.camera, self.config.field
+        c, s = math.cos(theta), math.sin(theta)
+        ct, st = self._cos_tilt, self._sin_tilt
+        x = min(max(x + cam.forward * c, _WALL_CLEARANCE), field.length - _WALL_CLEARANCE)
+        y = min(max(y + cam.forward * s, _WALL_CLEARANCE), field.width - _WALL_CLEARANCE)
+        rotation = [
+            [s, -c, 0.0],  # X: to the robot's right
+            [-st * c, -st * s, -ct],  # Y: down in the image
+            [ct * c, ct * s, -st],  # Z: the heading, pitched down by the tilt
+        ]
+        return np.array([x, y, cam.height]), np.array(rotation)
+
+    def project(self, pose: Sequence[float], points: np.ndarray) -> np.ndarray:
+        """Pixel coordinates of world points seen from ``pose`` (pinhole, no clipping).
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's pose.
+        points : array_like, shape (3,) or (n, 3)
+            World points (x, y, z) in metres.
+
+        Returns
+        -------
+        ndarray, shape (2,) or (n, 2)
+            ``(u, v)`` per point: image x right, y down, pixel centres at integers.
+            Points on or behind the camera's image plane (``Z <= 0``) give NaN; points
+            in front but outside the image give coordinates outside it.
+        """
+        pts = np.asarray(points, dtype=float)
+        if pts.shape[-1:] != (3,) or pts.ndim not in (1, 2) or not np.isfinite(pts).all():
+            raise ValueError(
+                f"points must be finite world points of shape (3,) or (n, 3), got shape {pts.shape}"
+            )
+        origin, rotation = self.frame(pose)
+        cam_xyz = (pts.reshape(-1, 3) - origin) @ rotation.T
+        z = cam_xyz[:, 2:]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uv = self.focal_px * cam_xyz[:, :2] / z + self.principal_point
+        uv[z[:, 0] <= 0] = np.nan
+        return uv.reshape(pts.shape[:-1] + (2,))
+
+    def ground_footprint(self, pose: Sequence[float]) -> np.ndarray:
+        """The part of the floor inside the image, as a world polygon.
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's pose.
+
+        Returns
+        -------
+        ndarray, shape (n, 2)
+            Vertices (x, y) in metres of the convex polygon of floor the camera sees
+            (the green region of :meth:`render`); shape (0, 2) if it sees none.
+        """
+        origin, rotation = self.frame(pose)
+        floor = self._corners[self._faces[-1][0]]
+        seen = clip_polygon(((floor - origin) @ rotation.T).tolist(), self._view_planes)
+        return (np.array(seen, dtype=float).reshape(-1, 3) @ rotation + origin)[:, :2]
+
+    # ------------------------------------------------------------------ drawing
+
+    def _fill(self, image: np.ndarray, polygon: Polygon, colour: tuple[int, int, int]) -> None:
+        """Clip a convex polygon (camera frame) to the frustum, project it, fill it."""
+        polygon = clip_polygon(polygon, self._draw_planes)
+        if len(polygon) < 3:
+            return
+        f, (cx, cy), one = self.focal_px, self.principal_point, 1 << _SHIFT
+        fixed = [
+            (round((cx + f * x / z) * one), round((cy + f * y / z) * one)) for x, y, z in polygon
+        ]
+        cv2.fillConvexPoly(image, np.array(fixed, np.int32), colour, cv2.LINE_8, _SHIFT)
+
+    def _ball_outline(self, centre: Sequence[float]) -> np.ndarray:
+        """The circle along which the cone of sight touches the ball, camera frame.
+
+        For a sphere of radius ``r`` whose centre ``c`` is at distance ``D`` from the
+        camera, the rays that graze it touch it along a circle of radius
+        ``r sqrt(D^2 - r^2) / D`` centred at ``(1 - r^2 / D^2) c``, in the plane
+        perpendicular to ``c``. Its image is the ball's exact outline.
+
+        Returns
+        -------
+        ndarray, shape (_BALL_VERTICES, 3)
+            The circle as an area-preserving polygon.
+        """
+        r = self.config.ball.radius
+        x, y, z = centre
+        dist = math.sqrt(x * x + y * y + z * z)
+        # e1 = centre x (0, 1, 0), normalised: horizontal in the image for a ball ahead,
+        # so the polygon is mirror-symmetric about the image column through the ball
+        # (fall back to (1, 0, 0) if the ball is straight above or below the camera)
+        e1 = (-z, 0.0, x) if x * x + z * z > 1e-12 * dist * dist else (0.0, z, -y)
+        norm = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+        e1 = (e1[0] / norm, e1[1] / norm, e1[2] / norm)
+        e2 = (  # (centre / dist) x e1
+            (y * e1[2] - z * e1[1]) / dist,
+            (z * e1[0] - x * e1[2]) / dist,
+            (x * e1[1] - y * e1[0]) / dist,
+        )
+        radius = r * math.sqrt(dist * dist - r * r) / dist
+        shrink = 1 - r * r / (dist * dist)
+        middle = np.array([x * shrink, y * shrink, z * shrink])
+        return middle + _UNIT_CIRCLE @ (radius * np.array([e1, e2]))
+
+    def _draw_ball(self, image: np.ndarray, centre: Sequence[float]) -> None:
+        """Paint the ball whose centre is at ``centre`` (camera frame)."""
+        x, y, z = centre
+        if x * x + y * y + z * z <= self.config.ball.radius**2:  # camera inside the ball
+            image[:] = RED
+            return
+        outline = self._ball_outline(centre)
+        # one product gives each vertex's fixed-point pixel coordinates (homogeneous)
+        # and its distances to the four frustum planes
+        projected = outline @ self._project_and_test
+        if projected[:, 3:].min() >= 0:  # wholly inside the image: no clipping needed
+            fixed = np.rint(projected[:, :2] / projected[:, 2:3]).astype(np.int32)
+            cv2.fillConvexPoly(image, fixed, RED, cv2.LINE_8, _SHIFT)
+        else:
+            self._fill(image, outline.tolist(), RED)
+
+    def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """The camera image at a robot pose with the ball at ``ball_xy``.
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's centre (m) and heading (rad).
+        ball_xy : (x, y)
+            The ball's centre on the ground (m); it rests on the floor, so its centre is
+            ``ball.radius`` high.
+
+        Returns
+        -------
+        ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
+            BGR image. The same arguments always give the same image.
+        """
+        bx, by = _as_floats(ball_xy, 2, "ball_xy")
+        origin, rotation = self.frame(pose)
+        image = self._walls.copy()  # white: whatever the faces below leave is a wall
+        corners = ((self._corners - origin) @ rotation.T).tolist()
+        for rows, colour in self._faces:
+            self._fill(image, corners[rows], colour)
+        ball = rotation @ (np.array([bx, by, self.config.ball.radius]) - origin)
+        self._draw_ball(image, ball.tolist())
+        return image
