@@ -21,9 +21,23 @@ centre of rotation. The motors are a *guide*: a kinematic pymunk body placed at 
 centre and spinning at the action's turn rate (or, for a straight action, sliding at its
 speed), tied to the robot by a pivot joint and a gear joint. The joints only match
 velocities (``max_bias = 0``, they never pull the robot back onto the plan) and have a
-bounded force (``motor_force``), so the contact solver lets the robot push the light
-ball aside while the static walls stop it, and nothing overlaps. The motion is then
-integrated in ``physics.substeps`` pymunk steps with no Python work per step.
+bounded force (:func:`motor_force`), so the contact solver lets the robot push the
+light ball aside while the static walls stop it. The motion is then integrated in
+``physics.substeps`` pymunk steps with no Python work per step. Robot-wall contacts are
+inelastic (the motors hold the robot against the wall; it does not bounce).
+
+The guide plans in field coordinates from the pose at the start of the motion. If a
+wall turns the robot during a motion, the robot keeps the planned velocities until the
+motion ends (it slides a little, like a robot whose wheels slip); every motion is planned
+afresh from the actual pose, and a wall touch sets off the reflex anyway.
+
+Contacts are discrete, as in any stepped simulation: shapes are found touching after
+they have moved into each other, so an overlap of up to one substep's travel (2.5 cm at
+the defaults) can be seen right after a hit; the solver then pushes them apart. The walls
+are far thicker than anything moves in a substep (checked by ``WorldConfig``), so nothing
+tunnels through them. A ball wedged between robot and wall needs
+``physics.iterations`` (50) solver iterations to hold the 33-times-heavier robot within
+that bound.
 
 pymunk moves bodies *before* it solves contacts and joints, so a new velocity must pass
 the solver before it moves the robot: every motion starts with one substep in which the
@@ -39,7 +53,9 @@ A pymunk collision callback (``Space.on_collision``, ``pre_solve``) sees each
 robot-ball and robot-wall contact in every substep in which the shapes touch, before
 the solver pushes them apart, so a touch registers before the ball is pushed away.
 Each contact's points on the robot's outline are mapped to sensors by
-:class:`~berkeley.bumper.Bumper`. A sensor fires only from such a contact.
+:class:`~berkeley.bumper.Bumper`. A sensor fires only from such a contact, and only from
+points where the shapes touch or overlap. :attr:`World.touches` keeps every contact of
+the last step with the poses at that moment, for tests and notebooks.
 
 The wall reflex
 ---------------
@@ -61,7 +77,9 @@ from berkeley.bumper import Bumper, Pose, Touch, to_robot_frame
 from berkeley.config import DEFAULT, WorldConfig
 from berkeley.robot import Motion, action_motion, reflex_motions
 
-# The ball "gave way" when it moved further than this during the step (Table 1).
+# The touched ball "gave way" (Table 1) when it moved further than this during the step,
+# or was left moving this far per substep (a touch in the step's last substep has set it
+# moving, but pymunk moves it only in the next step).
 GIVE_WAY = 1e-3  # m
 # Candidate ball positions drawn at once in a placement by rejection sampling.
 _CANDIDATES = 64
@@ -325,7 +343,10 @@ class World:
             for part in reflex_motions(self.config.robot, self._need_rng()):
                 self._run(part)
         ball_sensors, wall_sensors = self._sensor_masks()
-        moved = math.dist(ball_before, self.ball_xy)
+        moved = max(
+            math.dist(ball_before, self.ball_xy),
+            abs(self._ball_body.velocity) * self._max_dt,
+        )
         return StepResult(
             action=int(action),
             ball_sensors=ball_sensors,
@@ -382,7 +403,7 @@ class World:
         points = [
             to_robot_frame(pose, point.point_a)
             for point in arbiter.contact_point_set.points
-            if point.distance <= 0.0  # touching or overlapping: never a near miss
+            if point.distance <= 0.0  # touching or overlapping (pymunk reports no other)
         ]
         fired = self.bumper.fired(points)
         if fired is not None:

@@ -255,6 +255,13 @@ def test_the_ball_gives_way_the_wall_does_not(world: World, centre_pose, ball_to
     assert math.dist(world.pose[:2], free[:2]) < 0.01
 
 
+def test_a_ball_hit_at_the_end_of_the_step_gave_way(world: World, centre_pose, ball_touching):
+    # a3 drives 0.2 m: a ball 0.19 m ahead is hit in the step's last substep
+    world.place(centre_pose, ball_touching(world.config, centre_pose, 0.0, gap=0.19))
+    result = world.step(2)
+    assert result.touched_ball and result.ball_gave_way
+
+
 def test_ball_wedged_against_a_wall_holds_the_robot(world: World) -> None:
     """Overlaps stay below one substep's travel: discrete contacts, solved, no tunnelling."""
     config = world.config
