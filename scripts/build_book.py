@@ -106,14 +106,14 @@ def build() -> int:
     ensure_node_modules()
     copy_assets()
     warm_matplotlib()
+    shutil.rmtree(REPORTS, ignore_errors=True)  # only this build's failures are listed
     command = [jupyter_book(), "build", "-W", "--keep-going", "--all", "book"]
     print("build_book:", " ".join(command[1:]), flush=True)
     code = subprocess.run(command, cwd=REPO).returncode
     if code != 0:
         reports = sorted(REPORTS.rglob("*.log")) if REPORTS.is_dir() else []
-        print(f"build_book: FAILED (exit {code}); reports of failing cells: {REPORTS}")
-        for report in reports:
-            print(f"  {report}")
+        print(f"build_book: FAILED (exit {code}); the warnings above say why")
+        print(f"build_book: reports of failing cells go to {REPORTS}/", *reports, sep="\n  ")
     else:
         print(f"build_book: done, open {BOOK / '_build' / 'html' / 'index.html'}")
     return code
