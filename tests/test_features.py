@@ -1,0 +1,177 @@
+"""The blob features f1..f9 (berkeley.features), on images whose answer is known.
+
+Synthetic images are painted with numpy slicing, never with the code under test, and
+their centroids and areas are worked out by hand (or by numpy's own index arithmetic).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from berkeley.camera import Camera
+from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
+from berkeley.features import (
+    FEATURE_IDS,
+    FEATURE_NAMES,
+    TOLERANCE,
+    blob_features,
+    blob_features_batch,
+    feature_table,
+)
+
+
+def canvas(height: int = 120, width: int = 160) -> np.ndarray:
+    image = np.empty((height, width, 3), np.uint8)
+    image[:] = BACKGROUND
+    return image
+
+
+def test_ids_and_names_follow_the_paper():
+    assert FEATURE_IDS == tuple(f"f{i}" for i in range(1, 10))
+    assert FEATURE_NAMES[:3] == ("red x", "red y", "red area")
+    assert FEATURE_NAMES[3:6] == ("green x", "green y", "green area")
+    assert FEATURE_NAMES[6:] == ("white x", "white y", "white area")
+
+
+def test_rectangles_give_hand_computed_centroids_and_areas():
+    image = canvas()
+    image[10:20, 40:44] = RED  # rows 10..19, columns 40..43
+    image[100:120, 0:160] = GREEN  # the bottom 20 rows
+    image[0:2, 150:160] = WHITE  # a 2 x 10 strip, top right
+    expected = [
+        41.5, 14.5, 40.0,  # red: (40 + 43) / 2, (10 + 19) / 2, 10 * 4
+        79.5, 109.5, 3200.0,  # green: (0 + 159) / 2, (100 + 119) / 2, 20 * 160
+        154.5, 0.5, 20.0,  # white
+    ]  # fmt: skip
+    assert blob_features(image).tolist() == expected
+
+
+def test_one_colour_in_two_places_is_one_region():
+    image = canvas()
+    image[0:2, 0:2] = WHITE  # 4 pixels with centroid (0.5, 0.5)
+    image[10:12, 20:24] = WHITE  # 8 pixels with centroid (21.5, 10.5)
+    x, y, area = blob_features(image)[6:]
+    assert (x, y, area) == ((4 * 0.5 + 8 * 21.5) / 12, (4 * 0.5 + 8 * 10.5) / 12, 12.0)
+
+
+def test_a_disc_is_centred_on_its_centre():
+    yy, xx = np.mgrid[:120, :160]
+    disc = (xx - 70) ** 2 + (yy - 40) ** 2 <= 15**2
+    image = canvas()
+    image[disc] = RED
+    assert blob_features(image)[:3].tolist() == [70.0, 40.0, float(disc.sum())]
+
+
+def test_absent_colours_read_as_the_image_centre_with_area_zero():
+    image = canvas(7, 5)  # H = 7, W = 5: the centre is ((5 - 1) / 2, (7 - 1) / 2)
+    assert blob_features(image).tolist() == [2.0, 3.0, 0.0] * 3
+    image[0, 0] = GREEN
+    assert blob_features(image).tolist() == [2.0, 3.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 0.0]
+
+
+def test_goal_and_background_colours_are_no_feature():
+    image = canvas()
+    image[:40] = BLUE
+    image[40:80] = YELLOW
+    assert blob_features(image)[2::3].tolist() == [0.0, 0.0, 0.0]
+
+
+def test_noise_within_the_tolerance_changes_nothing():
+    image = canvas()
+    image[30:60, 20:90] = RED
+    image[60:, :] = GREEN
+    image[:30, 100:] = WHITE
+    clean = blob_features(image)
+    rng = np.random.default_rng(3)
+    noise = rng.integers(-TOLERANCE, TOLERANCE + 1, size=image.shape)
+    noisy = np.clip(image.astype(int) + noise, 0, 255).astype(np.uint8)
+    assert np.array_equal(blob_features(noisy), clean)
+    # JPEG at quality 90 blurs only the regions' edges: less is lost than their perimeters
+    _, jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 90])
+    decoded = blob_features(cv2.imdecode(jpeg, cv2.IMREAD_COLOR))
+    perimeters = np.array([2 * (30 + 70), 160, 2 * (30 + 60)])
+    assert (np.abs(decoded[2::3] - clean[2::3]) < perimeters / 2).all()
+    np.testing.assert_allclose(decoded[[0, 1, 3, 4, 6, 7]], clean[[0, 1, 3, 4, 6, 7]], atol=0.5)
+
+
+def test_a_blend_of_two_scene_colours_belongs_to_neither():
+    image = canvas(4, 4)
+    for k, (a, b) in enumerate([(RED, WHITE), (GREEN, WHITE), (RED, GREEN), (GREEN, BACKGROUND)]):
+        image[k, :] = ((np.array(a) + np.array(b)) // 2).astype(np.uint8)
+    assert blob_features(image)[2::3].tolist() == [0.0, 0.0, 0.0]
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(1, 40),
+    st.integers(1, 60),
+    st.integers(0, 80),
+    st.integers(0, 100),
+    st.sampled_from([0, 1, 2]),
+)
+def test_any_rectangle_matches_numpy_index_means(h, w, top, left, colour):
+    image = canvas()
+    image[top : top + h, left : left + w] = (RED, GREEN, WHITE)[colour]
+    rows, cols = np.nonzero((image == (RED, GREEN, WHITE)[colour]).all(axis=2))
+    got = blob_features(image)[3 * colour : 3 * colour + 3]
+    np.testing.assert_allclose(got, [cols.mean(), rows.mean(), rows.size], rtol=1e-12)
+
+
+def test_rendered_images_agree_with_inrange_and_moments():
+    # the classic OpenCV recipe, on exact colours, as an independent implementation
+    camera = Camera(WorldConfig())
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        pose = (rng.uniform(0.3, 2.7), rng.uniform(0.3, 2.1), rng.uniform(-np.pi, np.pi))
+        image = camera.render(pose, (rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.2)))
+        expected = []
+        for colour in (RED, GREEN, WHITE):
+            m = cv2.moments(cv2.inRange(image, colour, colour), binaryImage=True)
+            area = m["m00"]
+            expected += [m["m10"] / area, m["m01"] / area, area] if area else [79.5, 59.5, 0.0]
+        np.testing.assert_allclose(blob_features(image), expected, rtol=1e-12)
+
+
+def test_batch_equals_one_by_one_and_views_are_accepted():
+    camera = Camera(WorldConfig())
+    images = np.stack([camera.render((1.0, 1.2, t), (2.0, 1.0)) for t in (0.0, 0.5, 3.0)])
+    batch = blob_features_batch(images)
+    assert batch.shape == (3, 9)
+    for image, row in zip(images, batch, strict=True):
+        assert np.array_equal(blob_features(image), row)
+    view = images[0][:, ::2]  # a non-contiguous view
+    assert np.array_equal(blob_features(view), blob_features(np.ascontiguousarray(view)))
+
+
+def test_feature_table_pairs_ids_names_and_values():
+    table = feature_table(np.arange(9.0))
+    assert table[0] == ("f1", "red x", 0.0)
+    assert table[8] == ("f9", "white area", 8.0)
+    with pytest.raises(ValueError, match="values"):
+        feature_table([1.0, 2.0])
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        np.zeros((120, 160, 3)),  # float64
+        np.zeros((120, 160), np.uint8),  # grey
+        np.zeros((120, 160, 4), np.uint8),  # BGRA
+        np.zeros((0, 160, 3), np.uint8),  # empty
+        [[[0, 0, 255]]],  # a list
+    ],
+)
+def test_bad_images_are_refused_naming_the_argument(bad):
+    with pytest.raises(
+        ValueError, match=r"image_bgr must be a uint8 BGR array of shape \(H, W, 3\)"
+    ):
+        blob_features(bad)
+
+
+def test_bad_batches_are_refused_naming_the_argument():
+    with pytest.raises(ValueError, match=r"images .*\(N, H, W, 3\)"):
+        blob_features_batch(np.zeros((120, 160, 3), np.uint8))
