@@ -9,10 +9,11 @@ since the last event; it ends
   and so on (section 3.1). The ball is then put at a new random place (the robot stays
   where it is) and the next series begins;
 - with a **wall touch**: the robot's wall reflex backs it off and turns it (see
-  :mod:`berkeley.world`), and the series is *discarded*: it ended in a stimulus that
-  says "heavy, does not give way" (Table 1), not "ball". Keeping its steps as if they
-  led to nothing would teach the robot that looking at walls is far from the ball;
-  dropping them is the choice the paper's numbers fit best (notebook 06 shows both).
+  :mod:`berkeley.world`). With ``wall_policy="discard"`` (the default) the series is
+  dropped: it ended in a stimulus that says "heavy, does not give way" (Table 1), not
+  "ball", so its frames say nothing about the distance to the ball. With
+  ``wall_policy="keep"`` the series simply goes on after the reflex until the ball is
+  touched (notebook 06 compares the two).
 
 Row j of the dataset is the frame seen *before* action j of a touch-ended series, so the
 row with ``steps_before_touch == 0`` is the last view before the touch.
@@ -45,6 +46,7 @@ from berkeley.world import World
 PAPER_ACTIONS = 58_223  # section 4.1
 GAMMA = 0.9  # the discount of the tactile stimulus, s_t = 0.9^t
 LIVES = 8  # independent worlds the actions are split across (fixed: results never depend on n_jobs)
+WALL_POLICIES = ("discard", "keep")
 
 
 @dataclass(frozen=True)
@@ -154,6 +156,7 @@ def run_experiment(
     seed: int = 0,
     config: WorldConfig | None = None,
     n_jobs: int | None = None,
+    wall_policy: str = "discard",
     use_cache: bool = True,
     progress: bool = False,
 ) -> Dataset:
@@ -166,6 +169,7 @@ def run_experiment(
     config : the world; the built-in default if None.
     n_jobs : parallel workers for the lives (default: the machine's cores, at most
         ``LIVES``). Changes the speed only.
+    wall_policy : "discard" (a wall touch ends and drops the series) or "keep".
     use_cache : reuse (and write) the cached result for these exact parameters.
     progress : show a tqdm bar over the lives.
     """
@@ -173,41 +177,56 @@ def run_experiment(
         raise ValueError(f"n_actions must be an int >= {LIVES}, got {n_actions!r}")
     if not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
+    if wall_policy not in WALL_POLICIES:
+        raise ValueError(f"wall_policy must be one of {WALL_POLICIES}, got {wall_policy!r}")
     config = config or WorldConfig()
-    params = _params(int(n_actions), int(seed), config)
+    params = _params(int(n_actions), int(seed), config, wall_policy)
     if use_cache and (hit := cache.load("experiment", params)) is not None:
         return Dataset.from_arrays(hit)
-    dataset = _run_lives(int(n_actions), int(seed), config, n_jobs, progress)
+    dataset = _run_lives(int(n_actions), int(seed), config, wall_policy, n_jobs, progress)
     if use_cache:
         cache.save("experiment", params, dataset.to_arrays())
     return dataset
 
 
-def _params(n_actions: int, seed: int, config: WorldConfig) -> dict[str, Any]:
+def _params(n_actions: int, seed: int, config: WorldConfig, wall_policy: str) -> dict[str, Any]:
     return {
         "n_actions": n_actions,
         "seed": seed,
         "lives": LIVES,
         "gamma": GAMMA,
-        "wall_policy": "discard",
+        "wall_policy": wall_policy,
         "world": config.to_dict(),
     }
 
 
 def _run_lives(
-    n_actions: int, seed: int, config: WorldConfig, n_jobs: int | None, progress: bool
+    n_actions: int,
+    seed: int,
+    config: WorldConfig,
+    wall_policy: str,
+    n_jobs: int | None,
+    progress: bool,
 ) -> Dataset:
     shares = np.full(LIVES, n_actions // LIVES)
     shares[: n_actions % LIVES] += 1
     seeds = np.random.SeedSequence(seed).spawn(LIVES)
     jobs = n_jobs or min(LIVES, os.cpu_count() or 1)
-    tasks = (delayed(run_life)(int(k), s, config) for k, s in zip(shares, seeds, strict=True))
+    tasks = (
+        delayed(run_life)(int(k), s, config, wall_policy)
+        for k, s in zip(shares, seeds, strict=True)
+    )
     results = Parallel(n_jobs=jobs, return_as="generator")(tasks)
     lives = list(tqdm(results, total=LIVES, desc="lives", disable=not progress))
     return _pool(lives, n_actions, config.robot.n_sensors)
 
 
-def run_life(n_actions: int, seed: np.random.SeedSequence | int, config: WorldConfig) -> dict:
+def run_life(
+    n_actions: int,
+    seed: np.random.SeedSequence | int,
+    config: WorldConfig,
+    wall_policy: str = "discard",
+) -> dict:
     """One world's random walk: ``n_actions`` actions, touch-ended series kept.
 
     Returns a dict of per-series lists (features, actions, poses, balls, sensors) and
@@ -233,7 +252,8 @@ def run_life(n_actions: int, seed: np.random.SeedSequence | int, config: WorldCo
             current = _new_series()
         elif result.touched_wall:
             n_wall += 1
-            current = _new_series()
+            if wall_policy == "discard":
+                current = _new_series()
     return {"series": kept, "n_wall": n_wall}
 
 

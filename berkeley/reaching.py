@@ -1,0 +1,123 @@
+"""Behaviour learning (section 4.3): Q-learning to reach the ball on a constructed state.
+
+A *state space* is a mapping from feature ids to interval lower bounds, e.g. the
+paper's ``{"f3": table4.bounds}`` (red area's ChiMerge intervals alone), or one that
+adds where the ball is horizontally, ``{"f3": ..., "f1": ...}``. The environment is
+:class:`berkeley.env.BallReachEnv` seen through :class:`berkeley.qlearning.IntervalStates`.
+
+The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
+ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2,
+epsilon 0.1, episodes of at most 100 actions. Success is reaching the ball within 100
+actions from each of a fixed set of start seeds, under the greedy policy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from joblib import Parallel, delayed
+
+from berkeley.config import ACTIONS, WorldConfig
+from berkeley.env import BallReachEnv
+from berkeley.qlearning import IntervalStates, QLearner, evaluate, random_policy, train
+
+StateSpace = Mapping[str, Sequence[float]]
+
+
+@dataclass(frozen=True)
+class ReachSettings:
+    """Q-learning and evaluation parameters (the paper leaves them open)."""
+
+    episodes: int = 600
+    alpha: float = 0.2
+    gamma: float = 0.9
+    epsilon: float = 0.1
+    max_steps: int = 100
+    eval_starts: int = 200  # greedy evaluation from this many fixed starts
+    eval_offset: int = (
+        1_000_000  # start seeds eval_offset ... + eval_starts - 1, unseen in training
+    )
+
+    def starts(self) -> list[int]:
+        return list(range(self.eval_offset, self.eval_offset + self.eval_starts))
+
+
+@dataclass(frozen=True)
+class ReachResult:
+    """One training run: its learning curve, the greedy evaluation, the learned table."""
+
+    name: str
+    seed: int
+    successes_during_training: np.ndarray
+    episode_lengths: np.ndarray
+    success_rate: float
+    eval_lengths: np.ndarray
+    q: np.ndarray
+
+
+def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:
+    """The reaching task seen through the intervals of ``space``."""
+    return IntervalStates(BallReachEnv(config, max_steps=max_steps), dict(space))
+
+
+def learn_to_reach(
+    config: WorldConfig, name: str, space: StateSpace, seed: int, settings: ReachSettings
+) -> ReachResult:
+    """Train Q-learning (eq. 3) on ``space`` with ``seed``, then evaluate it greedily."""
+    env = make_env(config, space, settings.max_steps)
+    learner = QLearner(
+        env.n_states,
+        len(ACTIONS),
+        alpha=settings.alpha,
+        gamma=settings.gamma,
+        epsilon=settings.epsilon,
+        seed=seed,
+    )
+    curve = train(env, learner, settings.episodes, seed=seed)
+    evaluation = evaluate(env, learner.policy(), settings.starts(), max_steps=settings.max_steps)
+    return ReachResult(
+        name=name,
+        seed=seed,
+        successes_during_training=np.asarray(curve.successes, dtype=bool),
+        episode_lengths=np.asarray(curve.lengths),
+        success_rate=float(evaluation.success_rate),
+        eval_lengths=np.asarray(evaluation.lengths),
+        q=learner.q.copy(),
+    )
+
+
+def random_baseline(
+    config: WorldConfig, space: StateSpace, settings: ReachSettings, seed: int = 0
+) -> float:
+    """Success rate of uniformly random actions from the same fixed starts (the state
+    space only shapes what the policy is shown; a random policy ignores it)."""
+    env = make_env(config, space, settings.max_steps)
+    policy = random_policy(len(ACTIONS), seed)
+    return float(
+        evaluate(env, policy, settings.starts(), max_steps=settings.max_steps).success_rate
+    )
+
+
+def compare_state_spaces(
+    config: WorldConfig,
+    spaces: Mapping[str, StateSpace],
+    seeds: Sequence[int],
+    settings: ReachSettings,
+    n_jobs: int | None = None,
+) -> dict[str, list[ReachResult]]:
+    """Every state space trained with every seed (in parallel through joblib)."""
+    jobs = [(name, space, s) for name, space in spaces.items() for s in seeds]
+    runs = Parallel(n_jobs=n_jobs or -1)(
+        delayed(learn_to_reach)(config, name, space, s, settings) for name, space, s in jobs
+    )
+    out: dict[str, list[ReachResult]] = {name: [] for name in spaces}
+    for run in runs:
+        out[run.name].append(run)
+    return out
+
+
+def settings_dict(settings: ReachSettings) -> dict:
+    """The settings as JSON-ready data (for results.json)."""
+    return asdict(settings)

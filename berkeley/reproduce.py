@@ -1,0 +1,312 @@
+"""Reproduce the paper end to end: ``berkeley reproduce``.
+
+1. the experiment: 58,223 random actions, the touch-ended series (:mod:`experiment`);
+2. Table 2 (variance) and Table 3 (r, eq. 1) beside the paper's, and the selection;
+3. Table 4: ChiMerge (eq. 2) at 0.95 on a sample of the paper's size, Figure 4, and the
+   number of intervals against the number of examples;
+4. behaviour: Q-learning (eq. 3) on the paper's state (the selected feature's intervals)
+   and on one that adds the ball's side, greedy success from fixed starts over several
+   seeds beside a random policy; learning curves; Figure 5 (a learned reaching series).
+
+Everything goes to ``out/``: PNG figures, ``report.md`` and ``results.json``. The same
+seed gives the same ``results.json`` (apart from ``elapsed_s``).
+
+How the Table 4 sample is drawn (the paper does not say): 2,381 rows uniformly at
+random, without replacement, from all steps of all touch-ended series
+(:func:`berkeley.fidelity.table4_sample`).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Mapping
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from berkeley import paper, plotting  # noqa: E402
+from berkeley.camera import Camera  # noqa: E402
+from berkeley.chimerge import ChiMergeResult, chimerge  # noqa: E402
+from berkeley.config import WorldConfig  # noqa: E402
+from berkeley.experiment import PAPER_ACTIONS, Dataset, run_experiment  # noqa: E402
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES  # noqa: E402
+from berkeley.fidelity import fidelity, table4_sample  # noqa: E402
+from berkeley.reaching import (  # noqa: E402
+    ReachResult,
+    ReachSettings,
+    compare_state_spaces,
+    make_env,
+    random_baseline,
+    settings_dict,
+)
+from berkeley.selection import SelectionResult, feature_variances, select_features  # noqa: E402
+from berkeley.stimulus import N_CLASSES  # noqa: E402
+from berkeley.topdown import render_topdown  # noqa: E402
+
+__all__ = ["PAPER_ACTIONS", "reproduce"]
+
+Q_SEEDS = (0, 1, 2)
+SAMPLE_SIZES = (250, 500, 1000, paper.TABLE4_EXAMPLES, 5000, 10_000, 20_000)
+
+
+def reproduce(
+    actions: int = PAPER_ACTIONS,
+    *,
+    seed: int = 0,
+    out: Path | str = "results",
+    config: WorldConfig | None = None,
+    n_jobs: int | None = None,
+    use_cache: bool = True,
+    progress: bool = True,
+    settings: ReachSettings | None = None,
+    q_seeds: tuple[int, ...] = Q_SEEDS,
+) -> dict:
+    """Run the whole paper; write figures, ``report.md`` and ``results.json`` to ``out``.
+
+    Returns the content of ``results.json``.
+    """
+    started = time.perf_counter()
+    config = config or WorldConfig()
+    settings = settings or ReachSettings()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    _say(progress, f"1/4 experiment: {actions} random actions (seed {seed})")
+    data = run_experiment(
+        actions, seed=seed, config=config, n_jobs=n_jobs, use_cache=use_cache, progress=progress
+    )
+    _say(progress, f"    {data.n_series} touch-ended series, {len(data)} steps")
+
+    _say(progress, "2/4 feature selection (eq. 1): Tables 2 and 3")
+    selection = select_features(
+        data.features, data.stimulus, data.series, names=FEATURE_NAMES, ids=FEATURE_IDS
+    )
+    chosen = _state_feature(selection)
+    fit = fidelity(data, seed=seed)
+
+    _say(progress, f"3/4 ChiMerge (eq. 2) on {chosen}: Table 4")
+    sample = table4_sample(data, seed)
+    table4 = _chimerge(sample, chosen)
+    sizes = [n for n in SAMPLE_SIZES if n < len(data)] + [len(data)]
+    growth = [[n, _chimerge(data.sample(n, seed), chosen).n_intervals] for n in sizes]
+
+    _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
+    spaces = state_spaces(chosen, table4, config)
+    runs = compare_state_spaces(config, spaces, q_seeds, settings, n_jobs=n_jobs)
+    random_success = random_baseline(config, next(iter(spaces.values())), settings)
+
+    results = _results(data, selection, table4, growth, runs, random_success, fit, settings)
+    results["state_feature"] = chosen
+    _figures(out, results, sample, chosen, table4, runs, spaces, config, settings)
+    results["elapsed_s"] = round(time.perf_counter() - started, 1)
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    report = _report(results, selection, table4)
+    (out / "report.md").write_text(report)
+    if progress:
+        print(report)
+    return results
+
+
+def state_spaces(
+    chosen: str, table4: ChiMergeResult, config: WorldConfig
+) -> dict[str, dict[str, list[float]]]:
+    """The paper's state (the selected feature's intervals alone) and one that adds
+    where the ball is horizontally: f1 cut into the left, centre and right thirds of the
+    image (an absent ball has f1 at the centre and f3's first interval)."""
+    width = config.camera.width_px
+    paper_state = {chosen: table4.bounds.tolist()}
+    with_side = {**paper_state, "f1": [0.0, width / 3, 2 * width / 3]}
+    return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
+
+
+def _state_feature(selection: SelectionResult) -> str:
+    """The selected feature the states are built on: the one with the largest r; f3
+    (the paper's) if the rule selects none."""
+    rows = [row for row in selection.rows if row.selected]
+    if not rows:
+        return "f3"
+    return max(rows, key=lambda row: row.r).id
+
+
+def _chimerge(data: Dataset, feature: str) -> ChiMergeResult:
+    return chimerge(
+        data.feature(feature),
+        data.classes,
+        significance=paper.SIGNIFICANCE,
+        classes=range(1, N_CLASSES + 1),
+    )
+
+
+def _results(
+    data: Dataset,
+    selection: SelectionResult,
+    table4: ChiMergeResult,
+    growth: list[list[int]],
+    runs: Mapping[str, list[ReachResult]],
+    random_success: float,
+    fit,
+    settings: ReachSettings,
+) -> dict:
+    variances = feature_variances(data.features)
+    qlearning: dict = {"random": random_success}
+    for name, results in runs.items():
+        success = [r.success_rate for r in results]
+        qlearning[name] = {
+            "seeds": [r.seed for r in results],
+            "success": success,
+            "mean": float(np.mean(success)),
+        }
+    return {
+        "actions": data.n_actions,
+        "touch_series": data.n_series,
+        "wall_series_discarded": data.n_wall_series,
+        "steps": len(data),
+        "table2": {f: _round(v) for f, v in zip(FEATURE_IDS, variances, strict=True)},
+        "table3": {row.id: _round(row.r) for row in selection.rows},
+        "table3_visible_only": {f: _round(v) for f, v in fit.r_visible.items()},
+        "selected": selection.selected,
+        "table4": {
+            "examples": int(table4.counts.sum()),
+            "bounds": [_round(b) for b in table4.bounds],
+            "counts": table4.counts.tolist(),
+            "chi2": [_round(c) for c in table4.chi2],
+        },
+        "intervals_vs_examples": growth,
+        "qlearning": qlearning,
+        "qlearning_settings": settings_dict(settings),
+        "fidelity": {
+            "signs_matched": int(fit.signs_matched),
+            "signs_matched_visible_only": int(fit.signs_matched_visible),
+            "near_zero_ok": int(fit.near_zero_ok),
+            "ball_visible": round(fit.ball_visible, 3),
+        },
+    }
+
+
+def _round(x: float | None, digits: int = 4) -> float | None:
+    return None if x is None or not np.isfinite(x) else round(float(x), digits)
+
+
+def _figures(out, results, sample, chosen, table4, runs, spaces, config, settings) -> None:
+    name = dict(zip(FEATURE_IDS, FEATURE_NAMES, strict=True))
+    fig = plotting.stimulus_histogram(
+        sample.feature(chosen),
+        sample.classes,
+        table4.bounds,
+        feature_name=f"{chosen} ({name[chosen]}, px)",
+    )
+    _save(fig, out / "figure4_histogram.png")
+    ours = {f: (np.nan if r is None else r) for f, r in results["table3"].items()}
+    fig = plotting.paper_beside_ours(
+        ours, paper.TABLE3, names=name, title="Table 3: r with the stimulus"
+    )
+    _save(fig, out / "table3_correlation.png")
+    fig, ax = plt.subplots(figsize=(6, 3.5), layout="constrained")
+    ax.semilogx(*zip(*results["intervals_vs_examples"], strict=True), "o-", label="ours")
+    ax.semilogx(
+        [paper.TABLE4_EXAMPLES], [len(paper.TABLE4.bounds)], "s", color="0.4", label="paper"
+    )
+    ax.set(xlabel="examples", ylabel="intervals at 0.95", title="ChiMerge intervals vs sample size")
+    ax.legend()
+    _save(fig, out / "intervals_vs_examples.png")
+    curves = {
+        n: np.mean([r.successes_during_training for r in rs], axis=0) for n, rs in runs.items()
+    }
+    _save(plotting.learning_curves(curves), out / "learning_curves.png")
+    best = max(runs, key=lambda n: np.mean([r.success_rate for r in runs[n]]))
+    _save(
+        _figure5(config, spaces[best], runs[best][0], settings, best), out / "figure5_reaching.png"
+    )
+
+
+def _figure5(config, space, run: ReachResult, settings: ReachSettings, name: str) -> plt.Figure:
+    """One greedy reaching series from the first evaluation start, top-down with frames."""
+    env = make_env(config, space, settings.max_steps)
+    policy = run.q.argmax(axis=1)
+    state, info = env.reset(seed=settings.starts()[0])
+    poses, balls = [info["pose"]], [info["ball_xy"]]
+    for _ in range(settings.max_steps):
+        state, _, terminated, truncated, info = env.step(int(policy[state]))
+        poses.append(info["pose"])
+        balls.append(info["ball_xy"])
+        if terminated or truncated:
+            break
+    camera = Camera(config)
+    picks = np.unique(np.linspace(0, len(poses) - 1, 5).round().astype(int))
+    frames = [camera.render(poses[i], balls[i])[..., ::-1] for i in picks]
+    top = render_topdown(config, poses[-1], balls[0], trajectory=[p[:2] for p in poses])
+    fig = plt.figure(figsize=(12, 4.2), layout="constrained")
+    grid = fig.add_gridspec(2, len(frames) + 2)
+    ax = fig.add_subplot(grid[:, :2])
+    ax.imshow(top)
+    ax.set_title(f"Figure 5: greedy policy on '{name}', {len(poses) - 1} actions")
+    ax.axis("off")
+    for k, (i, frame) in enumerate(zip(picks, frames, strict=True)):
+        axk = fig.add_subplot(grid[:, k + 2])
+        axk.imshow(frame)
+        axk.set_title(f"step {i}", fontsize="small")
+        axk.axis("off")
+    return fig
+
+
+def _save(fig: plt.Figure, path: Path) -> None:
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -> str:
+    t2, t3 = results["table2"], results["table3"]
+    lines = [
+        "# berkeley reproduce",
+        "",
+        f"{results['actions']} random actions gave {results['touch_series']} touch-ended series "
+        f"(paper: {paper.ACTIONS} gave {paper.TOUCH_SERIES}); "
+        f"{results['wall_series_discarded']} series ended at a wall and were discarded.",
+        "",
+        "## Tables 2 and 3: variance and r, ours beside the paper's",
+        "",
+        "| feature | name | variance (ours, px) | variance (paper) | r (ours) | r (paper) |",
+        "|---|---|---:|---:|---:|---:|",
+    ]
+    for f, n in zip(FEATURE_IDS, FEATURE_NAMES, strict=True):
+        r = "undefined" if t3[f] is None else f"{t3[f]:+.2f}"
+        lines.append(
+            f"| {f} | {n} | {t2[f]:.1f} | {paper.TABLE2[f]} | {r} | {paper.TABLE3[f]:+.2f} |"
+        )
+    lines += ["", "## Selection", "", selection.to_markdown(), ""]
+    lines += [
+        f"## Table 4: ChiMerge on {results['state_feature']} "
+        f"({results['table4']['examples']} examples)",
+        "",
+        f"{table4.n_intervals} intervals at chi2 = {table4.threshold:.2f} "
+        f"(paper: {len(paper.TABLE4.bounds)} on {paper.TABLE4_EXAMPLES}).",
+        "",
+        table4.to_markdown(),
+        "",
+        "Intervals against the number of examples: "
+        + ", ".join(f"{n}: {k}" for n, k in results["intervals_vs_examples"]),
+        "",
+        "## Reaching the ball (Q-learning)",
+        "",
+        "| state space | greedy success per seed | mean |",
+        "|---|---|---:|",
+    ]
+    for name, q in results["qlearning"].items():
+        if name == "random":
+            continue
+        per_seed = ", ".join(f"{s:.0%}" for s in q["success"])
+        lines.append(f"| {name} | {per_seed} | {q['mean']:.0%} |")
+    lines.append(f"| random policy | | {results['qlearning']['random']:.0%} |")
+    lines += ["", f"Elapsed: {results['elapsed_s']} s.", ""]
+    return "\n".join(lines)
+
+
+def _say(enabled: bool, text: str) -> None:
+    if enabled:
+        print(text, flush=True)
