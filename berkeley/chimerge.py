@@ -31,11 +31,11 @@ Choices, all decided here and tested in ``tests/test_chimerge.py``:
   computed as one, in integers. Pairs are ordered by that exact value, and equal
   values by position: the leftmost pair merges first. Each chi2 is reported as the float
   nearest to it, so the result never depends on the order of a floating-point sum.
-- **Speed**: the count table comes from one sort and one ``bincount``; pairs whose class
-  mixes are exactly proportional (chi2 = 0, the lowest possible) are merged in one
-  vectorised pass, in the order one-at-a-time merging would take them; the rest merge
-  on a heap with linked neighbours and lazy invalidation, ``O(k log k)`` for ``k``
-  intervals.
+- **Speed**: the count table comes from one sort and one ``bincount`` (for whole numbers
+  in a short range, from the ``bincount`` alone); pairs whose class mixes are exactly
+  proportional (chi2 = 0, the lowest possible) are merged in one vectorised pass, in
+  the order one-at-a-time merging would take them; the rest merge on a heap with
+  linked neighbours and lazy invalidation, ``O(k log k)`` for ``k`` intervals.
 """
 
 from __future__ import annotations
@@ -584,8 +584,18 @@ def count_table(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Distinct values, ascending, and the ``(k, n_classes)`` class counts of each.
 
-    One sort of ``values`` and one ``bincount``; ``codes`` are column indices.
+    One sort of ``values`` and one ``bincount``; ``codes`` are column indices. Whole
+    numbers spanning few values (pixel counts, say) need no sort: one ``bincount`` over
+    ``(value - min, class)`` gives the table, empty values dropped.
     """
+    low = values.min()
+    span = values.max() - low
+    if span <= 4 * len(values) + 1024 and np.array_equal(values, np.floor(values)):
+        offset = (values - low).astype(np.int64)
+        flat = np.bincount(offset * n_classes + codes, minlength=(int(span) + 1) * n_classes)
+        table = flat.reshape(-1, n_classes)
+        present = table.any(axis=1)
+        return np.flatnonzero(present) + low, table[present]
     order = np.argsort(values)
     ordered = values[order]
     first = np.empty(len(ordered), dtype=bool)

@@ -280,6 +280,18 @@ def test_merge_history_replays_to_the_result():
         assert history[s - 1].right_bound not in state.bounds
 
 
+def test_count_table_without_a_sort_equals_the_sorted_one():
+    rng = np.random.default_rng(4)
+    whole = rng.integers(-50, 300, 5000).astype(float)  # whole numbers: bincount alone
+    codes = rng.integers(0, 4, 5000)
+    bounds, counts = chimerge_module.count_table(whole, codes, 4)
+    shifted_bounds, shifted_counts = chimerge_module.count_table(whole + 0.5, codes, 4)
+    np.testing.assert_array_equal(bounds + 0.5, shifted_bounds)
+    np.testing.assert_array_equal(counts, shifted_counts)
+    np.testing.assert_array_equal(bounds, np.unique(whole))
+    assert counts.sum() == 5000 and (counts.sum(axis=1) > 0).all()
+
+
 def test_explicit_classes_keep_an_empty_column():
     values, labels = [1.0, 2.0, 3.0, 4.0], [1, 1, 3, 3]
     result = chimerge(values, labels, 2.0, classes=[1, 2, 3])
