@@ -1,0 +1,42 @@
+"""Autograded exercises: check a learner's function against the library's reference.
+
+>>> from berkeley.grading import check
+>>> check("pearson_r", my_pearson_r)          # doctest: +SKIP
+✔ pearson_r: all 17 cases pass (within 1e-07 relative or 1e-09 absolute). Well done!
+True
+
+Each exercise (:data:`EXERCISES`) runs the learner's function on fixed and seeded random
+cases and compares with :mod:`berkeley`'s own implementation, within a tolerance stated
+once per exercise. On failure the check shows one failing case (input, expected, got)
+and a hint for the typical mistake behind it. The learner's code runs in a worker thread
+with a time limit per call, on fresh copies of the inputs.
+
+The exercise notebooks live in ``exercises/``; ``python -m berkeley.grading.generate``
+builds them from their sources (see :mod:`berkeley.grading.generate`).
+"""
+
+from __future__ import annotations
+
+from .chimerge_cases import CHIMERGE, PAIR_CHI2
+from .features_cases import BLOB_FEATURES
+from .qlearning_cases import EPSILON_GREEDY, Q_UPDATE
+from .runner import Report, check, grade
+from .selection_cases import PEARSON_R
+from .spec import Case, Exercise, Hint
+from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
+
+EXERCISES: dict[str, Exercise] = {
+    ex.id: ex
+    for ex in (
+        DISCOUNTED_STIMULUS,
+        STIMULUS_CLASS,
+        PEARSON_R,
+        PAIR_CHI2,
+        CHIMERGE,
+        Q_UPDATE,
+        EPSILON_GREEDY,
+        BLOB_FEATURES,
+    )
+}
+
+__all__ = ["EXERCISES", "Case", "Exercise", "Hint", "Report", "check", "grade"]

@@ -1,0 +1,180 @@
+"""Exercise on the blob features f1..f9 of a camera image (section 4.1), with OpenCV.
+
+The images are drawn without antialiasing, so every pixel has exactly one of the scene's
+colours (:mod:`berkeley.config`): an exact colour match and the library's colour cube
+agree on them.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE
+
+from .spec import Case, Exercise, Hint, Outcome, all_close, as_vector
+
+ABS = 1e-6
+COLOURS = {"red": RED, "green": GREEN, "white": WHITE}
+
+
+def _reference(image_bgr: np.ndarray) -> np.ndarray:
+    from berkeley.features import blob_features
+
+    return np.asarray(blob_features(image_bgr), dtype=float)
+
+
+def scene(
+    width: int,
+    height: int,
+    *,
+    horizon: int | None,
+    wall: int,
+    ball: tuple | None,
+    goal: tuple | None = None,
+) -> np.ndarray:
+    """A camera-like image: background, a white wall band, green ground, ball, goal.
+
+    ``horizon`` is the first green row (None: no ground); ``wall`` the wall band's
+    height in rows above it; ``ball`` (x, y, radius) in pixels; ``goal`` (x0, y0, x1, y1).
+    """
+    image = np.empty((height, width, 3), np.uint8)
+    image[:] = BACKGROUND
+    if horizon is not None:
+        image[max(horizon - wall, 0) : horizon] = WHITE
+        image[horizon:] = GREEN
+    if goal is not None:
+        cv2.rectangle(image, goal[:2], goal[2:], BLUE, thickness=-1, lineType=cv2.LINE_8)
+    if ball is not None:
+        cv2.circle(image, ball[:2], ball[2], RED, thickness=-1, lineType=cv2.LINE_8)
+    return image
+
+
+def _cases() -> list[Case]:
+    cases = [
+        Case((scene(40, 30, horizon=18, wall=6, ball=(12, 22, 4)),), "a ball on the ground"),
+        Case(
+            (scene(48, 36, horizon=20, wall=8, ball=(30, 24, 5), goal=(2, 14, 14, 19)),),
+            "a ball and a blue goal",
+        ),
+        Case((scene(40, 30, horizon=15, wall=5, ball=None),), "no ball in view"),
+        Case((scene(32, 24, horizon=None, wall=0, ball=(16, 12, 20)),), "only the ball, close"),
+        Case((scene(30, 20, horizon=None, wall=0, ball=None),), "no colour at all"),
+    ]
+    rng = np.random.default_rng(20010607)
+    for _ in range(8):
+        width, height = int(rng.integers(40, 161)), int(rng.integers(30, 121))
+        horizon = int(rng.integers(height // 4, height))
+        ball = (
+            int(rng.integers(0, width)),
+            int(rng.integers(horizon // 2, height)),
+            int(rng.integers(1, height // 3)),
+        )
+        goal = None
+        if rng.random() < 0.5:
+            x0 = int(rng.integers(0, width - 8))
+            goal = (x0, max(horizon - 6, 0), x0 + 8, horizon - 1)
+        image = scene(
+            width,
+            height,
+            horizon=horizon,
+            wall=int(rng.integers(0, horizon + 1)),
+            ball=ball if rng.random() < 0.8 else None,
+            goal=goal,
+        )
+        cases.append(Case((image,), "a random scene"))
+    return cases
+
+
+def _describe(case: Case) -> str:
+    image = case.args[0]
+    present = [name for name, bgr in COLOURS.items() if np.all(image == bgr, axis=-1).any()]
+    return (
+        f"blob_features(image_bgr), a {image.shape[1]} x {image.shape[0]} BGR image with "
+        f"{', '.join(present) or 'none of the three colours'}"
+    )
+
+
+def _is(got: Outcome, model: np.ndarray) -> bool:
+    return got.answered and all_close(model, got.value, 0.0, ABS)
+
+
+def _swapped_xy(exp: np.ndarray) -> np.ndarray:
+    return exp.reshape(3, 3)[:, [1, 0, 2]].ravel()
+
+
+def _absent_wrong(case: Case, exp: np.ndarray, got: Outcome) -> bool:
+    if not got.answered:
+        return False
+    blobs, wanted = got.value.reshape(3, 3), exp.reshape(3, 3)
+    absent = wanted[:, 2] == 0
+    return bool(
+        absent.any()
+        and all_close(wanted[~absent], blobs[~absent], 0.0, ABS)
+        and not all_close(wanted[absent], blobs[absent], 0.0, ABS)
+    )
+
+
+def _reordered(case: Case, exp: np.ndarray, got: Outcome) -> bool:
+    return got.answered and bool(
+        np.allclose(np.sort(got.value), np.sort(exp), atol=ABS) and not _is(got, exp)
+    )
+
+
+HINTS = (
+    Hint(
+        "swapped x and y",
+        "x is the COLUMN (image x to the right) and y the ROW: a NumPy image is indexed "
+        "image[y, x], so np.nonzero(mask) gives (rows, columns) = (ys, xs).",
+        lambda case, exp, got: _is(got, _swapped_xy(exp)),
+    ),
+    Hint(
+        "RGB instead of BGR",
+        "OpenCV images are BGR: red is (0, 0, 255) in (blue, green, red) order. Use the "
+        "colours from berkeley.config (RED, GREEN, WHITE), which are BGR already.",
+        lambda case, exp, got: _is(got, _reference(np.ascontiguousarray(case.args[0][..., ::-1]))),
+    ),
+    Hint(
+        "area times 255",
+        "the area is the NUMBER of pixels; a 0/255 mask's moment m00 is 255 times that "
+        "(use cv2.moments(mask, binaryImage=True) or np.count_nonzero).",
+        lambda case, exp, got: _is(got, exp * np.tile([1, 1, 255], 3)),
+    ),
+    Hint(
+        "one-based",
+        "pixel centres are at whole coordinates starting at 0: the top-left pixel is (0, 0).",
+        lambda case, exp, got: _is(
+            got, exp + np.tile([1, 1, 0], 3) * (exp.reshape(3, 3)[:, 2] > 0).repeat(3)
+        ),
+    ),
+    Hint(
+        "absent colour",
+        "a colour with no pixel has area 0 and, by convention, x, y at the image centre: "
+        "((W - 1) / 2, (H - 1) / 2) (not 0, not NaN).",
+        _absent_wrong,
+    ),
+    Hint(
+        "order",
+        "the numbers are right but not in the order f1..f9: red (x, y, area), green "
+        "(x, y, area), white (x, y, area).",
+        _reordered,
+    ),
+)
+
+BLOB_FEATURES = Exercise(
+    id="blob_features",
+    title="Blob features f1..f9 with OpenCV",
+    signature="blob_features(image_bgr) -> 9 numbers",
+    params=("image_bgr",),
+    notebook="../notebooks/02_camera.ipynb",
+    tolerance=f"each of the nine numbers within {ABS:g}",
+    make_cases=_cases,
+    reference=_reference,
+    normalise=lambda raw, case: as_vector(raw, 9, "nine numbers, f1..f9"),
+    agree=lambda exp, got: all_close(exp, got, 0.0, ABS),
+    hints=HINTS,
+    advice="for each colour: mask = np.all(image_bgr == colour, axis=-1); area = number "
+    "of True pixels; x, y = mean column and mean row of those pixels.",
+    describe=_describe,
+    time_limit=5.0,
+)

@@ -1,0 +1,221 @@
+"""What an exercise is: its cases, its reference answer, how to compare, what to hint.
+
+An :class:`Exercise` is data, not code to read: the checks in :mod:`.runner` walk
+through its cases, call the learner's function and the library's reference on fresh
+copies of the same inputs, compare the two answers within the exercise's tolerance and,
+on a mismatch, ask each :class:`Hint` whether it recognises the mistake.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+# How long one call of the learner's function may take, in seconds.
+DEFAULT_TIME_LIMIT = 2.0
+
+
+class MalformedError(Exception):
+    """The learner's answer has the wrong form; the message says what was expected."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One input of an exercise: the positional arguments of the learner's function."""
+
+    args: tuple[Any, ...]
+    label: str = ""  # what this case is about, e.g. "an empty class"
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What the learner's function did on one case.
+
+    Exactly one of ``value`` (the normalised answer), ``error`` (an exception it
+    raised), ``malformed`` (why its answer has the wrong form) or ``timed_out`` holds.
+    """
+
+    value: Any = None
+    raw: Any = None
+    error: BaseException | None = None
+    where: str = ""  # the line of the learner's code that raised
+    malformed: str = ""
+    timed_out: bool = False
+
+    @property
+    def answered(self) -> bool:
+        """Whether the function returned an answer of the right form."""
+        return self.error is None and not self.malformed and not self.timed_out
+
+
+@dataclass(frozen=True)
+class Hint:
+    """A typical mistake: how to recognise it on a failing case, and what to say."""
+
+    id: str
+    message: str
+    # detect(case, expected, outcome) -> True when the outcome shows this mistake
+    detect: Callable[[Case, Any, Outcome], bool]
+
+
+def plain_call(func: Callable[..., Any], args: tuple[Any, ...]) -> Any:
+    """Call ``func(*args)``: the way most exercises call the learner's function."""
+    return func(*args)
+
+
+def show(value: Any) -> str:
+    """A short, exact-enough text for a value: arrays and floats to 10 digits."""
+    if isinstance(value, np.ndarray):
+        text = np.array2string(
+            value, precision=10, floatmode="maxprec", threshold=30, edgeitems=4, separator=", "
+        )
+        text = f"array({text})"
+    elif isinstance(value, float):
+        text = repr(value)
+    else:
+        text = repr(value)
+    return text if len(text) <= 700 else text[:700] + " ..."
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """One exercise: a function to write, its cases and how to judge an answer.
+
+    Attributes
+    ----------
+    id, title : str
+        The registry key (what ``check`` is called with) and a title.
+    signature : str
+        The function the learner writes, as it must be spelled.
+    params : tuple of str
+        The names of its parameters, to show a case as a call.
+    notebook : str
+        The course notebook that teaches it (relative to ``exercises/``).
+    tolerance : str
+        How close an answer must be, stated once, in words.
+    make_cases : callable
+        ``() -> list[Case]``: the fixed cases, then the seeded random ones.
+    reference : callable
+        ``(*args) -> expected``: the library's answer, normalised.
+    normalise : callable
+        ``(raw, case) -> answer`` in the form ``agree`` compares; raises :class:`MalformedError`.
+    agree : callable
+        ``(expected, answer) -> bool`` within the tolerance.
+    hints : tuple of Hint
+        Typical mistakes, most specific first.
+    advice : str
+        What to say when no hint recognises the mistake.
+    call : callable
+        ``(func, args) -> raw``: how the learner's function is called (fresh copies).
+    describe : callable or None
+        ``case -> str``: the input as text when a call with its values would be unreadable.
+    show_answer : callable
+        ``answer -> str``: an expected or given answer as text.
+    time_limit : float
+        Seconds one call may take.
+    """
+
+    id: str
+    title: str
+    signature: str
+    params: tuple[str, ...]
+    notebook: str
+    tolerance: str
+    make_cases: Callable[[], list[Case]]
+    reference: Callable[..., Any]
+    normalise: Callable[[Any, Case], Any]
+    agree: Callable[[Any, Any], bool]
+    hints: tuple[Hint, ...] = ()
+    advice: str = ""
+    call: Callable[[Callable[..., Any], tuple[Any, ...]], Any] = plain_call
+    describe: Callable[[Case], str] | None = None
+    show_answer: Callable[[Any], str] = show
+    time_limit: float = DEFAULT_TIME_LIMIT
+    optional: bool = False
+    _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    @property
+    def name(self) -> str:
+        """The name of the function the learner writes."""
+        return self.signature.split("(", 1)[0]
+
+    @property
+    def cases(self) -> list[Case]:
+        """The cases, built once (the same seeds every time)."""
+        if "cases" not in self._cache:
+            self._cache["cases"] = list(self.make_cases())
+        return self._cache["cases"]
+
+    def inputs(self, number: int) -> dict[str, Any]:
+        """Fresh copies of case ``number``'s arguments (1-based, as feedback counts them)."""
+        if not 1 <= number <= len(self.cases):
+            raise ValueError(f"number must be in 1..{len(self.cases)}, got {number!r}")
+        args = copy.deepcopy(self.cases[number - 1].args)
+        return dict(zip(self.params, args, strict=True))
+
+    def show_input(self, case: Case) -> str:
+        """The case as the call the check made (or as a description)."""
+        if self.describe is not None:
+            return self.describe(case)
+        shown = ", ".join(f"{p}={show(a)}" for p, a in zip(self.params, case.args, strict=False))
+        return f"{self.name}({shown})"
+
+
+# --- helpers shared by the exercise modules -------------------------------------------
+
+
+def fresh(args: Sequence[Any]) -> tuple[Any, ...]:
+    """Deep copies of ``args``, so no call sees what another call did to its inputs."""
+    return tuple(copy.deepcopy(list(args)))
+
+
+def as_number(raw: Any, what: str = "a number") -> float:
+    """``raw`` as a float (Python or NumPy scalars, 0-d arrays); else :class:`MalformedError`."""
+    if isinstance(raw, (bool, np.bool_)):
+        raise MalformedError(f"returned {raw!r}, a bool; expected {what}")
+    try:
+        array = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise MalformedError(
+            f"returned {show(raw)} ({type(raw).__name__}); expected {what}"
+        ) from None
+    if array.shape != ():
+        raise MalformedError(f"returned {show(raw)} with shape {array.shape}; expected {what}")
+    return float(array)
+
+
+def as_vector(
+    raw: Any, length: int | None = None, what: str = "a sequence of numbers"
+) -> np.ndarray:
+    """``raw`` (list, tuple or array) as a 1-D float array; else :class:`MalformedError`."""
+    if raw is None or isinstance(raw, (str, bytes, dict, set)):
+        raise MalformedError(f"returned {show(raw)}; expected {what}")
+    try:
+        array = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise MalformedError(f"returned {show(raw)}; expected {what}") from None
+    if array.ndim != 1:
+        raise MalformedError(f"returned an array of shape {array.shape}; expected {what} (1-D)")
+    if length is not None and array.size != length:
+        raise MalformedError(f"returned {array.size} numbers, {show(raw)}; expected {length}")
+    return array
+
+
+def close(expected: float, got: float, rel: float, abs_: float) -> bool:
+    """``math.isclose`` that also lets NaN equal NaN."""
+    if math.isnan(expected) or math.isnan(got):
+        return math.isnan(expected) and math.isnan(got)
+    return math.isclose(got, expected, rel_tol=rel, abs_tol=abs_)
+
+
+def all_close(expected: np.ndarray, got: np.ndarray, rel: float, abs_: float) -> bool:
+    """Element-wise :func:`close` of two equally shaped arrays."""
+    expected, got = np.asarray(expected, float), np.asarray(got, float)
+    return expected.shape == got.shape and bool(
+        np.allclose(got, expected, rtol=rel, atol=abs_, equal_nan=True)
+    )

@@ -1,0 +1,180 @@
+"""Exercises on the discounted tactile stimulus and its ten classes (section 3.1, 4.1)."""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+from .spec import Case, Exercise, Hint, MalformedError, Outcome, all_close, as_number, as_vector
+
+COURSE = "../notebooks/03_selection.ipynb"
+REL, ABS = 1e-9, 1e-12
+
+# --- discounted_stimulus --------------------------------------------------------------
+
+
+def _stimulus_reference(length: int, gamma: float = 0.9) -> np.ndarray:
+    from berkeley.stimulus import discounted_stimulus
+
+    return np.asarray(discounted_stimulus(length, gamma), dtype=float)
+
+
+def _stimulus_cases() -> list[Case]:
+    cases = [
+        Case((1,), "a touch at the first step"),
+        Case((4,), "the default gamma"),
+        Case((5, 0.5), "gamma = 0.5"),
+        Case((3, 1.0), "no discount"),
+        Case((12, 0.9), "a longer series"),
+    ]
+    rng = np.random.default_rng(20010601)
+    for _ in range(10):
+        length = int(rng.integers(2, 40))
+        cases.append(Case((length, round(float(rng.uniform(0.5, 0.99)), 3)), "a random series"))
+    return cases
+
+
+def _stimulus_call(func: Any, args: tuple[Any, ...]) -> Any:
+    return func(*args)  # (length,) tests the default gamma
+
+
+def _stimulus_normalise(raw: Any, case: Case) -> np.ndarray:
+    return as_vector(raw, what=f"{case.args[0]} numbers, one per step")
+
+
+def _gamma(case: Case) -> float:
+    return case.args[1] if len(case.args) > 1 else 0.9
+
+
+def _is(got: Outcome, model: np.ndarray) -> bool:
+    return got.answered and all_close(model, got.value, REL, ABS)
+
+
+STIMULUS_HINTS = (
+    Hint(
+        "default gamma",
+        "give gamma its default: `def discounted_stimulus(length, gamma=0.9)`.",
+        lambda case, exp, got: (
+            len(case.args) == 1 and isinstance(got.error, TypeError) and "gamma" in str(got.error)
+        ),
+    ),
+    Hint(
+        "reversed",
+        "your discount runs the wrong way. Element i is the i-th step of the series, so "
+        "the LAST element, the touching step, is 1.0, and the stimulus shrinks towards "
+        "the start: the step t steps before the touch gets gamma**t.",
+        lambda case, exp, got: exp.size > 1 and _is(got, exp[::-1]),
+    ),
+    Hint(
+        "off by one",
+        "off by one: the touching step itself is t = 0 and gets gamma**0 = 1.0; the step "
+        "before it gets gamma**1.",
+        lambda case, exp, got: _is(got, exp * _gamma(case)) or _is(got, exp / _gamma(case)),
+    ),
+    Hint(
+        "length",
+        "return exactly `length` numbers, one per step of the series (touch included).",
+        lambda case, exp, got: got.answered and got.value.size != exp.size,
+    ),
+)
+
+DISCOUNTED_STIMULUS = Exercise(
+    id="discounted_stimulus",
+    title="The discounted tactile stimulus",
+    signature="discounted_stimulus(length: int, gamma: float = 0.9) -> np.ndarray",
+    params=("length", "gamma"),
+    notebook=COURSE,
+    tolerance=f"each element within {REL:g} relative",
+    make_cases=_stimulus_cases,
+    reference=_stimulus_reference,
+    normalise=_stimulus_normalise,
+    agree=lambda exp, got: all_close(exp, got, REL, ABS),
+    hints=STIMULUS_HINTS,
+    advice="step i of `length` steps is t = length - 1 - i steps before the touch; "
+    "its stimulus is gamma**t.",
+)
+
+# --- stimulus_class -------------------------------------------------------------------
+
+
+def _class_reference(s: float) -> int:
+    from berkeley.stimulus import stimulus_class
+
+    return int(stimulus_class(s))
+
+
+def _exact_class(s: float) -> int:
+    """The class from exact arithmetic: [0, 0.1) -> 1, ..., [0.9, 1.0] -> 10."""
+    return min(math.floor(Fraction(s) * 10), 9) + 1
+
+
+def _unambiguous(s: float) -> bool:
+    """Whether the usual float formulas all agree with the exact class on ``s``."""
+    exact = _exact_class(s)
+    floats = (math.floor(s * 10), math.floor(s / 0.1), int(10 * s))
+    return all(min(k, 9) + 1 == exact for k in floats)
+
+
+def _class_cases() -> list[Case]:
+    fixed = [0.0, 0.05, 0.5, 0.55, 0.95, 0.9, 1.0, 0.999, 0.25, 0.45, 0.65, 0.15]
+    cases = [Case((s,), "the touching step" if s == 1.0 else "") for s in fixed]
+    cases += [Case((0.9**t,), f"0.9**{t}") for t in (1, 2, 3, 5, 8, 13, 21, 34)]
+    rng = np.random.default_rng(20010602)
+    while len(cases) < 40:
+        s = float(rng.uniform(0.0, 1.0))
+        if _unambiguous(s):
+            cases.append(Case((s,), "a random stimulus"))
+    return [c for c in cases if _unambiguous(c.args[0])]
+
+
+def _class_normalise(raw: Any, case: Case) -> int:
+    value = as_number(raw, "an int class in 1..10")
+    if not value.is_integer():
+        raise MalformedError(
+            f"returned {raw!r}, not a whole number; expected an int class in 1..10"
+        )
+    return int(value)
+
+
+def _rounded(s: float) -> set[int]:
+    k = round(10 * s)
+    return {k + 1, min(k + 1, 10)}
+
+
+CLASS_HINTS = (
+    Hint(
+        "class 10 misses 1.0",
+        "class 10 is the closed interval [0.9, 1.0]: it holds s = 1.0, the touching step "
+        "(there is no class 11).",
+        lambda case, exp, got: case.args[0] == 1.0 and (not got.answered or got.value != 10),
+    ),
+    Hint(
+        "zero-based",
+        "the classes count from 1 (class1 = [0, 0.1)) up to 10, not from 0.",
+        lambda case, exp, got: got.answered and got.value == exp - 1,
+    ),
+    Hint(
+        "rounded",
+        "you rounded; the classes need flooring: class k holds [(k-1)/10, k/10), so 0.55 "
+        "is in class 6 (math.floor(10 * s) + 1).",
+        lambda case, exp, got: got.answered and got.value in _rounded(case.args[0]),
+    ),
+)
+
+STIMULUS_CLASS = Exercise(
+    id="stimulus_class",
+    title="The ten classes of the stimulus",
+    signature="stimulus_class(s: float) -> int",
+    params=("s",),
+    notebook="../notebooks/04_chimerge.ipynb",
+    tolerance="the class must be exact",
+    make_cases=_class_cases,
+    reference=_class_reference,
+    normalise=_class_normalise,
+    agree=lambda exp, got: exp == got,
+    hints=CLASS_HINTS,
+    advice="class k holds the stimuli in [(k-1)/10, k/10); class 10 also holds 1.0.",
+)
