@@ -187,6 +187,26 @@ def test_fraction_keys_give_the_same_result_as_float_keys():
     assert len(floats[0]) > 300
 
 
+def test_a_float_collision_falls_back_to_fraction_keys(monkeypatch):
+    values, labels = tie_heavy_feature(300, 8)
+    expected = chimerge(values, labels, 4.6)
+    float_key = chimerge_module._Merger.key
+    modes = set()
+
+    def colliding_key(self, p, q, i):
+        modes.add(self.exact_keys)
+        if not self.exact_keys and len(self.seen) > 20:
+            raise chimerge_module._CollisionError  # as if two values shared one float
+        return float_key(self, p, q, i)
+
+    monkeypatch.setattr(chimerge_module._Merger, "key", colliding_key)
+    got = chimerge(values, labels, 4.6)
+    assert modes == {False, True}  # the float run raised, the fraction run finished
+    np.testing.assert_array_equal(got.bounds, expected.bounds)
+    np.testing.assert_array_equal(got.chi2, expected.chi2)
+    assert list(got.merges) == list(expected.merges)
+
+
 @pytest.mark.parametrize("empty", ["kerber", "floor"])
 def test_other_empty_conventions_equal_the_reference(empty):
     values, labels = tie_heavy_feature(120, 3)
