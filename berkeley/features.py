@@ -36,10 +36,11 @@ colours (an antialiased edge) falls in no class at all. The colours are checked 
 import: each must sit at least :data:`TOLERANCE` levels inside its quarter.
 
 Speed: one ``cv2.cvtColor`` (BGR to BGRA, so a pixel is one 32-bit word), one masked
-comparison for the three colours, and one matrix product that sums, per image row, the
-pixel count and the x coordinates of each colour. About 4x faster than three
-``cv2.inRange`` plus three ``cv2.moments`` on a 160 x 120 image, and exact: all sums are
-of integers. :func:`blob_features_batch` does the same for many images at once.
+comparison for the three colours, and two small matrix products that sum each colour's
+pixel count and coordinates, row by row and then over the rows. About 3x faster than
+three ``cv2.inRange`` plus three ``cv2.moments`` on a 160 x 120 image (about 35 us
+against 120 us on the development machine), and exact: every sum is of integers.
+Stacking many images into one call was tried; it is not faster.
 """
 
 from __future__ import annotations
@@ -99,48 +100,30 @@ _check_colours((RED, GREEN, WHITE))
 _CELLS = np.array([_cell(RED), _cell(GREEN), _cell(WHITE)], dtype=np.uint32)[:, None, None]
 
 
-def _check_images(images: np.ndarray, name: str, ndim: int) -> np.ndarray:
-    """``images`` as a C-contiguous uint8 array of shape (..., H, W, 3), or ValueError."""
-    shape = "(H, W, 3)" if ndim == 3 else "(N, H, W, 3)"
-    if not isinstance(images, np.ndarray) or images.dtype != np.uint8:
-        kind = f"dtype {images.dtype}" if isinstance(images, np.ndarray) else type(images).__name__
-        raise ValueError(f"{name} must be a uint8 BGR array of shape {shape}, got {kind}")
-    if images.ndim != ndim or images.shape[-1] != 3 or 0 in images.shape:
-        raise ValueError(
-            f"{name} must be a uint8 BGR array of shape {shape}, got shape {images.shape}"
-        )
-    return np.ascontiguousarray(images)
+def _check_image(image_bgr: np.ndarray) -> np.ndarray:
+    """``image_bgr`` as a C-contiguous uint8 (H, W, 3) array, or a ValueError naming it."""
+    expected = "image_bgr must be a uint8 BGR array of shape (H, W, 3)"
+    if not isinstance(image_bgr, np.ndarray):
+        raise ValueError(f"{expected}, got {type(image_bgr).__name__}")
+    if image_bgr.dtype != np.uint8:
+        raise ValueError(f"{expected}, got dtype {image_bgr.dtype}")
+    if image_bgr.ndim != 3 or image_bgr.shape[2] != 3 or 0 in image_bgr.shape:
+        raise ValueError(f"{expected}, got shape {image_bgr.shape}")
+    return np.ascontiguousarray(image_bgr)
 
 
 @functools.lru_cache(maxsize=8)
-def _pixel_table(height: int, width: int) -> np.ndarray:
-    """Rows (1, x, y), one per pixel in raster order: the weights of area, sum x, sum y."""
-    y, x = np.mgrid[:height, :width]
-    table = np.column_stack((np.ones(height * width), x.ravel(), y.ravel()))
-    # float32 sums integers exactly while they stay below 2^24
-    exact32 = height * width * max(height, width) < 2**24
-    return table.astype(np.float32 if exact32 else np.float64)
-
-
-def _features(images: np.ndarray) -> np.ndarray:
-    """f1..f9 of a validated (N, H, W, 3) uint8 batch, shape (N, 9)."""
-    n, height, width, _ = images.shape
-    # one conversion: every pixel becomes one little-endian 32-bit word 0xAARRGGBB
-    words = cv2.cvtColor(images.reshape(n * height, width, 3), cv2.COLOR_BGR2BGRA)
-    words = words.view("<u4").reshape(n, height * width)
-    masks = (words & _WORD_MASK) == _CELLS  # (3 colours, N images, H * W pixels)
-    table = _pixel_table(height, width)
-    # one matrix product gives, per colour and image, the pixel count, sum x and sum y
-    sums = masks.reshape(3 * n, -1).astype(table.dtype) @ table
-    sums = sums.astype(np.float64).reshape(3, n, 3).transpose(1, 0, 2)  # image, colour, .
-    area = sums[..., 0]
-    centroid = sums[..., 1:] / np.maximum(area, 1)[..., None]
-    centroid[area == 0] = ((width - 1) / 2, (height - 1) / 2)  # absent colour
-    return np.concatenate((centroid, area[..., None]), axis=-1).reshape(n, 9)
+def _weights(height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """Columns (1, x) and (1, y): the weights of a count and a coordinate sum."""
+    # float32 sums a row exactly while its sum of x, width * (width - 1) / 2, is < 2^24
+    row_dtype = np.float32 if width * (width - 1) / 2 < 2**24 else np.float64
+    ones_x = np.column_stack((np.ones(width), np.arange(width))).astype(row_dtype)
+    ones_y = np.column_stack((np.ones(height), np.arange(height)))
+    return ones_x, ones_y
 
 
 def blob_features(image_bgr: np.ndarray) -> np.ndarray:
-    """The nine blob features f1..f9 of one BGR image (section 4.1).
+    """The nine blob features f1..f9 of a BGR image (section 4.1).
 
     Parameters
     ----------
@@ -163,23 +146,21 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     >>> blob_features(image)[:3]
     array([41.5, 14.5, 40. ])
     """
-    return _features(_check_images(image_bgr, "image_bgr", 3)[None])[0]
-
-
-def blob_features_batch(images: np.ndarray) -> np.ndarray:
-    """:func:`blob_features` of many same-sized images at once.
-
-    Parameters
-    ----------
-    images : ndarray, shape (N, H, W, 3), dtype uint8
-        A stack of BGR images.
-
-    Returns
-    -------
-    ndarray, shape (N, 9), dtype float64
-        Row i is ``blob_features(images[i])``.
-    """
-    return _features(_check_images(images, "images", 4))
+    image = _check_image(image_bgr)
+    height, width, _ = image.shape
+    # one conversion: every pixel becomes one little-endian 32-bit word 0xAARRGGBB
+    words = cv2.cvtColor(image, cv2.COLOR_BGR2BGRA).view("<u4").reshape(height, width)
+    masks = (words & _WORD_MASK) == _CELLS  # (3 colours, H, W)
+    ones_x, ones_y = _weights(height, width)
+    # per colour and row: the pixel count and the sum of x; then per colour: sum the rows
+    # for the area and sum x, and weight the rows' counts by y for sum y
+    per_row = masks.reshape(3 * height, width).astype(ones_x.dtype) @ ones_x
+    per_row = per_row.astype(np.float64).reshape(3, height, 2).transpose(0, 2, 1)
+    sums = per_row @ ones_y  # (3, 2, 2): [[area, sum y], [sum x, -]] per colour
+    area, sum_x, sum_y = sums[:, 0, 0], sums[:, 1, 0], sums[:, 0, 1]
+    centroid = np.column_stack((sum_x, sum_y)) / np.maximum(area, 1)[:, None]
+    centroid[area == 0] = ((width - 1) / 2, (height - 1) / 2)  # absent colour
+    return np.column_stack((centroid, area)).ravel()  # (x, y, area) of red, green, white
 
 
 def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:

@@ -19,7 +19,6 @@ from berkeley.features import (
     FEATURE_NAMES,
     TOLERANCE,
     blob_features,
-    blob_features_batch,
     feature_table,
 )
 
@@ -136,14 +135,9 @@ def test_rendered_images_agree_with_inrange_and_moments():
         np.testing.assert_allclose(blob_features(image), expected, rtol=1e-12)
 
 
-def test_batch_equals_one_by_one_and_views_are_accepted():
-    camera = Camera(WorldConfig())
-    images = np.stack([camera.render((1.0, 1.2, t), (2.0, 1.0)) for t in (0.0, 0.5, 3.0)])
-    batch = blob_features_batch(images)
-    assert batch.shape == (3, 9)
-    for image, row in zip(images, batch, strict=True):
-        assert np.array_equal(blob_features(image), row)
-    view = images[0][:, ::2]  # a non-contiguous view
+def test_non_contiguous_views_are_accepted():
+    image = Camera(WorldConfig()).render((1.0, 1.2, 0.5), (2.0, 1.0))
+    view = image[:, ::2]
     assert np.array_equal(blob_features(view), blob_features(np.ascontiguousarray(view)))
 
 
@@ -170,8 +164,3 @@ def test_bad_images_are_refused_naming_the_argument(bad):
         ValueError, match=r"image_bgr must be a uint8 BGR array of shape \(H, W, 3\)"
     ):
         blob_features(bad)
-
-
-def test_bad_batches_are_refused_naming_the_argument():
-    with pytest.raises(ValueError, match=r"images .*\(N, H, W, 3\)"):
-        blob_features_batch(np.zeros((120, 160, 3), np.uint8))
