@@ -1,0 +1,177 @@
+"""Build the student and solution notebooks from the exercise sources.
+
+Each source ``exercises/source/NN_name.ipynb`` marks its solutions in code cells::
+
+    def pearson_r(x, y):
+        # BEGIN SOLUTION
+        ...
+        # END SOLUTION
+
+The student version replaces every marked region by a stub at the region's indentation,
+``raise NotImplementedError("...")``; the solution version keeps the code and drops the
+marker lines. Both lose all outputs and execution counts and carry a python3 kernelspec.
+
+Run from the repository root::
+
+    python -m berkeley.grading.generate                # student versions into exercises/
+    python -m berkeley.grading.generate --check        # exit 1 if they are out of date
+    python -m berkeley.grading.generate --solutions DIR
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import re
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+import nbformat
+
+BEGIN = "# BEGIN SOLUTION"
+END = "# END SOLUTION"
+STUB = 'raise NotImplementedError("write your solution here, then run the check below")'
+KERNELSPEC = {"display_name": "Python 3", "language": "python", "name": "python3"}
+
+SOURCE_DIR = Path("exercises/source")
+STUDENT_DIR = Path("exercises")
+SOLUTION_DIR = Path("exercises/_build/solutions")
+
+
+def _regions(lines: list[str]) -> list[tuple[int, int]]:
+    """(begin, end) line indices of each marked region; ValueError if unbalanced."""
+    regions, start = [], None
+    for i, line in enumerate(lines):
+        mark = line.strip()
+        if mark == BEGIN:
+            if start is not None:
+                raise ValueError(f"line {i + 1}: {BEGIN} inside another solution region")
+            start = i
+        elif mark == END:
+            if start is None:
+                raise ValueError(f"line {i + 1}: {END} without {BEGIN}")
+            regions.append((start, i))
+            start = None
+    if start is not None:
+        raise ValueError(f"line {start + 1}: {BEGIN} is never closed")
+    return regions
+
+
+def strip_solutions(source: str) -> str:
+    """The student version of one cell's code: each region becomes a stub."""
+    lines = source.split("\n")
+    for begin, end in reversed(_regions(lines)):
+        indent = re.match(r"\s*", lines[begin]).group(0)
+        lines[begin : end + 1] = [indent + STUB]
+    return "\n".join(lines)
+
+
+def keep_solutions(source: str) -> str:
+    """The solution version of one cell's code: the marker lines removed."""
+    lines = source.split("\n")
+    _regions(lines)  # validates
+    return "\n".join(line for line in lines if line.strip() not in (BEGIN, END))
+
+
+def _clean(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    nb = copy.deepcopy(nb)
+    nb.metadata = {"kernelspec": dict(KERNELSPEC), "language_info": {"name": "python"}}
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.outputs = []
+            cell.execution_count = None
+        cell.metadata = {}
+    return nb
+
+
+def version(nb: nbformat.NotebookNode, *, solutions: bool) -> nbformat.NotebookNode:
+    """The student (``solutions=False``) or solution version of a source notebook."""
+    out = _clean(nb)
+    transform = keep_solutions if solutions else strip_solutions
+    for cell in out.cells:
+        if cell.cell_type == "code":
+            cell.source = transform(cell.source)
+        elif BEGIN in cell.source:
+            raise ValueError("solution markers are only allowed in code cells")
+    return out
+
+
+def render(nb: nbformat.NotebookNode) -> str:
+    """A notebook's text exactly as it is written to disk."""
+    return nbformat.writes(nb) + "\n"
+
+
+def generate(
+    source_dir: Path | str = SOURCE_DIR,
+    student_dir: Path | str | None = STUDENT_DIR,
+    solution_dir: Path | str | None = SOLUTION_DIR,
+) -> list[Path]:
+    """Write the student and solution version of every source; return the paths written.
+
+    Parameters
+    ----------
+    source_dir : path
+        Where the sources ``NN_name.ipynb`` are.
+    student_dir, solution_dir : path or None
+        Where to write each version (None: skip that version).
+    """
+    sources = sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb"))
+    if not sources:
+        raise ValueError(f"source_dir {str(source_dir)!r} holds no NN_name.ipynb sources")
+    written = []
+    for path in sources:
+        nb = nbformat.read(path, as_version=4)
+        for target, solutions in ((student_dir, False), (solution_dir, True)):
+            if target is None:
+                continue
+            out = Path(target) / path.name
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_text(render(version(nb, solutions=solutions)), encoding="utf-8")
+            written.append(out)
+    return written
+
+
+def stale(source_dir: Path | str = SOURCE_DIR, student_dir: Path | str = STUDENT_DIR) -> list[str]:
+    """Names of the student notebooks that differ from what :func:`generate` writes."""
+    names = []
+    for path in sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb")):
+        wanted = render(version(nbformat.read(path, as_version=4), solutions=False))
+        target = Path(student_dir) / path.name
+        if not target.exists() or target.read_text(encoding="utf-8") != wanted:
+            names.append(path.name)
+    return names
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(
+        prog="python -m berkeley.grading.generate", description=__doc__.split("\n")[0]
+    )
+    parser.add_argument(
+        "--source", type=Path, default=SOURCE_DIR, help="the sources (default %(default)s)"
+    )
+    parser.add_argument(
+        "--student", type=Path, default=STUDENT_DIR, help="student versions (default %(default)s)"
+    )
+    parser.add_argument(
+        "--solutions",
+        type=Path,
+        default=SOLUTION_DIR,
+        help="solution versions (default %(default)s)",
+    )
+    parser.add_argument(
+        "--check", action="store_true", help="only check the student versions are up to date"
+    )
+    args = parser.parse_args(argv)
+    if args.check:
+        names = stale(args.source, args.student)
+        for name in names:
+            print(f"out of date: {args.student / name}", file=sys.stderr)
+        return 1 if names else 0
+    for path in generate(args.source, args.student, args.solutions):
+        print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
