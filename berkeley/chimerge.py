@@ -44,6 +44,8 @@ import heapq
 import math
 import operator
 import struct
+import sys
+import types
 from dataclasses import dataclass
 from fractions import Fraction
 from itertools import repeat
@@ -828,3 +830,17 @@ def _column(name: str, x: ArrayLike) -> np.ndarray:
     if arr.ndim != 1:
         raise ValueError(f"{name} must be 1-D or one column (n, 1), got shape {arr.shape}")
     return arr
+
+
+class _CallableModule(types.ModuleType):
+    """Lets ``berkeley.chimerge`` be both this module and its function.
+
+    Importing the submodule makes ``berkeley.chimerge`` the module, so the module calls
+    :func:`chimerge`: ``berkeley.chimerge(values, labels, 16.92)`` works as documented.
+    """
+
+    def __call__(self, *args: Any, **kwargs: Any) -> ChiMergeResult:
+        return chimerge(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

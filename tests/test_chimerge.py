@@ -105,6 +105,14 @@ def test_table4_examples_stay_14_intervals_with_the_papers_chi2():
     assert len(result.merges) == 0
 
 
+def test_berkeley_chimerge_is_callable_from_the_package():
+    import berkeley
+
+    result = berkeley.chimerge(*table4_examples(), CHI2_THRESHOLD)
+    assert result.n_intervals == 14
+    assert berkeley.ChiMerge is ChiMerge and berkeley.pair_chi2 is pair_chi2
+
+
 def test_default_threshold_is_significance_095_with_df_9():
     result = chimerge(*table4_examples())
     assert result.threshold == pytest.approx(scipy.stats.chi2.ppf(0.95, 9))
