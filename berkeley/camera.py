@@ -35,17 +35,23 @@ of the open top and of the floor, then the red ball, which stands inside the roo
 front of everything. No two of these overlap except the ball, so painter's order is exact.
 
 Each face is clipped in 3-D against the four planes of the view frustum (Sutherland and
-Hodgman's polygon clipping), which also removes everything behind the camera, projected,
-and filled with ``cv2.fillConvexPoly`` in fixed point (``shift`` = 8 fractional bits) for
-sub-pixel accuracy. Edges are not antialiased, so every pixel has exactly one of the
-scene's colours.
+Hodgman's polygon clipping, :func:`clip_polygon`), which also removes everything behind
+the camera, then projected and filled with ``cv2.fillConvexPoly`` in fixed point
+(``shift`` = 8 fractional bits) for sub-pixel accuracy. Edges are not antialiased, so
+every pixel has exactly one of the scene's colours. OpenCV paints every pixel that a
+polygon's outline passes through as well as those whose centres lie inside, so each
+region comes out about half a pixel wider all round than the exact projection (a ball
+of radius 3 px covers 38 to 45 pixels, not 28; one of radius 10 px, 341 to 353, not
+314). The bias grows with a region's perimeter, the same way in every image, so an
+area still falls strictly as its object moves away.
 
-The ball's outline is the exact conic: the image of the circle where the cone of rays
-from the camera touches the sphere. It is drawn as that circle sampled at 64 points
-(every vertex lies on the exact conic; the polygon's radius is scaled so that its area
-equals the circle's). The same code covers a ball half beside the camera, whose outline
-is no longer an ellipse. A ball behind the camera is not drawn; a camera inside the ball
-sees only red.
+The ball is drawn from its exact outline. When it lies wholly in front of the camera,
+its image is an ellipse with closed-form centre and axes (:meth:`Camera.ball_ellipse`),
+drawn as a 32-gon: the inscribed one, scaled up by 0.3 % so that its area equals the
+ellipse's. When it is partly out of the image or beside the
+camera, the circle along which the grazing rays touch the sphere is clipped to the
+frustum like the faces (its image is then not always an ellipse). A ball behind the
+camera is not drawn; a camera inside the ball sees only red.
 
 If the robot's centre is so close to a wall that the camera would sit in or behind it
 (pymunk lets bodies overlap by ``physics.collision_slop``), the camera is moved back to
@@ -79,10 +85,10 @@ Polygon = list[tuple[float, float, float]]
 def _as_floats(value: Sequence[float], n: int, name: str) -> tuple[float, ...]:
     """``value`` as a tuple of ``n`` finite floats, or a ``ValueError`` naming it."""
     try:
-        out = tuple(float(v) for v in value)
+        out = tuple([float(v) for v in value])
     except (TypeError, ValueError):
         out = ()
-    if len(out) != n or not all(math.isfinite(v) for v in out):
+    if len(out) != n or not math.isfinite(sum(out)):  # a sum is finite iff every term is
         raise ValueError(f"{name} must be {n} finite numbers, got {value!r}")
     return out
 
@@ -162,14 +168,9 @@ class Camera:
         self._cos_tilt, self._sin_tilt = math.cos(tilt), math.sin(tilt)
         self._draw_planes = self._frustum(_CLIP_MARGIN_PX)
         self._view_planes = self._frustum(0.0)
-        # camera frame -> (u * 2^shift * Z, v * 2^shift * Z, Z, distances to the planes)
-        one, (cx, cy) = 1 << _SHIFT, self.principal_point
-        intrinsics = [
-            [one * self.focal_px, 0, one * cx],
-            [0, one * self.focal_px, one * cy],
-            [0, 0, 1],
-        ]
-        self._project_and_test = np.array(intrinsics + self._draw_planes, dtype=float).T
+        self._unit_planes = [tuple(np.array(p) / np.linalg.norm(p)) for p in self._draw_planes]
+        one = 1 << _SHIFT  # fixed point: pixel coordinates times 2^shift
+        self._fixed_intrinsics = tuple(one * k for k in (self.focal_px, *self.principal_point))
         self._walls = np.empty((cam.height_px, cam.width_px, 3), np.uint8)
         self._walls[:] = WHITE
         self._corners, self._faces = self._room_faces()
@@ -296,10 +297,8 @@ class Camera:
         polygon = clip_polygon(polygon, self._draw_planes)
         if len(polygon) < 3:
             return
-        f, (cx, cy), one = self.focal_px, self.principal_point, 1 << _SHIFT
-        fixed = [
-            (round((cx + f * x / z) * one), round((cy + f * y / z) * one)) for x, y, z in polygon
-        ]
+        f, cx, cy = self._fixed_intrinsics
+        fixed = [(round(cx + f * x / z), round(cy + f * y / z)) for x, y, z in polygon]
         cv2.fillConvexPoly(image, np.array(fixed, np.int32), colour, cv2.LINE_8, _SHIFT)
 
     def _ball_outline(self, centre: Sequence[float]) -> np.ndarray:
@@ -334,21 +333,65 @@ class Camera:
         middle = np.array([x * shrink, y * shrink, z * shrink])
         return middle + _UNIT_CIRCLE @ (radius * np.array([e1, e2]))
 
+    def ball_ellipse(self, centre: Sequence[float]) -> tuple[float, ...] | None:
+        """The ellipse that is the ball's image, if the ball is wholly in front.
+
+        A sphere of radius ``r`` with camera-frame centre ``(x, y, z)``, ``z > r``, images
+        to an ellipse: with ``A = z^2 - r^2``, ``s^2 = x^2 + y^2 + A`` (squared length of
+        a tangent from the camera) and ``rho = sqrt(x^2 + y^2)``, its centre lies
+        ``f rho z / A`` pixels from the principal point towards ``(x, y)``, its semi-axis
+        along that direction is ``f r s / A`` and the other ``f r / sqrt(A)``. (Write the
+        cone of grazing rays, ``(d . c)^2 = s^2 |d|^2``, for ``d = (u, v, f)`` and
+        complete the square.)
+
+        Parameters
+        ----------
+        centre : (x, y, z)
+            The ball's centre in the camera frame (m).
+
+        Returns
+        -------
+        (u0, v0, major, minor, ex, ey) or None
+            Centre (pixels), semi-axes (pixels) and the unit direction ``(ex, ey)`` of the
+            major axis; None if part of the ball lies level with or behind the camera,
+            where its outline is no ellipse.
+        """
+        x, y, z = centre
+        r = self.config.ball.radius
+        a = z * z - r * r
+        if z <= r or a <= 0:
+            return None
+        rho2 = x * x + y * y
+        f, (cx, cy) = self.focal_px, self.principal_point
+        k = f * z / a
+        major, minor = f * r * math.sqrt(rho2 + a) / a, f * r / math.sqrt(a)
+        rho = math.sqrt(rho2)
+        ex, ey = (x / rho, y / rho) if rho > 0 else (1.0, 0.0)
+        return cx + k * x, cy + k * y, major, minor, ex, ey
+
     def _draw_ball(self, image: np.ndarray, centre: Sequence[float]) -> None:
         """Paint the ball whose centre is at ``centre`` (camera frame)."""
         x, y, z = centre
-        if x * x + y * y + z * z <= self.config.ball.radius**2:  # camera inside the ball
+        r = self.config.ball.radius
+        if x * x + y * y + z * z <= r * r:  # the camera is inside the ball
             image[:] = RED
             return
-        outline = self._ball_outline(centre)
-        # one product gives each vertex's fixed-point pixel coordinates (homogeneous)
-        # and its distances to the four frustum planes
-        projected = outline @ self._project_and_test
-        if projected[:, 3:].min() >= 0:  # wholly inside the image: no clipping needed
-            fixed = np.rint(projected[:, :2] / projected[:, 2:3]).astype(np.int32)
-            cv2.fillConvexPoly(image, fixed, RED, cv2.LINE_8, _SHIFT)
-        else:
-            self._fill(image, outline.tolist(), RED)
+        if any(a * x + b * y + c * z < -r for a, b, c in self._unit_planes):
+            return  # wholly beyond one side of the frustum (behind the camera, say)
+        ellipse = self.ball_ellipse(centre)
+        if ellipse is not None and self._inside_image(*ellipse[:3]):  # the common case
+            u0, v0, major, minor, ex, ey = ellipse
+            axes = np.array([[major * ex, major * ey], [-minor * ey, minor * ex]])
+            one = 1 << _SHIFT
+            fixed = np.rint(one * (_UNIT_CIRCLE @ axes) + (one * u0, one * v0))
+            cv2.fillConvexPoly(image, fixed.astype(np.int32), RED, cv2.LINE_8, _SHIFT)
+        else:  # partly out of the image, or beside the camera: clip the outline in 3-D
+            self._fill(image, self._ball_outline(centre).tolist(), RED)
+
+    def _inside_image(self, u: float, v: float, radius: float) -> bool:
+        """Whether a disc of ``radius`` pixels about (u, v) lies within the clipping margin."""
+        low = -0.5 - _CLIP_MARGIN_PX + radius
+        return low <= u <= self.width_px - 1 - low and low <= v <= self.height_px - 1 - low
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The camera image at a robot pose with the ball at ``ball_xy``.

@@ -36,16 +36,14 @@ colours (an antialiased edge) falls in no class at all. The colours are checked 
 import: each must sit at least :data:`TOLERANCE` levels inside its quarter.
 
 Speed: one ``cv2.cvtColor`` (BGR to BGRA, so a pixel is one 32-bit word), one masked
-comparison for the three colours, and two small matrix products that sum each colour's
-pixel count and coordinates, row by row and then over the rows. About 3x faster than
-three ``cv2.inRange`` plus three ``cv2.moments`` on a 160 x 120 image (about 35 us
-against 120 us on the development machine), and exact: every sum is of integers.
-Stacking many images into one call was tried; it is not faster.
+comparison for all three colours, and one ``cv2.moments`` per colour; exact, since every
+moment of a 0/1 image is a sum of integers. The comparison replaces three
+``cv2.inRange`` calls, which cost more than the moments on a 3-channel image. Tried and
+dropped: a matrix product for the sums (its float temporaries cost more than they save
+once the image is no longer in cache) and stacking many images into one call.
 """
 
 from __future__ import annotations
-
-import functools
 
 import cv2
 import numpy as np
@@ -112,16 +110,6 @@ def _check_image(image_bgr: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(image_bgr)
 
 
-@functools.lru_cache(maxsize=8)
-def _weights(height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
-    """Columns (1, x) and (1, y): the weights of a count and a coordinate sum."""
-    # float32 sums a row exactly while its sum of x, width * (width - 1) / 2, is < 2^24
-    row_dtype = np.float32 if width * (width - 1) / 2 < 2**24 else np.float64
-    ones_x = np.column_stack((np.ones(width), np.arange(width))).astype(row_dtype)
-    ones_y = np.column_stack((np.ones(height), np.arange(height)))
-    return ones_x, ones_y
-
-
 def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     """The nine blob features f1..f9 of a BGR image (section 4.1).
 
@@ -150,17 +138,16 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     height, width, _ = image.shape
     # one conversion: every pixel becomes one little-endian 32-bit word 0xAARRGGBB
     words = cv2.cvtColor(image, cv2.COLOR_BGR2BGRA).view("<u4").reshape(height, width)
-    masks = (words & _WORD_MASK) == _CELLS  # (3 colours, H, W)
-    ones_x, ones_y = _weights(height, width)
-    # per colour and row: the pixel count and the sum of x; then per colour: sum the rows
-    # for the area and sum x, and weight the rows' counts by y for sum y
-    per_row = masks.reshape(3 * height, width).astype(ones_x.dtype) @ ones_x
-    per_row = per_row.astype(np.float64).reshape(3, height, 2).transpose(0, 2, 1)
-    sums = per_row @ ones_y  # (3, 2, 2): [[area, sum y], [sum x, -]] per colour
-    area, sum_x, sum_y = sums[:, 0, 0], sums[:, 1, 0], sums[:, 0, 1]
-    centroid = np.column_stack((sum_x, sum_y)) / np.maximum(area, 1)[:, None]
-    centroid[area == 0] = ((width - 1) / 2, (height - 1) / 2)  # absent colour
-    return np.column_stack((centroid, area)).ravel()  # (x, y, area) of red, green, white
+    masks = ((words & _WORD_MASK) == _CELLS).view(np.uint8)  # (3 colours, H, W) of 0 / 1
+    features = np.empty(9)
+    for k, mask in enumerate(masks):
+        m = cv2.moments(mask)  # of a 0 / 1 image: m00 = count, m10 = sum x, m01 = sum y
+        area = m["m00"]
+        if area > 0:
+            features[3 * k : 3 * k + 3] = m["m10"] / area, m["m01"] / area, area
+        else:  # absent colour: the image centre, area 0
+            features[3 * k : 3 * k + 3] = (width - 1) / 2, (height - 1) / 2, 0.0
+    return features
 
 
 def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:

@@ -291,21 +291,31 @@ def test_ball_straight_ahead_is_centred_and_shrinks_with_distance():
 
 
 def test_ball_image_is_the_cone_s_ellipse():
-    # For a sphere of radius r at camera-frame centre (cx, cy, cz), D^2 = |c|^2,
-    # A = cz^2 - r^2: the outline is an ellipse with semi-axes f r sqrt(D^2 - r^2) / A
-    # (towards the principal point) and f r / sqrt(A), centred at f * rho * cz / A from it
-    # (rho the distance of (cx, cy) from the axis). Derived by completing the square.
+    # For a sphere of radius r at camera-frame centre (cx, cy, cz), with A = cz^2 - r^2,
+    # completing the square in the cone of grazing rays gives an ellipse with semi-axes
+    # f r sqrt(cx^2 + cy^2 + A) / A (towards the principal point) and f r / sqrt(A),
+    # centred f cz / A * (cx, cy) from the principal point. Worked out here independently.
     pose, ball = (1.0, 1.0, 0.0), (2.0, 1.35)
-    origin, rotation = CAMERA.frame(pose)
     r = CFG.ball.radius
-    cx_, cy_, cz = rotation @ (np.array([*ball, r]) - origin)
+    forward, left = 1.0 + 0.15, 1.0  # the camera's position
+    ahead, aside, below = ball[0] - forward, ball[1] - left, CFG.camera.height - r
+    tilt = math.radians(CFG.camera.tilt_deg)
+    cx_ = -aside  # to the right
+    cy_ = -math.sin(tilt) * ahead + math.cos(tilt) * below  # down
+    cz = math.cos(tilt) * ahead + math.sin(tilt) * below  # along the axis
     a_ = cz**2 - r**2
-    d2 = cx_**2 + cy_**2 + cz**2
-    semi_major, semi_minor = F * r * math.sqrt(d2 - r**2) / a_, F * r / math.sqrt(a_)
+    semi_major = F * r * math.sqrt(cx_**2 + cy_**2 + a_) / a_
+    semi_minor = F * r / math.sqrt(a_)
     centre = np.array([CX, CY]) + F * cz / a_ * np.array([cx_, cy_])
+    ellipse = CAMERA.ball_ellipse(
+        CAMERA.frame(pose)[1] @ (np.array([*ball, r]) - CAMERA.frame(pose)[0])
+    )
+    np.testing.assert_allclose(ellipse[:4], [*centre, semi_major, semi_minor], rtol=1e-12)
     features = blob_features(CAMERA.render(pose, ball))
-    area = math.pi * semi_major * semi_minor
-    assert abs(features[2] - area) <= 0.5 * math.pi * (semi_major + semi_minor) + 2  # ~ edge
+    # OpenCV paints every pixel its outline touches: regions grow by about half a pixel
+    area = features[2]
+    assert math.pi * semi_major * semi_minor <= area
+    assert area <= math.pi * (semi_major + 0.75) * (semi_minor + 0.75)
     np.testing.assert_allclose(features[:2], centre, atol=0.5)
 
 
