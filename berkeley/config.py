@@ -143,7 +143,13 @@ class RobotConfig:
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """A forward pinhole camera on the robot, rendered with OpenCV."""
+    """A forward pinhole camera on the robot, rendered with OpenCV (:mod:`berkeley.camera`).
+
+    Square pixels, principal point at the image centre ``((W - 1) / 2, (H - 1) / 2)``,
+    no roll. The camera must sit below the walls' top (checked by ``Camera``). Height and
+    tilt decide where the horizon and the ball fall in the image, hence which features
+    correlate with touch.
+    """
 
     width_px: int = 160
     height_px: int = 120
