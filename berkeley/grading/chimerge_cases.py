@@ -331,10 +331,7 @@ CHIMERGE_HINTS = (
     Hint(
         "not ascending",
         "return the lower bounds in ascending order.",
-        lambda case, exp, got: (
-            (got.answered and _matches(got, exp[::-1]) or _matches(got, np.sort(got.value)[::-1]))
-            and exp.size > 1
-        ),
+        lambda case, exp, got: got.answered and bool(np.any(np.diff(got.value) < 0)),
     ),
     Hint(
         "merged at equality",

@@ -1,0 +1,540 @@
+"""The checks: the library's reference passes, typical mistakes get their hint, and
+learner code that raises, hangs or mutates its inputs is reported, never a crash."""
+
+from __future__ import annotations
+
+import dataclasses
+import inspect
+import math
+import threading
+import time
+
+import cv2
+import numpy as np
+import pytest
+from scipy import stats
+
+import berkeley
+from berkeley.chimerge import chimerge as library_chimerge
+from berkeley.config import GREEN, RED, WHITE
+from berkeley.grading import EXERCISES, check, grade
+from berkeley.grading.chimerge_cases import chi2_model, chimerge_model
+from berkeley.qlearning import QLearner
+
+IDS = (
+    "discounted_stimulus",
+    "stimulus_class",
+    "pearson_r",
+    "pair_chi2",
+    "chimerge",
+    "q_update",
+    "epsilon_greedy",
+    "blob_features",
+)
+
+
+def _library_epsilon_greedy(q_values, epsilon, rng):
+    learner = QLearner(1, len(q_values), epsilon=epsilon, seed=rng)
+    learner.q[0] = q_values
+    return learner.act(0)
+
+
+REFERENCES = {
+    "discounted_stimulus": berkeley.discounted_stimulus,
+    "stimulus_class": berkeley.stimulus_class,
+    "pearson_r": berkeley.pearson_r,
+    "pair_chi2": berkeley.pair_chi2,
+    "chimerge": lambda v, y, t: library_chimerge(v, y, t).bounds,
+    "q_update": berkeley.q_update,
+    "epsilon_greedy": _library_epsilon_greedy,
+    "blob_features": berkeley.blob_features,
+}
+
+
+def test_registry_holds_the_fixed_ids() -> None:
+    assert set(EXERCISES) == set(IDS)
+    for exercise_id, ex in EXERCISES.items():
+        assert ex.id == exercise_id and ex.tolerance and ex.cases
+        assert ex.notebook.startswith("../notebooks/0")
+
+
+@pytest.mark.parametrize("exercise_id", IDS)
+def test_the_reference_passes_and_the_verdict_says_so(exercise_id, capsys) -> None:
+    assert check(exercise_id, REFERENCES[exercise_id]) is True
+    out = capsys.readouterr().out
+    assert out.startswith("✔") and EXERCISES[exercise_id].tolerance in out
+
+
+# --- equivalent forms are accepted ----------------------------------------------------
+
+
+def test_lists_ints_and_numpy_scalars_are_accepted() -> None:
+    assert grade(
+        EXERCISES["discounted_stimulus"], lambda n, g=0.9: [g ** (n - 1 - i) for i in range(n)]
+    ).passed
+    assert grade(
+        EXERCISES["stimulus_class"], lambda s: float(min(math.floor(10 * s), 9) + 1)
+    ).passed
+    assert grade(
+        EXERCISES["stimulus_class"], lambda s: np.int64(min(math.floor(10 * s), 9) + 1)
+    ).passed
+    assert grade(EXERCISES["pearson_r"], lambda x, y: np.array(stats.pearsonr(x, y)[0])).passed
+    assert grade(
+        EXERCISES["chimerge"], lambda v, y, t: tuple(library_chimerge(v, y, t).bounds.tolist())
+    ).passed
+    assert grade(EXERCISES["blob_features"], lambda im: list(berkeley.blob_features(im))).passed
+
+
+def test_pair_chi2_cases_without_empty_classes_agree_with_scipy() -> None:
+    """An independent fact behind the expected values: scipy's chi2 of the 2 x k table."""
+    n = 0
+    for case in EXERCISES["pair_chi2"].cases:
+        table = np.array(case.args)
+        if (table.sum(axis=0) > 0).all():
+            expected = stats.chi2_contingency(table, correction=False)[0]
+            assert berkeley.pair_chi2(*case.args) == pytest.approx(expected, rel=1e-9)
+            n += 1
+    assert n >= 5
+
+
+def test_chimerge_cases_agree_with_the_exact_model() -> None:
+    """The exact (Fraction) ChiMerge used to vet cases equals the library on all of them."""
+    for case in EXERCISES["chimerge"].cases:
+        groups = chimerge_model(*case.args)
+        assert [g[0] for g in groups] == library_chimerge(*case.args).bounds.tolist()
+
+
+# --- typical mistakes, written as a learner would ------------------------------------
+
+
+def _stim_reversed(length, gamma=0.9):
+    return np.array([gamma**i for i in range(length)])
+
+
+def _stim_off_by_one(length, gamma=0.9):
+    return np.array([gamma ** (length - i) for i in range(length)])
+
+
+def _stim_no_default(length, gamma):
+    return gamma ** np.arange(length - 1, -1, -1.0)
+
+
+def _stim_too_long(length, gamma=0.9):
+    return gamma ** np.arange(length, -1, -1.0)
+
+
+def _class_eleven(s):
+    return int(s * 10) + 1
+
+
+def _class_rounded(s):
+    return min(round(s * 10), 9) + 1
+
+
+def _class_zero_based(s):
+    return min(int(s * 10), 9)
+
+
+def _r_covariance(x, y):
+    return float(np.mean((x - x.mean()) * (y - y.mean())))
+
+
+def _r_sample_covariance(x, y):
+    return float(np.cov(x, y)[0, 1])
+
+
+def _r_abs(x, y):
+    return abs(float(np.corrcoef(x, y)[0, 1]))
+
+
+def _r_squared(x, y):
+    return float(np.corrcoef(x, y)[0, 1]) ** 2
+
+
+def _r_no_sqrt(x, y):
+    dx, dy = x - x.mean(), y - y.mean()
+    return float(np.sum(dx * dy) / (np.sum(dx * dx) * np.sum(dy * dy)))
+
+
+def _r_not_centred(x, y):
+    return float(np.sum(x * y) / np.sqrt(np.sum(x * x) * np.sum(y * y)))
+
+
+def _r_mixed_ddof(x, y):
+    return float(np.cov(x, y)[0, 1] / (x.std() * y.std()))
+
+
+def _chi2_loops(a, b, expected=lambda r, c, n: r * c / n, zero="divide"):
+    total = 0.0
+    rows = [[int(v) for v in a], [int(v) for v in b]]  # Python ints: 0 / 0 raises
+    n = sum(map(sum, rows))
+    for row in rows:
+        for j in range(len(row)):
+            e = expected(sum(row), rows[0][j] + rows[1][j], n)
+            if e == 0 and zero == "kerber":
+                e = 0.1
+            total += (row[j] - e) ** 2 / e
+    return total
+
+
+def _chi2_numpy_nan(a, b):
+    A = np.array([a, b], dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        E = np.outer(A.sum(1), A.sum(0)) / A.sum()
+        return float(np.sum((A - E) ** 2 / E))
+
+
+def _chi2_zero_division(a, b):
+    return _chi2_loops(a, b)
+
+
+def _chi2_kerber(a, b):
+    return _chi2_loops(a, b, zero="kerber")
+
+
+def _chi2_floored(a, b):
+    def floored(r, c, n):
+        return r * c // n
+
+    total, rows = 0.0, [list(a), list(b)]
+    n = sum(map(sum, rows))
+    for row in rows:
+        for j in range(len(row)):
+            e = floored(sum(row), rows[0][j] + rows[1][j], n)
+            if e > 0:
+                total += (row[j] - e) ** 2 / e
+    return total
+
+
+def _chi2_one_row(a, b):
+    A = np.array([a, b], dtype=float)
+    keep = A.sum(0) > 0
+    E = np.outer(A.sum(1), A.sum(0)) / A.sum()
+    return float(np.sum((A[0, keep] - E[0, keep]) ** 2 / E[0, keep]))
+
+
+def _rows(values, labels):
+    distinct = sorted(set(values.tolist()))
+    classes = sorted(set(labels.tolist()))
+    rows = [[int(np.sum((values == v) & (labels == c))) for c in classes] for v in distinct]
+    return distinct, rows
+
+
+def _chimerge(values, labels, threshold, *, chi2=berkeley.pair_chi2, at_equality=False,
+              all_ties=False, sweep=False, rightmost=False, bounds="lower"):  # fmt: skip
+    """A plain ChiMerge with the switches a learner gets wrong."""
+    groups, rows = _rows(values, labels)
+    groups = [[g] for g in groups]
+    while len(rows) > 1:
+        chi = [chi2(rows[i], rows[i + 1]) for i in range(len(rows) - 1)]
+        low = min(chi)
+        if low > threshold or (low == threshold and not at_equality):
+            break
+        if sweep:
+            chosen = [i for i, x in enumerate(chi) if x < threshold]
+        elif all_ties:
+            chosen = [i for i, x in enumerate(chi) if x == low]
+        else:
+            tied = [i for i, x in enumerate(chi) if x == low]
+            chosen = [tied[-1] if rightmost else tied[0]]
+        for i in reversed(chosen):
+            rows[i : i + 2] = [[x + y for x, y in zip(rows[i], rows[i + 1], strict=True)]]
+            groups[i : i + 2] = [groups[i] + groups[i + 1]]
+    if bounds == "upper":
+        return [g[-1] for g in groups]
+    if bounds == "cuts":
+        return [g[0] for g in groups[1:]]
+    return [g[0] for g in groups]
+
+
+def _chimerge_per_example(values, labels, threshold):
+    order = np.argsort(values, kind="stable")
+    v, y = values[order], labels[order]
+    classes = sorted(set(y.tolist()))
+    rows = [[int(label == c) for c in classes] for label in y]
+    bounds = list(v)
+    while len(rows) > 1:
+        chi = [berkeley.pair_chi2(rows[i], rows[i + 1]) for i in range(len(rows) - 1)]
+        i = int(np.argmin(chi))
+        if chi[i] >= threshold:
+            break
+        rows[i : i + 2] = [[a + b for a, b in zip(rows[i], rows[i + 1], strict=True)]]
+        del bounds[i + 1]
+    return bounds
+
+
+def _q_past_end(Q, s, a, r, s_next, alpha, gamma, done):
+    Q[s, a] += alpha * (r + gamma * Q[s_next].max() - Q[s, a])
+    return Q[s, a]
+
+
+def _q_wrong_state(Q, s, a, r, s_next, alpha, gamma, done):
+    target = r if done else r + gamma * Q[s].max()
+    Q[s, a] += alpha * (target - Q[s, a])
+    return Q[s, a]
+
+
+def _q_not_in_place(Q, s, a, r, s_next, alpha, gamma, done):
+    Q = Q.copy()
+    target = r if done else r + gamma * Q[s_next].max()
+    Q[s, a] += alpha * (target - Q[s, a])
+    return Q[s, a]
+
+
+def _q_returns_without_writing(Q, s, a, r, s_next, alpha, gamma, done):
+    target = r if done else r + gamma * Q[s_next].max()
+    return Q[s, a] + alpha * (target - Q[s, a])
+
+
+def _q_sarsa_like(Q, s, a, r, s_next, alpha, gamma, done):
+    target = r if done else r + gamma * Q[s_next, a]
+    Q[s, a] += alpha * (target - Q[s, a])
+    return Q[s, a]
+
+
+def _q_never_bootstraps(Q, s, a, r, s_next, alpha, gamma, done):
+    Q[s, a] += alpha * (r - Q[s, a])
+    return Q[s, a]
+
+
+def _q_whole_row(Q, s, a, r, s_next, alpha, gamma, done):
+    target = r if done else r + gamma * Q[s_next].max()
+    Q[s] += alpha * (target - Q[s, a])
+    return Q[s, a]
+
+
+def _eg_global(q, eps, rng):
+    explore = np.random.random() < eps  # noqa: NPY002 - the mistake under test
+    return int(np.random.randint(len(q))) if explore else int(np.argmax(q))  # noqa: NPY002
+
+
+def _eg_inverted(q, eps, rng):
+    return int(np.argmax(q)) if rng.random() < eps else int(rng.integers(len(q)))
+
+
+def _eg_argmin(q, eps, rng):
+    return int(rng.integers(len(q))) if rng.random() < eps else int(np.argmin(q))
+
+
+def _eg_excludes_greedy(q, eps, rng):
+    best = int(np.argmax(q))
+    if rng.random() < eps:
+        return int(rng.choice([a for a in range(len(q)) if a != best]))
+    return best
+
+
+def _blobs(image, *, colours=(RED, GREEN, WHITE), swap=False, scale=1, offset=0, absent=None):
+    h, w = image.shape[:2]
+    out = []
+    for colour in colours:
+        ys, xs = np.nonzero(np.all(image == colour, axis=-1))
+        if xs.size == 0:
+            out += list(absent or ((w - 1) / 2, (h - 1) / 2)) + [0]
+            continue
+        x, y = xs.mean() + offset, ys.mean() + offset
+        out += [y, x] if swap else [x, y]
+        out.append(xs.size * scale)
+    return out
+
+
+def _blob_moments_255(image):
+    out = []
+    for colour in (RED, GREEN, WHITE):
+        m = cv2.moments(cv2.inRange(image, colour, colour))
+        out += [m["m10"] / m["m00"], m["m01"] / m["m00"], m["m00"]] if m["m00"] else [0, 0, 0]
+    return out
+
+
+MISTAKES = [
+    ("discounted_stimulus", _stim_reversed, "reversed"),
+    ("discounted_stimulus", _stim_off_by_one, "off by one"),
+    ("discounted_stimulus", _stim_no_default, "default gamma"),
+    ("discounted_stimulus", _stim_too_long, "length"),
+    ("stimulus_class", _class_eleven, "class 10 misses 1.0"),
+    ("stimulus_class", _class_rounded, "rounded"),
+    ("stimulus_class", _class_zero_based, "zero-based"),
+    ("pearson_r", _r_covariance, "covariance"),
+    ("pearson_r", _r_sample_covariance, "covariance"),
+    ("pearson_r", _r_abs, "abs"),
+    ("pearson_r", _r_squared, "squared"),
+    ("pearson_r", _r_no_sqrt, "no square root"),
+    ("pearson_r", _r_not_centred, "not centred"),
+    ("pearson_r", _r_mixed_ddof, "mixed ddof"),
+    ("pair_chi2", _chi2_numpy_nan, "summed over empty classes"),
+    ("pair_chi2", _chi2_zero_division, "summed over empty classes"),
+    ("pair_chi2", _chi2_kerber, "summed over empty classes"),
+    ("pair_chi2", _chi2_floored, "floored expected counts"),
+    ("pair_chi2", _chi2_one_row, "one interval only"),
+    ("chimerge", lambda v, y, t: _chimerge(v, y, t, at_equality=True), "merged at equality"),
+    (
+        "chimerge",
+        lambda v, y, t: _chimerge(v, y, t, all_ties=True),
+        "merged all tied pairs at once",
+    ),
+    ("chimerge", lambda v, y, t: _chimerge(v, y, t, sweep=True), "merged in one sweep"),
+    ("chimerge", lambda v, y, t: _chimerge(v, y, t, rightmost=True), "rightmost tie"),
+    ("chimerge", lambda v, y, t: _chimerge(v, y, t, bounds="upper"), "upper bounds"),
+    ("chimerge", lambda v, y, t: _chimerge(v, y, t, bounds="cuts"), "cut points only"),
+    (
+        "chimerge",
+        lambda v, y, t: _chimerge(v, y, t, chi2=_chi2_kerber),
+        "summed over empty classes",
+    ),
+    ("q_update", _q_past_end, "bootstrapped past the end"),
+    ("q_update", _q_wrong_state, "max over the wrong state"),
+    ("q_update", _q_not_in_place, "not in place"),
+    ("q_update", _q_returns_without_writing, "not in place"),
+    ("q_update", _q_sarsa_like, "no max"),
+    ("q_update", _q_never_bootstraps, "never bootstraps"),
+    ("q_update", _q_whole_row, "other entries changed"),
+    ("epsilon_greedy", _eg_global, "global random"),
+    ("epsilon_greedy", _eg_inverted, "epsilon inverted"),
+    ("epsilon_greedy", _eg_argmin, "argmin"),
+    ("epsilon_greedy", _eg_excludes_greedy, "random excludes greedy"),
+    ("blob_features", lambda im: _blobs(im, swap=True), "swapped x and y"),
+    (
+        "blob_features",
+        lambda im: _blobs(im, colours=((255, 0, 0), GREEN, WHITE)),
+        "RGB instead of BGR",
+    ),
+    ("blob_features", lambda im: _blobs(im, scale=255), "area times 255"),
+    ("blob_features", lambda im: _blobs(im, offset=1), "one-based"),
+    ("blob_features", lambda im: _blobs(im, absent=(0, 0)), "absent colour"),
+    ("blob_features", _blob_moments_255, "area times 255"),
+    ("blob_features", lambda im: np.roll(_blobs(im), 3), "order"),
+]
+
+
+@pytest.mark.parametrize(
+    ("exercise_id", "func", "hint"), MISTAKES, ids=[f"{m[0]}-{m[2]}" for m in MISTAKES]
+)
+def test_a_typical_mistake_fails_with_its_hint(exercise_id, func, hint) -> None:
+    report = grade(EXERCISES[exercise_id], func)
+    assert not report.passed
+    assert report.hint_id == hint, report.text()
+    text = report.text()
+    assert "hint: " + report.failure.hint.message in text
+    assert "input:" in text and "expected:" in text
+
+
+def test_one_interval_per_example_is_caught() -> None:
+    """(on the small cases only: this learner is far too slow for Table 4's 2,381)"""
+    full = EXERCISES["chimerge"]
+    small = [c for c in full.cases if c.args[0].size < 100]
+    exercise = dataclasses.replace(full, make_cases=lambda: small, _cache={})
+    assert grade(exercise, _chimerge_per_example).hint_id == "not distinct"
+
+
+def test_a_wrong_answer_shows_input_expected_and_got() -> None:
+    text = grade(EXERCISES["discounted_stimulus"], _stim_reversed).text()
+    assert text.startswith("✘ discounted_stimulus does not match the reference on case 2 of")
+    assert "input:    discounted_stimulus(length=4)" in text
+    assert "expected: array([0.729, 0.81 , 0.9  , 1.   ])" in text
+    assert "got:      array([1.   , 0.9  , 0.81 , 0.729])" in text
+
+
+def test_feedback_never_shows_the_reference_code() -> None:
+    source = inspect.getsource(library_chimerge)
+    lines = {line.strip() for line in source.splitlines() if len(line.strip()) > 25}
+    for exercise_id, func, _ in MISTAKES:
+        if exercise_id == "chimerge":
+            text = grade(EXERCISES[exercise_id], func).text()
+            assert not [line for line in lines if line in text]
+
+
+# --- code that raises, hangs, returns junk or mutates its inputs ---------------------
+
+
+def test_an_exception_is_reported_with_its_type_message_line_and_case(capsys) -> None:
+    def pearson_r(x, y):
+        n = len(x)
+        return n / (n - n)
+
+    assert check("pearson_r", pearson_r) is False
+    out = capsys.readouterr().out
+    assert "✘ pearson_r raised an exception on case 1 of" in out
+    assert "ZeroDivisionError: division by zero" in out
+    assert "return n / (n - n)" in out
+    assert "input:    pearson_r(x=array([1., 2., 3.]), y=array([2., 4., 6.]))" in out
+
+
+def test_not_implemented_says_to_write_the_function() -> None:
+    def chimerge(values, labels, threshold):
+        raise NotImplementedError("write your solution here")
+
+    text = grade(EXERCISES["chimerge"], chimerge).text()
+    assert "is not written yet" in text
+
+
+def test_an_endless_loop_fails_within_the_time_limit_and_is_stopped() -> None:
+    exercise = dataclasses.replace(EXERCISES["stimulus_class"], time_limit=0.3, _cache={})
+
+    def stimulus_class(s):
+        k = 0
+        while k < 10:  # forgot k += 1
+            pass
+        return k
+
+    start = time.monotonic()
+    report = grade(exercise, stimulus_class)
+    elapsed = time.monotonic() - start
+    assert not report.passed and report.failure.outcome.timed_out
+    assert "did not return within 0.3 s on case 1 of" in report.text()
+    assert elapsed < 20  # a guard against a hang, not a timing requirement
+    time.sleep(0.2)
+    assert not [t for t in threading.enumerate() if t.name == "berkeley-grading-call"]
+
+
+def test_an_answer_of_the_wrong_form_is_explained() -> None:
+    text = grade(EXERCISES["pearson_r"], lambda x, y: np.corrcoef(x, y)).text()
+    assert "gave an answer of the wrong form" in text and "shape (2, 2)" in text
+    text = grade(EXERCISES["q_update"], lambda Q, *rest: Q).text()
+    assert "return the new value Q[s, a], one number" in text
+
+
+def test_the_check_gives_each_call_fresh_copies_and_keeps_its_cases_intact() -> None:
+    exercise = EXERCISES["chimerge"]
+    before = [
+        tuple(np.copy(a) if isinstance(a, np.ndarray) else a for a in c.args)
+        for c in exercise.cases
+    ]
+    seen = []
+
+    def vandal(values, labels, threshold):
+        seen.append(values.copy())
+        values[:] = -1.0  # a learner who sorts or scribbles in place
+        labels[:] = 0
+        return library_chimerge(
+            seen[-1], np.asarray(exercise.inputs(len(seen))["labels"]), threshold
+        ).bounds
+
+    assert grade(exercise, vandal).passed
+    for case, old in zip(exercise.cases, before, strict=True):
+        for a, b in zip(case.args, old, strict=True):
+            assert np.array_equal(a, b)
+    assert all(not np.all(v == -1.0) for v in seen)
+
+
+def test_q_update_changes_only_the_table_it_is_given() -> None:
+    exercise = EXERCISES["q_update"]
+    tables = [np.copy(c.args[0]) for c in exercise.cases]
+    assert grade(exercise, berkeley.q_update).passed
+    for case, table in zip(exercise.cases, tables, strict=True):
+        assert np.array_equal(case.args[0], table)
+
+
+def test_unknown_ids_and_non_callables_are_errors() -> None:
+    with pytest.raises(ValueError, match="exercise_id must be one of"):
+        check("pearson", berkeley.pearson_r)
+    with pytest.raises(TypeError, match="func must be the function you wrote"):
+        check("pearson_r", 3.0)
+    with pytest.raises(ValueError, match="number must be in 1.."):
+        EXERCISES["pearson_r"].inputs(0)
+
+
+def test_chi2_model_reproduces_table4_first_pair() -> None:
+    """The paper's 73.1 with empty classes skipped, Kerber's 0.1 gives 73.3."""
+    first = [40, 13, 11, 4, 10, 0, 3, 2, 0, 2]
+    second = [281, 81, 12, 8, 2, 2, 4, 0, 0, 3]
+    assert round(chi2_model(first, second), 1) == 73.1
+    assert round(chi2_model(first, second, empty="kerber"), 1) == 73.3
