@@ -427,7 +427,9 @@ def test_one_interval_per_example_is_caught() -> None:
 
 def test_a_wrong_answer_shows_input_expected_and_got() -> None:
     text = grade(EXERCISES["discounted_stimulus"], _stim_reversed).text()
-    assert text.startswith("✘ discounted_stimulus does not match the reference on case 2 of")
+    assert text.startswith(
+        "✘ discounted_stimulus does not match the reference on case 2 of 15, the default gamma:"
+    )
     assert "input:    discounted_stimulus(length=4)" in text
     assert "expected: array([0.729, 0.81 , 0.9  , 1.   ])" in text
     assert "got:      array([1.   , 0.9  , 0.81 , 0.729])" in text
@@ -479,7 +481,7 @@ def test_an_endless_loop_fails_within_the_time_limit_and_is_stopped() -> None:
     report = grade(exercise, stimulus_class)
     elapsed = time.monotonic() - start
     assert not report.passed and report.failure.outcome.timed_out
-    assert "did not return within 0.3 s on case 1 of" in report.text()
+    assert "did not return within 0.3 s on case 1 of 40; the check stopped it." in report.text()
     assert elapsed < 20  # a guard against a hang, not a timing requirement
     time.sleep(0.2)
     assert not [t for t in threading.enumerate() if t.name == "berkeley-grading-call"]

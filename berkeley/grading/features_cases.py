@@ -173,8 +173,8 @@ BLOB_FEATURES = Exercise(
     normalise=lambda raw, case: as_vector(raw, 9, "nine numbers, f1..f9"),
     agree=lambda exp, got: all_close(exp, got, 0.0, ABS),
     hints=HINTS,
-    advice="for each colour: mask = np.all(image_bgr == colour, axis=-1); area = number "
-    "of True pixels; x, y = mean column and mean row of those pixels.",
+    advice="for each colour in the order red, green, white: find its pixels (all three "
+    "channels equal), count them (area), and average their columns (x) and rows (y).",
     describe=_describe,
     time_limit=5.0,
 )

@@ -152,8 +152,9 @@ Q_UPDATE = Exercise(
     normalise=_update_normalise,
     agree=_update_agree,
     hints=UPDATE_HINTS,
-    advice="target = r if done else r + gamma * max(Q[s_next]); then "
-    "Q[s, a] += alpha * (target - Q[s, a]); return Q[s, a].",
+    advice="the target is r alone when done, else r plus gamma times the best Q value of "
+    "s_next; move Q[s, a] a fraction alpha of the way towards it, in Q itself, and return "
+    "its new value.",
     call=_update_call,
     show_answer=_show_update,
 )
@@ -292,8 +293,8 @@ EPSILON_GREEDY = Exercise(
     normalise=_greedy_normalise,
     agree=_greedy_agree,
     hints=GREEDY_HINTS,
-    advice="with probability epsilon (rng.random() < epsilon) return rng.integers(n); "
-    "otherwise the index of the largest Q value.",
+    advice="with probability epsilon, any action uniformly at random; otherwise the action "
+    "with the largest Q value; every random number from rng.",
     call=_greedy_call,
     describe=_describe_greedy,
     show_answer=_show_greedy,

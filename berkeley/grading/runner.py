@@ -54,7 +54,11 @@ def _where(exc: BaseException, func: Callable[..., Any]) -> str:
 
 
 def run_timed(target: Callable[[], Any], time_limit: float) -> tuple[str, Any]:
-    """Run ``target()`` in a daemon thread; ``("value"|"error"|"timeout", result)``."""
+    """Run ``target()`` in a daemon thread, at most ``time_limit`` seconds.
+
+    Returns ``("value", result)``, ``("error", exception)`` or ``("timeout", stopped)``
+    where ``stopped`` says whether the runaway call was stopped.
+    """
     box: dict[str, Any] = {}
 
     def work() -> None:
@@ -74,8 +78,8 @@ def run_timed(target: Callable[[], Any], time_limit: float) -> tuple[str, Any]:
         raise
     if thread.is_alive():
         _stop(thread)
-        thread.join(0.2)
-        return "timeout", None
+        thread.join(0.5)
+        return "timeout", not thread.is_alive()
     if "error" in box:
         return "error", box["error"]
     return "value", box.get("value")
@@ -86,7 +90,7 @@ def attempt(exercise: Exercise, func: Callable[..., Any], case: Case) -> Outcome
     args = fresh(case.args)
     kind, result = run_timed(lambda: exercise.call(func, args), exercise.time_limit)
     if kind == "timeout":
-        return Outcome(timed_out=True)
+        return Outcome(timed_out=True, where="" if result else "still running")
     if kind == "error":
         return Outcome(error=result, where=_where(result, func))
     try:
@@ -136,12 +140,17 @@ def _failure_text(ex: Exercise, failure: Failure, n_cases: int) -> str:
     out = failure.outcome
     head = f"case {failure.number} of {n_cases}"
     if failure.case.label:
-        head += f" ({failure.case.label})"
+        head += f", {failure.case.label}"
     lines: list[str]
     if out.timed_out:
+        stopped = (
+            "it keeps running in the background (restart the kernel if the notebook slows)"
+            if out.where
+            else "the check stopped it"
+        )
         lines = [
-            f"✘ {ex.name} did not return within {ex.time_limit:g} s on {head}.",
-            "  Is there a loop that never ends?",
+            f"✘ {ex.name} did not return within {ex.time_limit:g} s on {head}; {stopped}.",
+            "  Is there a loop that never ends? Check that each loop moves towards its end.",
             f"  input:    {ex.show_input(failure.case)}",
         ]
     elif isinstance(out.error, NotImplementedError):
@@ -171,13 +180,14 @@ def _failure_text(ex: Exercise, failure: Failure, n_cases: int) -> str:
         ]
     else:
         lines = [
-            f"✘ {ex.name} does not match the reference on {head} ({ex.tolerance}):",
+            f"✘ {ex.name} does not match the reference on {head}:",
             f"  input:    {ex.show_input(failure.case)}",
             f"  expected: {ex.show_answer(failure.expected)}",
             f"  got:      {ex.show_answer(out.value)}",
+            f"  (tolerance: {ex.tolerance})",
         ]
     advice = failure.hint.message if failure.hint else ex.advice
-    if advice:
+    if advice and not out.timed_out:
         lines.append(f"  hint: {advice}")
     lines.append(
         f"  (to try this case yourself: `EXERCISES[{ex.id!r}].inputs({failure.number})` "

@@ -43,7 +43,7 @@ class Outcome:
     value: Any = None
     raw: Any = None
     error: BaseException | None = None
-    where: str = ""  # the line of the learner's code that raised
+    where: str = ""  # the line of the learner's code that raised; on timeout, if still running
     malformed: str = ""
     timed_out: bool = False
 
@@ -72,9 +72,15 @@ def show(value: Any) -> str:
     """A short, exact-enough text for a value: arrays and floats to 10 digits."""
     if isinstance(value, np.ndarray):
         text = np.array2string(
-            value, precision=10, floatmode="maxprec", threshold=30, edgeitems=4, separator=", "
+            value,
+            precision=10,
+            floatmode="maxprec",
+            threshold=30,
+            edgeitems=4,
+            separator=", ",
+            max_line_width=10**6,
         )
-        text = f"array({text})"
+        text = f"array({text})".replace("\n", "")  # rows of a table on one line
     elif isinstance(value, float):
         text = repr(value)
     else:

@@ -159,7 +159,7 @@ CLASS_HINTS = (
     Hint(
         "rounded",
         "you rounded; the classes need flooring: class k holds [(k-1)/10, k/10), so 0.55 "
-        "is in class 6 (math.floor(10 * s) + 1).",
+        "is in class 6, not 7.",
         lambda case, exp, got: got.answered and got.value in _rounded(case.args[0]),
     ),
 )
