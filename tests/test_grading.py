@@ -540,3 +540,10 @@ def test_chi2_model_reproduces_table4_first_pair() -> None:
     second = [281, 81, 12, 8, 2, 2, 4, 0, 0, 3]
     assert round(chi2_model(first, second), 1) == 73.1
     assert round(chi2_model(first, second, empty="kerber"), 1) == 73.3
+
+
+def test_a_hint_that_fits_by_coincidence_is_not_shown() -> None:
+    """A constant answer is right or 'zero-based' on a few cases; no hint claims it."""
+    report = grade(EXERCISES["stimulus_class"], lambda s: 1)
+    assert report.hint_id is None
+    assert "hint: " + EXERCISES["stimulus_class"].advice in report.text()

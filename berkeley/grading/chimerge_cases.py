@@ -65,6 +65,15 @@ def chi2_model(a: Any, b: Any, *, empty: str = "skip", expected: str = "exact") 
     return float(total) if isinstance(total, Fraction) else total
 
 
+def _row_terms(a: Any, b: Any) -> tuple[float, float]:
+    """Eq. (2)'s sum over one interval only (i = 1, then i = 2), empty classes skipped."""
+    A = np.array([a, b], dtype=float)
+    keep = A.sum(axis=0) > 0
+    E = np.outer(A.sum(axis=1), A.sum(axis=0)[keep]) / A.sum()
+    terms = (A[:, keep] - E) ** 2 / E
+    return float(terms[0].sum()), float(terms[1].sum())
+
+
 def _has_empty_class(case: Case) -> bool:
     a, b = case.args
     return bool(np.any((np.asarray(a) + np.asarray(b)) == 0))
@@ -125,7 +134,9 @@ PAIR_HINTS = (
     Hint(
         "one interval only",
         "eq. (2) sums over BOTH intervals of the pair (i = 1, 2), and over every class j.",
-        lambda case, exp, got: got.answered and close(exp / 2, got.value, 0.35, 0.0),
+        lambda case, exp, got: (
+            got.answered and any(close(p, got.value, REL, ABS) for p in _row_terms(*case.args))
+        ),
     ),
 )
 

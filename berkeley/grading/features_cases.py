@@ -99,8 +99,11 @@ def _is(got: Outcome, model: np.ndarray) -> bool:
     return got.answered and all_close(model, got.value, 0.0, ABS)
 
 
-def _swapped_xy(exp: np.ndarray) -> np.ndarray:
-    return exp.reshape(3, 3)[:, [1, 0, 2]].ravel()
+def _swapped_xy(exp: np.ndarray, *, absent_too: bool) -> np.ndarray:
+    blobs = exp.reshape(3, 3)
+    swap = np.ones(3, bool) if absent_too else blobs[:, 2] > 0
+    blobs = np.where(swap[:, None], blobs[:, [1, 0, 2]], blobs)
+    return blobs.ravel()
 
 
 def _absent_wrong(case: Case, exp: np.ndarray, got: Outcome) -> bool:
@@ -126,7 +129,10 @@ HINTS = (
         "swapped x and y",
         "x is the COLUMN (image x to the right) and y the ROW: a NumPy image is indexed "
         "image[y, x], so np.nonzero(mask) gives (rows, columns) = (ys, xs).",
-        lambda case, exp, got: _is(got, _swapped_xy(exp)),
+        lambda case, exp, got: (
+            _is(got, _swapped_xy(exp, absent_too=True))
+            or _is(got, _swapped_xy(exp, absent_too=False))
+        ),
     ),
     Hint(
         "RGB instead of BGR",

@@ -11,6 +11,7 @@ the background while the notebook goes on.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 import linecache
 import sys
 import threading
@@ -196,18 +197,32 @@ def _failure_text(ex: Exercise, failure: Failure, n_cases: int) -> str:
     return "\n".join(lines)
 
 
-def _hint_for(exercise: Exercise, case: Case, expected: Any, outcome: Outcome) -> Hint | None:
+def _explains(hint: Hint, case: Case, expected: Any, outcome: Outcome) -> bool:
+    try:
+        return bool(hint.detect(case, expected, outcome))
+    except Exception:  # a detector that cannot judge this outcome does not fire
+        return False
+
+
+def _diagnose(exercise: Exercise, failures: list[Failure]) -> Failure:
+    """The failure to show, with the hint that explains most failures (at least half).
+
+    A hint that fits one failure by coincidence among many it does not fit is not shown;
+    among equally good hints the more specific (earlier) one wins.
+    """
+    best: tuple[int, Hint, Failure] | None = None
     for hint in exercise.hints:
-        try:
-            if hint.detect(case, expected, outcome):
-                return hint
-        except Exception:  # a detector that cannot judge this outcome does not fire
-            continue
-    return None
+        fits = [f for f in failures if _explains(hint, f.case, f.expected, f.outcome)]
+        if 2 * len(fits) >= len(failures) and fits and (best is None or len(fits) > best[0]):
+            best = (len(fits), hint, fits[0])
+    if best is None:
+        return failures[0]
+    _, hint, failure = best
+    return dataclasses.replace(failure, hint=hint)
 
 
 def grade(exercise: Exercise, func: Callable[..., Any]) -> Report:
-    """Run every case; report the first failure that a hint explains, else the first.
+    """Run every case and report one failure, with a hint when one explains the failures.
 
     A timeout or an exception ends the run: the remaining cases are not tried.
     """
@@ -218,14 +233,12 @@ def grade(exercise: Exercise, func: Callable[..., Any]) -> Report:
         outcome = attempt(exercise, func, case)
         if outcome.answered and exercise.agree(expected, outcome.value):
             continue
-        hint = _hint_for(exercise, case, expected, outcome)
-        failures.append(Failure(number, case, expected, outcome, hint))
+        failures.append(Failure(number, case, expected, outcome, None))
         if not outcome.answered and not outcome.malformed:
             break
     if not failures:
         return Report(exercise, len(cases), None)
-    hinted = [f for f in failures if f.hint is not None]
-    return Report(exercise, len(cases), (hinted or failures)[0])
+    return Report(exercise, len(cases), _diagnose(exercise, failures))
 
 
 def check(

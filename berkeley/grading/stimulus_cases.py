@@ -149,7 +149,9 @@ CLASS_HINTS = (
         "class 10 misses 1.0",
         "class 10 is the closed interval [0.9, 1.0]: it holds s = 1.0, the touching step "
         "(there is no class 11).",
-        lambda case, exp, got: case.args[0] == 1.0 and (not got.answered or got.value != 10),
+        lambda case, exp, got: (
+            case.args[0] == 1.0 and (got.error is not None or (got.answered and got.value == 11))
+        ),
     ),
     Hint(
         "zero-based",
