@@ -36,7 +36,7 @@ import numpy as np
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
-from berkeley import cache
+from berkeley import __version__, cache
 from berkeley.camera import Camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES, blob_features
@@ -191,6 +191,7 @@ def run_experiment(
 
 def _params(n_actions: int, seed: int, config: WorldConfig, wall_policy: str) -> dict[str, Any]:
     return {
+        "berkeley": __version__,  # a release that changes the simulation changes the key
         "n_actions": n_actions,
         "seed": seed,
         "lives": LIVES,

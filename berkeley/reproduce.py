@@ -126,10 +126,12 @@ def state_spaces(
 
 
 def _state_feature(selection: SelectionResult) -> str:
-    """The selected feature the states are built on: the one with the largest r; f3
-    (the paper's) if the rule selects none."""
+    """The feature the states are built on: f3, the paper's, when the rule selects it
+    (in our world the rule may select f2 as well: our camera sees the ball move down the
+    image as it nears, where the paper's f2 barely moved); otherwise the selected
+    feature with the largest r, and f3 if the rule selects none."""
     rows = [row for row in selection.rows if row.selected]
-    if not rows:
+    if not rows or "f3" in selection.selected:
         return "f3"
     return max(rows, key=lambda row: row.r).id
 

@@ -37,9 +37,14 @@ GRIDS = {
     },
     "policy": {
         "wall_policy": ["discard", "keep"],
-        "camera.height": [0.2, 0.3, 0.45],
-        "camera.tilt_deg": [10.0, 25.0, 40.0, 55.0],
-        "ball.wall_margin": [0.3, 0.6],
+        "camera.height": [0.15, 0.25, 0.35],
+        "camera.tilt_deg": [10.0, 30.0, 50.0],
+        "field.length": [3.0, 4.5],
+    },
+    "final": {
+        "wall_policy": ["discard", "keep"],
+        "camera.height": [0.11, 0.25, 0.35],
+        "camera.tilt_deg": [0.0, 10.0, 30.0],
     },
     "fine": {
         "camera.height": [0.14, 0.17, 0.2],
