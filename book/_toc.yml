@@ -17,12 +17,14 @@ parts:
       - file: notebooks/06_beyond
   - caption: Exercises
     chapters:
-      - file: exercises/01_stimulus
-      - file: exercises/02_selection
-      - file: exercises/03_pair_chi2
-      - file: exercises/04_chimerge
-      - file: exercises/05_qlearning
-      - file: exercises/06_blobs
+      - file: exercises/01_discounted_stimulus
+      - file: exercises/02_stimulus_class
+      - file: exercises/03_pearson_r
+      - file: exercises/04_pair_chi2
+      - file: exercises/05_chimerge
+      - file: exercises/06_q_update
+      - file: exercises/07_epsilon_greedy
+      - file: exercises/08_blob_features
   - caption: Reference
     chapters:
       - file: references
