@@ -55,3 +55,19 @@ def test_course_notebook_uses_the_library_and_links_its_exercise(path: Path) -> 
     )
     if not path.name.startswith(("00", "06")):
         assert "../exercises/" in prose, f"{path.name} does not link to its exercise"
+
+
+LINK = re.compile(r"\]\((?!https?:|#|mailto:)([^)#\s]+)")
+
+
+# exercises/source/ holds templates whose links are written for the student versions'
+# place, exercises/, so only the published notebooks are checked.
+PUBLISHED = [p for p in COMMITTED if "source" not in p.parts]
+
+
+@pytest.mark.parametrize("path", PUBLISHED, ids=_name)
+def test_relative_links_point_to_files_that_exist(path: Path) -> None:
+    nb = _load(path)
+    prose = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+    broken = [t for t in LINK.findall(prose) if not (path.parent / t).resolve().exists()]
+    assert not broken, f"{_name(path)} links to missing files: {broken}"
