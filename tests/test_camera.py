@@ -29,7 +29,17 @@ from berkeley.config import (
 from berkeley.features import blob_features
 from berkeley.topdown import render_topdown
 
-CFG = WorldConfig()
+# The camera these tests' hand-computed numbers were worked out for; the shipped default
+# (berkeley.config) is checked against the ray caster below as well.
+TEST_CAMERA = CameraConfig(width_px=160, height_px=120, height=0.20, tilt_deg=15.0)
+CFG = WorldConfig().replace(camera=TEST_CAMERA)
+
+
+def _camera(**changes: float) -> CameraConfig:
+    """The test camera with some parameters changed."""
+    return dataclasses.replace(TEST_CAMERA, **changes)
+
+
 CAMERA = Camera(CFG)
 W, H = CFG.camera.width_px, CFG.camera.height_px
 F = CFG.camera.focal_px  # 80 px: hfov 90 deg over 160 px
@@ -125,7 +135,7 @@ def test_render_returns_a_bgr_uint8_image_of_the_configured_size():
     image = CAMERA.render((1.0, 1.2, 0.0), (2.0, 1.2))
     assert image.shape == (120, 160, 3)
     assert image.dtype == np.uint8
-    small = Camera(CFG.replace(camera=CameraConfig(width_px=64, height_px=48)))
+    small = Camera(CFG.replace(camera=_camera(width_px=64, height_px=48)))
     assert small.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape == (48, 64, 3)
 
 
@@ -139,14 +149,14 @@ def test_same_pose_gives_the_identical_image_even_from_a_new_camera():
     first = CAMERA.render(pose, ball)
     CAMERA.render((2.0, 2.0, -1.0), (1.0, 1.0))  # no state carries over
     assert np.array_equal(first, CAMERA.render(pose, ball))
-    assert np.array_equal(first, Camera(WorldConfig()).render(pose, ball))
+    assert np.array_equal(first, Camera(CFG).render(pose, ball))
 
 
 # ------------------------------------------------------------------ the pinhole model
 
 
 def test_project_matches_a_hand_computed_pinhole_without_tilt():
-    camera = Camera(CFG.replace(camera=CameraConfig(tilt_deg=0.0)))
+    camera = Camera(CFG.replace(camera=_camera(tilt_deg=0.0)))
     pose = (1.0, 1.0, 0.0)  # camera at (1.15, 1.0, 0.2), looking along +x
     points = [
         (2.15, 1.0, 0.2),  # 1 m straight ahead: the principal point
@@ -172,7 +182,7 @@ def test_project_with_tilt_puts_the_ray_at_the_tilt_angle_on_the_principal_point
 
 def test_project_turns_with_the_heading():
     pose = (1.0, 1.0, math.pi / 2)  # facing +y: the camera is at (1, 1.15), right is +x
-    camera = Camera(CFG.replace(camera=CameraConfig(tilt_deg=0.0)))
+    camera = Camera(CFG.replace(camera=_camera(tilt_deg=0.0)))
     np.testing.assert_allclose(
         camera.project(pose, [(1.0, 2.15, 0.2), (1.5, 2.15, 0.2)]),
         [(79.5, 59.5), (119.5, 59.5)],
@@ -190,7 +200,7 @@ def test_horizon_lies_where_the_tilt_puts_it(tilt_deg):
     # a 100 m field: its far walls, 50 m away, shrink to within 0.3 px of the horizon
     config = WorldConfig(
         field=FieldConfig(length=100.0, width=100.0, goals=False),
-        camera=CameraConfig(tilt_deg=tilt_deg),
+        camera=_camera(tilt_deg=tilt_deg),
     )
     image = Camera(config).render((50.0, 50.0, 0.3), (10.0, 10.0))
     column = labels_of(image)[:, W // 2]
@@ -258,8 +268,9 @@ def test_render_agrees_with_a_ray_caster_in_hard_cases(pose, ball_xy):
 
 
 OTHER_CAMERAS = [
-    CameraConfig(tilt_deg=40.0, hfov_deg=120.0),
-    CameraConfig(width_px=64, height_px=64, hfov_deg=60.0, height=0.35, tilt_deg=-5.0, forward=0.0),
+    CameraConfig(),  # the shipped default
+    _camera(tilt_deg=40.0, hfov_deg=120.0),
+    _camera(width_px=64, height_px=64, hfov_deg=60.0, height=0.35, tilt_deg=-5.0, forward=0.0),
 ]
 
 
@@ -374,7 +385,7 @@ def test_bad_config_is_refused():
     with pytest.raises(TypeError, match="config"):
         Camera(CFG.camera)
     with pytest.raises(ValueError, match="camera.height"):
-        Camera(CFG.replace(camera=CameraConfig(height=0.5)))  # above the 0.4 m walls
+        Camera(CFG.replace(camera=_camera(height=0.5)))  # above the 0.4 m walls
     with pytest.raises(ValueError, match="points"):
         CAMERA.project((1.0, 1.0, 0.0), [(1.0, 2.0)])
 

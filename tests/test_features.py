@@ -131,7 +131,8 @@ def test_rendered_images_agree_with_inrange_and_moments():
         for colour in (RED, GREEN, WHITE):
             m = cv2.moments(cv2.inRange(image, colour, colour), binaryImage=True)
             area = m["m00"]
-            expected += [m["m10"] / area, m["m01"] / area, area] if area else [79.5, 59.5, 0.0]
+            centre = [(image.shape[1] - 1) / 2, (image.shape[0] - 1) / 2]
+            expected += [m["m10"] / area, m["m01"] / area, area] if area else [*centre, 0.0]
         np.testing.assert_allclose(blob_features(image), expected, rtol=1e-12)
 
 
