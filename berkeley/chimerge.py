@@ -271,7 +271,9 @@ class MergeHistory:
     def __len__(self) -> int:
         return len(self.left)
 
-    def __getitem__(self, s: int) -> Merge:
+    def __getitem__(self, s: int | slice) -> Merge | list[Merge]:
+        if isinstance(s, slice):
+            return [self[i] for i in range(len(self))[s]]
         s = range(len(self))[s]
         return Merge(
             step=s + 1,

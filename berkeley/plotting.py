@@ -138,7 +138,7 @@ def threshold_player(
     HTML (matplotlib's ``to_jshtml``): display it with ``IPython.display.HTML``. It needs
     no kernel, so the static book shows each threshold's effect as a scrubbable frame.
     """
-    fig, ax = plt.subplots(figsize=figsize)
+    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
 
     def frame(i: int) -> None:
         ax.clear()

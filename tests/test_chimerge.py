@@ -306,6 +306,8 @@ def test_merge_history_replays_to_the_result():
         assert len(state.bounds) == history[s - 1].n_intervals == 200 - s
         assert history[s - 1].left_bound in state.bounds
         assert history[s - 1].right_bound not in state.bounds
+    assert history[:3] == [history[0], history[1], history[2]]
+    assert [m.step for m in history[-2:]] == [len(history) - 1, len(history)]
 
 
 def test_count_table_without_a_sort_equals_the_sorted_one():
