@@ -151,14 +151,15 @@ class CameraConfig:
     correlate with touch.
     """
 
-    # Defaults chosen by the world sweep (scripts/sweep_world.py, notebook 06): of the
-    # worlds tried, a camera just below the wall top, pitched 10 deg down, earns most of
-    # the paper's pattern (Table 3's signs, f3 selected, 10-18 intervals in Table 4).
+    # Defaults chosen by the world sweep (scripts/sweep_world.py, its table in
+    # berkeley/data/world_sweep.csv, shown in notebook 06): of the worlds tried, a camera
+    # just below the wall top, pitched 30 deg down, earns most of the paper's pattern:
+    # five of Table 3's six strong signs, f3 the highest r, 17-19 intervals in Table 4.
     width_px: int = 80  # a coarse image, like the paper's era; also 2x faster than 160
     height_px: int = 60
     hfov_deg: float = 90.0  # horizontal field of view; square pixels fix the vertical
     height: float = 0.35  # m above the ground (the walls are 0.4 m)
-    tilt_deg: float = 10.0  # downward pitch of the optical axis
+    tilt_deg: float = 30.0  # downward pitch of the optical axis
     forward: float = 0.15  # m ahead of the robot's centre (its front edge)
 
     def __post_init__(self) -> None:
