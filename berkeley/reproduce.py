@@ -247,12 +247,15 @@ def _figure5(config, space, run: ReachResult, settings: ReachSettings, name: str
     grid = fig.add_gridspec(2, len(frames) + 2)
     ax = fig.add_subplot(grid[:, :2])
     ax.imshow(top)
-    ax.set_title(f"Figure 5: greedy policy on '{name}', {len(poses) - 1} actions")
+    ax.set_title("top view: the path to the ball", fontsize="small")
     ax.axis("off")
+    fig.suptitle(
+        f"Figure 5: the greedy policy on '{name}' reaches the ball in {len(poses) - 1} actions"
+    )
     for k, (i, frame) in enumerate(zip(picks, frames, strict=True)):
         axk = fig.add_subplot(grid[:, k + 2])
         axk.imshow(frame)
-        axk.set_title(f"step {i}", fontsize="small")
+        axk.set_title(f"camera, step {i}", fontsize="small")
         axk.axis("off")
     return fig
 
