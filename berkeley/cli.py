@@ -43,6 +43,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script."""
     args = _parser().parse_args(argv)
     if args.command == "reproduce":
+        import matplotlib
+
+        matplotlib.use("Agg")  # figures go to files; no window, whatever the display
         from berkeley.reproduce import PAPER_ACTIONS, reproduce
 
         reproduce(

@@ -13,6 +13,7 @@ actions from each of a fixed set of start seeds, under the greedy policy.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
@@ -57,6 +58,16 @@ class ReachResult:
     q: np.ndarray
 
 
+@dataclass(frozen=True)
+class Episode:
+    """One greedy episode: the poses and ball positions before and after each action."""
+
+    poses: list[tuple[float, float, float]]
+    balls: list[tuple[float, float]]
+    actions: list[int]
+    touched: bool
+
+
 def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:
     """The reaching task seen through the intervals of ``space``."""
     return IntervalStates(BallReachEnv(config, max_steps=max_steps), dict(space))
@@ -86,6 +97,24 @@ def learn_to_reach(
         eval_lengths=np.asarray(evaluation.lengths),
         q=learner.q.copy(),
     )
+
+
+def greedy_episode(
+    config: WorldConfig, space: StateSpace, q: np.ndarray, start: int, max_steps: int = 100
+) -> Episode:
+    """Follow the greedy policy of ``q`` from start seed ``start`` (the paper's Figure 5)."""
+    env = make_env(config, space, max_steps)
+    state, info = env.reset(seed=start)
+    episode = Episode([info["pose"]], [info["ball_xy"]], [], touched=False)
+    for _ in range(max_steps):
+        action = int(np.argmax(q[state]))
+        state, _, terminated, truncated, info = env.step(action)
+        episode.poses.append(info["pose"])
+        episode.balls.append(info["ball_xy"])
+        episode.actions.append(action)
+        if terminated or truncated:
+            return dataclasses.replace(episode, touched=bool(terminated))
+    return episode
 
 
 def random_baseline(

@@ -23,31 +23,27 @@ import time
 from collections.abc import Mapping
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from berkeley import paper, plotting  # noqa: E402
-from berkeley.camera import Camera  # noqa: E402
-from berkeley.chimerge import ChiMergeResult, chimerge  # noqa: E402
-from berkeley.config import WorldConfig  # noqa: E402
-from berkeley.experiment import PAPER_ACTIONS, Dataset, run_experiment  # noqa: E402
-from berkeley.features import FEATURE_IDS, FEATURE_NAMES  # noqa: E402
-from berkeley.fidelity import fidelity, table4_sample  # noqa: E402
-from berkeley.reaching import (  # noqa: E402
+from berkeley import paper, plotting
+from berkeley.camera import Camera
+from berkeley.chimerge import ChiMergeResult, chimerge
+from berkeley.config import WorldConfig
+from berkeley.experiment import PAPER_ACTIONS, Dataset, run_experiment
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES
+from berkeley.fidelity import fidelity, table4_sample
+from berkeley.reaching import (
     ReachResult,
     ReachSettings,
     compare_state_spaces,
-    make_env,
+    greedy_episode,
     random_baseline,
     settings_dict,
 )
-from berkeley.selection import SelectionResult, feature_variances, select_features  # noqa: E402
-from berkeley.stimulus import N_CLASSES  # noqa: E402
-from berkeley.topdown import render_topdown  # noqa: E402
+from berkeley.selection import SelectionResult, feature_variances, select_features
+from berkeley.stimulus import N_CLASSES
+from berkeley.topdown import render_topdown
 
 __all__ = ["PAPER_ACTIONS", "reproduce"]
 
@@ -229,16 +225,8 @@ def _figures(out, results, sample, chosen, table4, runs, spaces, config, setting
 
 def _figure5(config, space, run: ReachResult, settings: ReachSettings, name: str) -> plt.Figure:
     """One greedy reaching series from the first evaluation start, top-down with frames."""
-    env = make_env(config, space, settings.max_steps)
-    policy = run.q.argmax(axis=1)
-    state, info = env.reset(seed=settings.starts()[0])
-    poses, balls = [info["pose"]], [info["ball_xy"]]
-    for _ in range(settings.max_steps):
-        state, _, terminated, truncated, info = env.step(int(policy[state]))
-        poses.append(info["pose"])
-        balls.append(info["ball_xy"])
-        if terminated or truncated:
-            break
+    episode = greedy_episode(config, space, run.q, settings.starts()[0], settings.max_steps)
+    poses, balls = episode.poses, episode.balls
     camera = Camera(config)
     picks = np.unique(np.linspace(0, len(poses) - 1, 5).round().astype(int))
     frames = [camera.render(poses[i], balls[i])[..., ::-1] for i in picks]

@@ -44,6 +44,7 @@ from berkeley._validate import (
     as_finite_1d,
     as_finite_2d,
     check_choice,
+    check_int,
     check_real,
     check_same_length,
 )
@@ -290,3 +291,35 @@ def select_from_summary(
         selected, reason = _decide(ri, math.sqrt(v), rule)
         rows.append(FeatureRow(i, name, v, ri, math.sqrt(v), selected, reason))
     return SelectionResult(tuple(rows), *rule)
+
+
+def bootstrap_r(
+    features: ArrayLike, stimulus: ArrayLike, series: ArrayLike, n_resamples: int, seed: int
+) -> np.ndarray:
+    """r of every feature (eq. 1) on bootstrap resamples of whole series.
+
+    Series, not steps, are resampled with replacement: the steps of one series are not
+    independent, so resampling them singly would understate the spread.
+
+    Returns
+    -------
+    ndarray
+        ``(n_resamples, k)``; an entry is NaN where that resample leaves the feature
+        constant (r undefined), so summarise with ``np.nanpercentile``.
+    """
+    values = as_finite_2d("features", features)
+    s = as_finite_1d("stimulus", stimulus)
+    ids = as_1d("series", series)
+    check_same_length(features=values, stimulus=s, series=ids)
+    n_resamples = check_int("n_resamples", n_resamples, minimum=1)
+    rng = np.random.default_rng(seed)
+    _, group = np.unique(ids, return_inverse=True)
+    order = np.argsort(group, kind="stable")
+    rows_of = np.split(order, np.cumsum(np.bincount(group))[:-1])
+    out = np.full((n_resamples, values.shape[1]), np.nan)
+    for b in range(n_resamples):
+        rows = np.concatenate([rows_of[i] for i in rng.integers(len(rows_of), size=len(rows_of))])
+        for k in range(values.shape[1]):
+            if np.ptp(values[rows, k]) > 0 and np.ptp(s[rows]) > 0:
+                out[b, k] = pearson_r(values[rows, k], s[rows])
+    return out

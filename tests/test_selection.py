@@ -9,6 +9,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from berkeley import selection
 from berkeley.paper import FEATURE_NAMES, TABLE2, TABLE3
 from berkeley.selection import (
     feature_variances,
@@ -194,3 +195,18 @@ def test_select_from_summary_bad_input():
         select_from_summary({"f1": 0.5}, {"f2": 3.0})
     with pytest.raises(ValueError, match=r"variance\['f1'\] must be >= 0"):
         select_from_summary({"f1": 0.5}, {"f1": -3.0})
+
+
+def test_bootstrap_r_resamples_whole_series():
+    rng = np.random.default_rng(0)
+    series = np.repeat(np.arange(40), 5)
+    stimulus = np.tile(0.9 ** np.arange(4, -1, -1), 40)
+    features = np.column_stack([stimulus * 3 + rng.normal(0, 0.1, 200), rng.normal(size=200)])
+    boot = selection.bootstrap_r(features, stimulus, series, n_resamples=50, seed=1)
+    assert boot.shape == (50, 2)
+    np.testing.assert_array_equal(boot, selection.bootstrap_r(features, stimulus, series, 50, 1))
+    full = selection.pearson_r(features[:, 0], stimulus)
+    assert np.all(np.abs(boot[:, 0] - full) < 0.05)  # a strong r stays strong
+    assert boot[:, 1].std() > 0.01  # a noise feature's r spreads over the resamples
+    with pytest.raises(ValueError, match="n_resamples"):
+        selection.bootstrap_r(features, stimulus, series, n_resamples=0, seed=1)
