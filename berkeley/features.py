@@ -110,6 +110,24 @@ def _check_image(image_bgr: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(image_bgr)
 
 
+def _masks(image: np.ndarray) -> np.ndarray:
+    """(3, H, W) uint8 0 / 1 masks of the red, green and white pixels of a checked image."""
+    height, width, _ = image.shape
+    # one conversion: every pixel becomes one little-endian 32-bit word 0xAARRGGBB
+    words = cv2.cvtColor(image, cv2.COLOR_BGR2BGRA).view("<u4").reshape(height, width)
+    return ((words & _WORD_MASK) == _CELLS).view(np.uint8)
+
+
+def colour_masks(image_bgr: np.ndarray) -> dict[str, np.ndarray]:
+    """The pixels of each colour, as ``blob_features`` classifies them.
+
+    Returns ``{"red": mask, "green": mask, "white": mask}``, boolean ``(H, W)`` arrays:
+    what the notebooks draw to show where f1..f9 come from.
+    """
+    masks = _masks(_check_image(image_bgr))
+    return {name: mask.astype(bool) for name, mask in zip(COLOURS, masks, strict=True)}
+
+
 def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     """The nine blob features f1..f9 of a BGR image (section 4.1).
 
@@ -136,11 +154,8 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     """
     image = _check_image(image_bgr)
     height, width, _ = image.shape
-    # one conversion: every pixel becomes one little-endian 32-bit word 0xAARRGGBB
-    words = cv2.cvtColor(image, cv2.COLOR_BGR2BGRA).view("<u4").reshape(height, width)
-    masks = ((words & _WORD_MASK) == _CELLS).view(np.uint8)  # (3 colours, H, W) of 0 / 1
     features = np.empty(9)
-    for k, mask in enumerate(masks):
+    for k, mask in enumerate(_masks(image)):
         m = cv2.moments(mask)  # of a 0 / 1 image: m00 = count, m10 = sum x, m01 = sum y
         area = m["m00"]
         if area > 0:

@@ -19,6 +19,7 @@ from berkeley.features import (
     FEATURE_NAMES,
     TOLERANCE,
     blob_features,
+    colour_masks,
     feature_table,
 )
 
@@ -165,3 +166,16 @@ def test_bad_images_are_refused_naming_the_argument(bad):
         ValueError, match=r"image_bgr must be a uint8 BGR array of shape \(H, W, 3\)"
     ):
         blob_features(bad)
+
+
+def test_colour_masks_are_the_pixels_blob_features_counts():
+    image = Camera(WorldConfig()).render((1.0, 1.2, 0.3), (1.8, 1.4))
+    masks = colour_masks(image)
+    assert set(masks) == {"red", "green", "white"}
+    features = blob_features(image)
+    for k, name in enumerate(("red", "green", "white")):
+        ys, xs = np.nonzero(masks[name])
+        assert features[3 * k + 2] == len(xs) > 0
+        assert features[3 * k] == pytest.approx(xs.mean())
+        assert features[3 * k + 1] == pytest.approx(ys.mean())
+    assert not (masks["red"] & masks["green"]).any()
