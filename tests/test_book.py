@@ -57,13 +57,9 @@ COURSE_NOTEBOOKS = [
     "notebooks/05_qlearning",
     "notebooks/06_beyond",
 ]
+# every student version the generator wrote (exercises/NN_name.ipynb), none of the sources
 STUDENT_EXERCISES = [
-    "exercises/01_stimulus",
-    "exercises/02_selection",
-    "exercises/03_pair_chi2",
-    "exercises/04_chimerge",
-    "exercises/05_qlearning",
-    "exercises/06_blobs",
+    f"exercises/{p.stem}" for p in sorted((REPO / "exercises").glob("[0-9][0-9]_*.ipynb"))
 ]
 # What a browser would fetch: src= of any element, href= of <link>, CSS url() and @import.
 EXTERNAL_LOAD = re.compile(
