@@ -85,6 +85,9 @@ sphinx:
     # _build/html/_static/, so the pages load every script from the site itself.
     # book/assets/ holds the book's own small scripts.
     html_static_path: [vendor, assets]
+    # Cells print their tables as Markdown (IPython.display.Markdown); myst-nb's default
+    # for such outputs is plain CommonMark, which has no tables: parse them as MyST.
+    nb_render_markdown_format: myst
     html_theme_options:
       # No top navbar: with pydata-sphinx-theme 0.17 it would hold a second search
       # field above the one in the sidebar.
