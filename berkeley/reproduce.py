@@ -32,7 +32,15 @@ from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.config import WorldConfig
 from berkeley.experiment import PAPER_ACTIONS, Dataset, run_experiment
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
-from berkeley.fidelity import fidelity, table4_sample
+from berkeley.fidelity import (
+    INTERVAL_RANGE,
+    MIN_SERIES,
+    NEAR_ZERO,
+    NEAR_ZERO_LIMIT,
+    SIGNED,
+    fidelity,
+    table4_sample,
+)
 from berkeley.reaching import (
     ReachResult,
     ReachSettings,
@@ -99,6 +107,7 @@ def reproduce(
 
     results = _results(data, selection, table4, growth, runs, random_success, fit, settings)
     results["state_feature"] = chosen
+    results["targets"] = targets(results)
     _figures(out, results, sample, chosen, table4, runs, spaces, config, settings)
     results["elapsed_s"] = round(time.perf_counter() - started, 1)
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
@@ -119,6 +128,50 @@ def state_spaces(
     paper_state = {chosen: table4.bounds.tolist()}
     with_side = {**paper_state, "f1": [0.0, width / 3, 2 * width / 3]}
     return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
+
+
+def targets(results: dict) -> list[dict]:
+    """Each fidelity target (the reproduce issue's list) with our value and a verdict."""
+    r = results["table3"]
+    missed = [f for f, sign in SIGNED.items() if r[f] is None or np.sign(r[f]) != sign]
+    loud = [f for f in NEAR_ZERO if r[f] is None or abs(r[f]) >= NEAR_ZERO_LIMIT]
+    lo, hi = INTERVAL_RANGE
+    n_intervals = len(results["table4"]["bounds"])
+    q = {k: v for k, v in results["qlearning"].items() if k != "random"}
+    best = max(v["mean"] for v in q.values())
+    per_action = results["touch_series"] / results["actions"]
+    rows = [
+        ("f3 selected by the rule", "f3" in results["selected"], ", ".join(results["selected"])),
+        (
+            "Table 3's sign wherever the paper's abs(r) >= 0.25",
+            not missed,
+            "all match" if not missed else "missed: " + ", ".join(missed),
+        ),
+        (
+            f"f1, f4, f7 within abs(r) < {NEAR_ZERO_LIMIT}",
+            not loud,
+            ", ".join(f"{f} {r[f]:+.2f}" for f in NEAR_ZERO),
+        ),
+        (
+            f">= {MIN_SERIES} touch series per {paper.ACTIONS} actions",
+            results["touch_series"] * paper.ACTIONS / results["actions"] >= MIN_SERIES,
+            str(results["touch_series"]),
+        ),
+        (
+            f"{lo}-{hi} intervals at 0.95 on a Table-4-sized sample",
+            lo <= n_intervals <= hi,
+            f"{n_intervals} on {results['table4']['examples']} examples",
+        ),
+        ("greedy success >= 95% for the best state space", best >= 0.95, f"{best:.0%}"),
+        (
+            "random policy <= 25%",
+            results["qlearning"]["random"] <= 0.25,
+            f"{results['qlearning']['random']:.0%}; a random walk that touches the ball "
+            f"{per_action:.4f} times per action reaches it within 100 actions with "
+            f"probability about {1 - np.exp(-100 * per_action):.0%}",
+        ),
+    ]
+    return [{"target": t, "met": bool(ok), "ours": ours} for t, ok, ours in rows]
 
 
 def _state_feature(selection: SelectionResult) -> str:
@@ -296,6 +349,17 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         per_seed = ", ".join(f"{s:.0%}" for s in q["success"])
         lines.append(f"| {name} | {per_seed} | {q['mean']:.0%} |")
     lines.append(f"| random policy | | {results['qlearning']['random']:.0%} |")
+    lines += [
+        "",
+        "## The paper's pattern: targets",
+        "",
+        "Where a target is missed, notebook 06 shows why (the world sweep).",
+        "",
+        "| target | met | ours |",
+        "|---|:---:|---|",
+    ]
+    for row in results["targets"]:
+        lines.append(f"| {row['target']} | {'yes' if row['met'] else 'no'} | {row['ours']} |")
     lines += ["", f"Elapsed: {results['elapsed_s']} s.", ""]
     return "\n".join(lines)
 

@@ -72,6 +72,15 @@ def test_results_hold_what_their_names_say(runs) -> None:
         assert q[name]["mean"] == pytest.approx(sum(q[name]["success"]) / 2)
 
 
+def test_every_target_has_a_verdict(runs) -> None:
+    _, results, _ = runs
+    assert len(results["targets"]) == 7
+    for row in results["targets"]:
+        assert set(row) == {"target", "met", "ours"} and isinstance(row["met"], bool)
+    series = next(t for t in results["targets"] if "touch series" in t["target"])
+    assert series["met"] == (results["touch_series"] * paper.ACTIONS / 4000 >= 400)
+
+
 def test_the_same_seed_gives_the_same_results(runs) -> None:
     _, first, second = runs
     first, second = dict(first), dict(second)
