@@ -11,6 +11,21 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import pytest
+
 os.environ.setdefault(
     "BERKELEY_CACHE", str(Path(__file__).resolve().parent / ".cache" / "berkeley")
 )
+
+# Jupyter kernels talk over localhost TCP ports that each client picks for itself; two
+# kernels started at the same moment in two xdist workers can pick the same port, and a
+# client then waits for ever on a kernel that rejects its messages. Everything that
+# starts kernels (nbmake's notebooks, the exercise runs, the book build) therefore runs
+# in one xdist group, one after another, while the other worker takes the unit tests.
+KERNEL_TESTS = {"test_book.py", "test_exercises.py"}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    for item in items:
+        if item.path.suffix == ".ipynb" or item.path.name in KERNEL_TESTS:
+            item.add_marker(pytest.mark.xdist_group("kernels"))
