@@ -34,9 +34,12 @@ END = "# END SOLUTION"
 STUB = 'raise NotImplementedError("write your solution here, then run the check below")'
 KERNELSPEC = {"display_name": "Python 3", "language": "python", "name": "python3"}
 
-SOURCE_DIR = Path("exercises/source")
-STUDENT_DIR = Path("exercises")
-SOLUTION_DIR = Path("exercises/_build/solutions")
+# The checkout this package is installed from (pip install -e .): the defaults work
+# from any folder, not only from the repository's root.
+REPO = Path(__file__).resolve().parents[2]
+SOURCE_DIR = REPO / "exercises" / "source"
+STUDENT_DIR = REPO / "exercises"
+SOLUTION_DIR = REPO / "exercises" / "_build" / "solutions"
 
 
 def _regions(lines: list[str]) -> list[tuple[int, int]]:
