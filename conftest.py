@@ -12,6 +12,12 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
+
+# Property tests: no per-example deadline (CI's two cores are shared with notebooks and
+# the book build) and a fixed example stream, so a run is as repeatable as the rest.
+settings.register_profile("berkeley", deadline=None, derandomize=True)
+settings.load_profile("berkeley")
 
 os.environ.setdefault(
     "BERKELEY_CACHE", str(Path(__file__).resolve().parent / ".cache" / "berkeley")
