@@ -67,6 +67,7 @@ import cv2
 import numpy as np
 
 from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
+from berkeley.panorama import PanoramicCamera
 
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
@@ -418,3 +419,14 @@ class Camera:
         ball = rotation @ (np.array([bx, by, self.config.ball.radius]) - origin)
         self._draw_ball(image, ball.tolist())
         return image
+
+
+def make_camera(config: WorldConfig) -> Camera | PanoramicCamera:
+    """The camera ``config.camera.model`` names: the forward pinhole :class:`Camera` or
+    the 360-degree :class:`berkeley.panorama.PanoramicCamera`. Both render BGR images
+    with the same colours, read by the same :func:`berkeley.features.blob_features`."""
+    if not isinstance(config, WorldConfig):
+        raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
+    if config.camera.model == "panoramic":
+        return PanoramicCamera(config)
+    return Camera(config)

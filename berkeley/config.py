@@ -40,6 +40,8 @@ BLUE: tuple[int, int, int] = (255, 0, 0)  # one goal (not a feature)
 YELLOW: tuple[int, int, int] = (0, 255, 255)  # the other goal (not a feature)
 BACKGROUND: tuple[int, int, int] = (40, 40, 40)  # above the walls: matches no colour
 
+CAMERA_MODELS: tuple[str, ...] = ("pinhole", "panoramic")
+
 
 def _check(condition: bool, name: str, expected: str, value: Any) -> None:
     """Raise ``ValueError`` naming the argument when ``condition`` is false."""
@@ -161,8 +163,15 @@ class CameraConfig:
     height: float = 0.35  # m above the ground (the walls are 0.4 m)
     tilt_deg: float = 30.0  # downward pitch of the optical axis
     forward: float = 0.15  # m ahead of the robot's centre (its front edge)
+    # "pinhole": a forward camera (berkeley.camera); "panoramic": 360 degrees around the
+    # robot, unwrapped into one image (berkeley.panorama). hfov_deg is the pinhole's;
+    # vfov_deg the panorama's vertical field of view (the pinhole's follows from hfov).
+    model: str = "pinhole"
+    vfov_deg: float = 90.0
 
     def __post_init__(self) -> None:
+        _check(self.model in CAMERA_MODELS, "camera.model", f"one of {CAMERA_MODELS}", self.model)
+        _check(0 < self.vfov_deg < 180, "camera.vfov_deg", "in (0, 180)", self.vfov_deg)
         for name in ("width_px", "height_px"):
             value = getattr(self, name)
             _check(isinstance(value, int) and value >= 8, f"camera.{name}", "an int >= 8", value)

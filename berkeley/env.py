@@ -21,7 +21,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from berkeley.camera import Camera
+from berkeley.camera import make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import blob_features
 from berkeley.topdown import render_topdown
@@ -103,7 +103,7 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         self.observation = observation
         self.render_mode = render_mode
         self.world = World(config)
-        self.camera = Camera(config)
+        self.camera = make_camera(config)
         self.action_space = spaces.Discrete(len(ACTIONS))
         self.observation_space = _observation_space(config, observation)
         self._frame: np.ndarray | None = None  # the last camera image, BGR

@@ -37,7 +37,7 @@ from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
 from berkeley import __version__, cache
-from berkeley.camera import Camera
+from berkeley.camera import make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES, blob_features
 from berkeley.stimulus import stimulus_classes
@@ -47,6 +47,12 @@ PAPER_ACTIONS = 58_223  # section 4.1
 GAMMA = 0.9  # the discount of the tactile stimulus, s_t = 0.9^t
 LIVES = 8  # independent worlds the actions are split across (fixed: results never depend on n_jobs)
 WALL_POLICIES = ("discard", "keep")
+AFTER_TOUCH_CHOICES = ("respawn", "leave")
+# The default series rules (the paper leaves them open; chosen by the world search,
+# scripts/search_world.py, shown in notebook 06):
+WALL_POLICY = "discard"
+MEMORY: int | None = None
+AFTER_TOUCH = "respawn"
 
 
 @dataclass(frozen=True)
@@ -156,7 +162,9 @@ def run_experiment(
     seed: int = 0,
     config: WorldConfig | None = None,
     n_jobs: int | None = None,
-    wall_policy: str = "discard",
+    wall_policy: str = WALL_POLICY,
+    memory: int | None = MEMORY,
+    after_touch: str = AFTER_TOUCH,
     use_cache: bool = True,
     progress: bool = False,
 ) -> Dataset:
@@ -170,6 +178,11 @@ def run_experiment(
     n_jobs : parallel workers for the lives (default: the machine's cores, at most
         ``LIVES``). Changes the speed only.
     wall_policy : "discard" (a wall touch ends and drops the series) or "keep".
+    memory : the robot remembers only its last ``memory`` frames: at a touch, the
+        steps t = 0 .. memory - 1 get their stimulus and older ones are forgotten
+        (None: the whole series since the last event). See :func:`remember`.
+    after_touch : "respawn" (the ball moves to a new random place) or "leave" (it
+        stays where the push left it).
     use_cache : reuse (and write) the cached result for these exact parameters.
     progress : show a tqdm bar over the lives.
     """
@@ -179,24 +192,31 @@ def run_experiment(
         raise ValueError(f"seed must be an int >= 0, got {seed!r}")
     if wall_policy not in WALL_POLICIES:
         raise ValueError(f"wall_policy must be one of {WALL_POLICIES}, got {wall_policy!r}")
+    if memory is not None and (not isinstance(memory, (int, np.integer)) or memory < 1):
+        raise ValueError(f"memory must be None or an int >= 1, got {memory!r}")
+    if after_touch not in AFTER_TOUCH_CHOICES:
+        raise ValueError(f"after_touch must be one of {AFTER_TOUCH_CHOICES}, got {after_touch!r}")
     config = config or WorldConfig()
-    params = _params(int(n_actions), int(seed), config, wall_policy)
+    options = {"wall_policy": wall_policy, "memory": memory, "after_touch": after_touch}
+    params = _params(int(n_actions), int(seed), config, options)
     if use_cache and (hit := cache.load("experiment", params)) is not None:
         return Dataset.from_arrays(hit)
-    dataset = _run_lives(int(n_actions), int(seed), config, wall_policy, n_jobs, progress)
+    dataset = _run_lives(int(n_actions), int(seed), config, options, n_jobs, progress)
     if use_cache:
         cache.save("experiment", params, dataset.to_arrays())
     return dataset
 
 
-def _params(n_actions: int, seed: int, config: WorldConfig, wall_policy: str) -> dict[str, Any]:
+def _params(
+    n_actions: int, seed: int, config: WorldConfig, options: dict[str, Any]
+) -> dict[str, Any]:
     return {
         "berkeley": __version__,  # a release that changes the simulation changes the key
         "n_actions": n_actions,
         "seed": seed,
         "lives": LIVES,
         "gamma": GAMMA,
-        "wall_policy": wall_policy,
+        **options,
         "world": config.to_dict(),
     }
 
@@ -205,7 +225,7 @@ def _run_lives(
     n_actions: int,
     seed: int,
     config: WorldConfig,
-    wall_policy: str,
+    options: dict[str, Any],
     n_jobs: int | None,
     progress: bool,
 ) -> Dataset:
@@ -214,12 +234,12 @@ def _run_lives(
     seeds = np.random.SeedSequence(seed).spawn(LIVES)
     jobs = n_jobs or min(LIVES, os.cpu_count() or 1)
     tasks = (
-        delayed(run_life)(int(k), s, config, wall_policy)
+        delayed(run_life)(int(k), s, config, options["wall_policy"], options["after_touch"])
         for k, s in zip(shares, seeds, strict=True)
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(tasks)
     lives = list(tqdm(results, total=LIVES, desc="lives", disable=not progress))
-    return _pool(lives, n_actions, config.robot.n_sensors)
+    return _pool(lives, n_actions, config.robot.n_sensors, options["memory"])
 
 
 def run_life(
@@ -227,6 +247,7 @@ def run_life(
     seed: np.random.SeedSequence | int,
     config: WorldConfig,
     wall_policy: str = "discard",
+    after_touch: str = "respawn",
 ) -> dict:
     """One world's random walk: ``n_actions`` actions, touch-ended series kept.
 
@@ -234,7 +255,7 @@ def run_life(
     the number of series discarded at a wall.
     """
     rng = np.random.default_rng(seed)
-    world, camera = World(config), Camera(config)
+    world, camera = World(config), make_camera(config)
     world.reset(rng)
     kept: list[dict[str, Any]] = []
     current = _new_series()
@@ -249,7 +270,8 @@ def run_life(
         if result.touched_ball:
             current["sensors"] = result.ball_sensors.copy()
             kept.append(current)
-            world.respawn_ball()
+            if after_touch == "respawn":
+                world.respawn_ball()
             current = _new_series()
         elif result.touched_wall:
             n_wall += 1
@@ -262,9 +284,22 @@ def _new_series() -> dict[str, Any]:
     return {"features": [], "actions": [], "poses": [], "balls": []}
 
 
-def _pool(lives: list[dict], n_actions: int, n_sensors: int) -> Dataset:
+def remember(series: dict[str, Any], memory: int | None) -> dict[str, Any]:
+    """The part of a touch-ended series the robot still remembers at the touch.
+
+    The paper leaves open how far back a touch reaches. A robot with a memory of the
+    last ``memory`` frames credits only those (t = 0 .. memory - 1); older steps of a
+    long walk are forgotten, so that a series is what the robot could have recorded
+    rather than everything since the last event. ``None`` keeps the whole series.
+    """
+    if memory is None:
+        return series
+    return {k: (v[-memory:] if isinstance(v, list) else v) for k, v in series.items()}
+
+
+def _pool(lives: list[dict], n_actions: int, n_sensors: int, memory: int | None) -> Dataset:
     """Stack the lives' series into one dataset with stimulus and classes (section 3.1)."""
-    series = [s for life in lives for s in life["series"]]
+    series = [remember(s, memory) for life in lives for s in life["series"]]
     lengths = np.array([len(s["actions"]) for s in series], dtype=int)
     # t counts down to 0 at the touch within each series
     steps = np.concatenate([np.arange(n - 1, -1, -1) for n in lengths]) if len(series) else []

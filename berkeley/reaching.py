@@ -22,7 +22,7 @@ from joblib import Parallel, delayed
 
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.env import BallReachEnv
-from berkeley.qlearning import IntervalStates, QLearner, evaluate, random_policy, train
+from berkeley.qlearning import Evaluation, IntervalStates, QLearner, evaluate, random_policy, train
 
 StateSpace = Mapping[str, Sequence[float]]
 
@@ -119,14 +119,23 @@ def greedy_episode(
 
 def random_baseline(
     config: WorldConfig, space: StateSpace, settings: ReachSettings, seed: int = 0
-) -> float:
-    """Success rate of uniformly random actions from the same fixed starts (the state
-    space only shapes what the policy is shown; a random policy ignores it)."""
+) -> Evaluation:
+    """Uniformly random actions from the same fixed starts as the greedy evaluation.
+
+    The state space only shapes what the policy is shown; a random policy ignores it.
+    Returns the :class:`~berkeley.qlearning.Evaluation`: ``.success_rate`` and, per
+    start, ``.lengths`` (a start that never reaches the ball counts ``max_steps``).
+    """
     env = make_env(config, space, settings.max_steps)
     policy = random_policy(len(ACTIONS), seed)
-    return float(
-        evaluate(env, policy, settings.starts(), max_steps=settings.max_steps).success_rate
-    )
+    return evaluate(env, policy, settings.starts(), max_steps=settings.max_steps)
+
+
+def mean_actions(lengths: Sequence[int]) -> float:
+    """The mean number of actions to the ball over the starts; a start that never
+    reached it counts its full ``max_steps``, so this is a lower bound of the mean
+    time to the ball, the same way for every policy compared on the same starts."""
+    return float(np.mean(np.asarray(lengths, dtype=float)))
 
 
 def compare_state_spaces(

@@ -27,25 +27,25 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from berkeley import paper, plotting
-from berkeley.camera import Camera
+from berkeley.camera import make_camera
 from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.config import WorldConfig
-from berkeley.experiment import PAPER_ACTIONS, Dataset, run_experiment
-from berkeley.features import FEATURE_IDS, FEATURE_NAMES
-from berkeley.fidelity import (
-    INTERVAL_RANGE,
-    MIN_SERIES,
-    NEAR_ZERO,
-    NEAR_ZERO_LIMIT,
-    SIGNED,
-    fidelity,
-    table4_sample,
+from berkeley.experiment import (
+    AFTER_TOUCH,
+    MEMORY,
+    PAPER_ACTIONS,
+    WALL_POLICY,
+    Dataset,
+    run_experiment,
 )
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES
+from berkeley.fidelity import Fidelity, fidelity, table4_sample
 from berkeley.reaching import (
     ReachResult,
     ReachSettings,
     compare_state_spaces,
     greedy_episode,
+    mean_actions,
     random_baseline,
     settings_dict,
 )
@@ -103,11 +103,15 @@ def reproduce(
     _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
     spaces = state_spaces(chosen, table4, config)
     runs = compare_state_spaces(config, spaces, q_seeds, settings, n_jobs=n_jobs)
-    random_success = random_baseline(config, next(iter(spaces.values())), settings)
+    random_run = random_baseline(config, next(iter(spaces.values())), settings)
+    random_walk = {
+        "success": random_run.success_rate,
+        "mean_actions": round(mean_actions(random_run.lengths), 2),
+    }
 
-    results = _results(data, selection, table4, growth, runs, random_success, fit, settings)
+    results = _results(data, selection, table4, growth, runs, random_walk, fit, settings)
     results["state_feature"] = chosen
-    results["targets"] = targets(results)
+    results["targets"] = targets(results, selection, fit)
     _figures(out, results, sample, chosen, table4, runs, spaces, config, settings)
     results["elapsed_s"] = round(time.perf_counter() - started, 1)
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
@@ -130,48 +134,39 @@ def state_spaces(
     return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
 
 
-def targets(results: dict) -> list[dict]:
-    """Each fidelity target (the reproduce issue's list) with our value and a verdict."""
-    r = results["table3"]
-    missed = [f for f, sign in SIGNED.items() if r[f] is None or np.sign(r[f]) != sign]
-    loud = [f for f in NEAR_ZERO if r[f] is None or abs(r[f]) >= NEAR_ZERO_LIMIT]
-    lo, hi = INTERVAL_RANGE
-    n_intervals = len(results["table4"]["bounds"])
-    q = {k: v for k, v in results["qlearning"].items() if k != "random"}
-    best = max(v["mean"] for v in q.values())
-    per_action = results["touch_series"] / results["actions"]
+def targets(results: dict, selection: SelectionResult, fit: Fidelity) -> list[dict]:
+    """Every target of the paper's pattern with our figure and a verdict: the
+    selection, the fingerprints and Table 3 (:meth:`berkeley.fidelity.Fidelity.targets`),
+    and the reaching behaviour."""
+    f2 = next(row for row in selection.rows if row.id == "f2")
+    f2_r_passes = f2.r is not None and f2.r >= selection.r_threshold
     rows = [
-        ("f3 selected by the rule", "f3" in results["selected"], ", ".join(results["selected"])),
-        (
-            "Table 3's sign wherever the paper's abs(r) >= 0.25",
-            not missed,
-            "all match" if not missed else "missed: " + ", ".join(missed),
-        ),
-        (
-            f"f1, f4, f7 within abs(r) < {NEAR_ZERO_LIMIT}",
-            not loud,
-            ", ".join(f"{f} {r[f]:+.2f}" for f in NEAR_ZERO),
-        ),
-        (
-            f">= {MIN_SERIES} touch series per {paper.ACTIONS} actions",
-            results["touch_series"] * paper.ACTIONS / results["actions"] >= MIN_SERIES,
-            str(results["touch_series"]),
-        ),
-        (
-            f"{lo}-{hi} intervals at 0.95 on a Table-4-sized sample",
-            lo <= n_intervals <= hi,
-            f"{n_intervals} on {results['table4']['examples']} examples",
-        ),
-        ("greedy success >= 95% for the best state space", best >= 0.95, f"{best:.0%}"),
-        (
-            "random policy <= 25%",
-            results["qlearning"]["random"] <= 0.25,
-            f"{results['qlearning']['random']:.0%}; a random walk that touches the ball "
-            f"{per_action:.4f} times per action reaches it within 100 actions with "
-            f"probability about {1 - np.exp(-100 * per_action):.0%}",
-        ),
+        {
+            "target": "the rule selects f3 alone and rejects f2 for its small variation",
+            "met": selection.selected == ["f3"] and f2_r_passes and not f2.selected,
+            "ours": f"selected {', '.join(selection.selected) or 'none'}; f2: {f2.reason}",
+        }
     ]
-    return [{"target": t, "met": bool(ok), "ours": ours} for t, ok, ours in rows]
+    rows += fit.targets()
+    q = {k: v for k, v in results["qlearning"].items() if k != "random"}
+    best_name = max(q, key=lambda k: q[k]["mean"])
+    best, walk = q[best_name], results["qlearning"]["random"]
+    rows.append(
+        {
+            "target": "greedy success >= 95% for the best state space",
+            "met": best["mean"] >= 0.95,
+            "ours": f"{best['mean']:.0%} ({best_name})",
+        }
+    )
+    rows.append(
+        {
+            "target": "its mean actions to the ball <= a third of the random policy's",
+            "met": best["mean_actions"] <= walk["mean_actions"] / 3,
+            "ours": f"{best['mean_actions']:.1f} against {walk['mean_actions']:.1f} "
+            f"(random success {walk['success']:.0%})",
+        }
+    )
+    return [{**row, "met": bool(row["met"])} for row in rows]
 
 
 def _state_feature(selection: SelectionResult) -> str:
@@ -200,20 +195,24 @@ def _results(
     table4: ChiMergeResult,
     growth: list[list[int]],
     runs: Mapping[str, list[ReachResult]],
-    random_success: float,
-    fit,
+    random_walk: dict,
+    fit: Fidelity,
     settings: ReachSettings,
 ) -> dict:
     variances = feature_variances(data.features)
-    qlearning: dict = {"random": random_success}
+    qlearning: dict = {"random": random_walk}
     for name, results in runs.items():
         success = [r.success_rate for r in results]
         qlearning[name] = {
             "seeds": [r.seed for r in results],
             "success": success,
             "mean": float(np.mean(success)),
+            "mean_actions": round(
+                mean_actions(np.concatenate([r.eval_lengths for r in results])), 2
+            ),
         }
     return {
+        "series_rules": {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH},
         "actions": data.n_actions,
         "touch_series": data.n_series,
         "wall_series_discarded": data.n_wall_series,
@@ -234,9 +233,10 @@ def _results(
         "fidelity": {
             "signs_matched": int(fit.signs_matched),
             "signs_matched_visible_only": int(fit.signs_matched_visible),
-            "near_zero_ok": int(fit.near_zero_ok),
-            "ball_visible": round(fit.ball_visible, 3),
+            "series_per_paper_run": round(fit.series_per_paper_run, 1),
         },
+        "fingerprints": fit.to_dict(),
+        "interval_draws": list(fit.interval_draws),
     }
 
 
@@ -280,7 +280,7 @@ def _figure5(config, space, run: ReachResult, settings: ReachSettings, name: str
     """One greedy reaching series from the first evaluation start, top-down with frames."""
     episode = greedy_episode(config, space, run.q, settings.starts()[0], settings.max_steps)
     poses, balls = episode.poses, episode.balls
-    camera = Camera(config)
+    camera = make_camera(config)
     picks = np.unique(np.linspace(0, len(poses) - 1, 5).round().astype(int))
     frames = [camera.render(poses[i], balls[i])[..., ::-1] for i in picks]
     top = render_topdown(config, poses[-1], balls[0], trajectory=[p[:2] for p in poses])
@@ -313,7 +313,8 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         "",
         f"{results['actions']} random actions gave {results['touch_series']} touch-ended series "
         f"(paper: {paper.ACTIONS} gave {paper.TOUCH_SERIES}); "
-        f"{results['wall_series_discarded']} series ended at a wall and were discarded.",
+        f"Series rules: {_rules_text(results['series_rules'])}; "
+        f"{results['wall_series_discarded']} wall touches.",
         "",
         "## Tables 2 and 3: variance and r, ours beside the paper's",
         "",
@@ -340,15 +341,16 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         "",
         "## Reaching the ball (Q-learning)",
         "",
-        "| state space | greedy success per seed | mean |",
-        "|---|---|---:|",
+        "| state space | greedy success per seed | mean | mean actions to the ball |",
+        "|---|---|---:|---:|",
     ]
     for name, q in results["qlearning"].items():
         if name == "random":
             continue
         per_seed = ", ".join(f"{s:.0%}" for s in q["success"])
-        lines.append(f"| {name} | {per_seed} | {q['mean']:.0%} |")
-    lines.append(f"| random policy | | {results['qlearning']['random']:.0%} |")
+        lines.append(f"| {name} | {per_seed} | {q['mean']:.0%} | {q['mean_actions']:.1f} |")
+    walk = results["qlearning"]["random"]
+    lines.append(f"| random policy | | {walk['success']:.0%} | {walk['mean_actions']:.1f} |")
     lines += [
         "",
         "## The paper's pattern: targets",
@@ -362,6 +364,12 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         lines.append(f"| {row['target']} | {'yes' if row['met'] else 'no'} | {row['ours']} |")
     lines += ["", f"Elapsed: {results['elapsed_s']} s.", ""]
     return "\n".join(lines)
+
+
+def _rules_text(rules: dict) -> str:
+    wall = {"discard": "a wall touch drops the series", "keep": "series go on past walls"}
+    memory = "the whole series" if rules["memory"] is None else f"the last {rules['memory']} frames"
+    return f"{wall[rules['wall_policy']]}, a touch credits {memory}, ball {rules['after_touch']}"
 
 
 def _say(enabled: bool, text: str) -> None:

@@ -134,7 +134,8 @@ def render_topdown(
     field = config.field
     ground = [(0, 0), (field.length, 0), (field.length, field.width), (0, field.width)]
     cv2.fillConvexPoly(image, canvas.px(ground), GREEN, cv2.LINE_AA, _SHIFT)
-    _draw_wedge(image, canvas, Camera(config), pose)
+    if config.camera.model == "pinhole":  # a panorama sees all round: no wedge to draw
+        _draw_wedge(image, canvas, Camera(config), pose)
     _draw_walls(image, canvas, config)
     if trajectory is not None:
         path = np.asarray(trajectory, dtype=float)

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 
 from berkeley.config import WorldConfig
-from berkeley.reaching import ReachSettings, greedy_episode, learn_to_reach, random_baseline
+from berkeley.reaching import (
+    ReachSettings,
+    greedy_episode,
+    learn_to_reach,
+    mean_actions,
+    random_baseline,
+)
 
 CONFIG = WorldConfig()
 SPACE = {"f3": [0.0, 1.0, 100.0, 300.0]}
@@ -35,7 +41,16 @@ def test_a_greedy_episode_follows_the_table_and_ends_at_a_touch() -> None:
     assert set(straight.actions) <= {2}
 
 
-def test_the_random_baseline_is_a_rate() -> None:
-    rate = random_baseline(CONFIG, SPACE, SMALL)
-    assert 0.0 <= rate <= 1.0
-    assert rate == random_baseline(CONFIG, SPACE, SMALL)
+def test_the_random_baseline_repeats_and_its_lengths_say_when_it_touched() -> None:
+    walk = random_baseline(CONFIG, SPACE, SMALL)
+    again = random_baseline(CONFIG, SPACE, SMALL)
+    np.testing.assert_array_equal(walk.lengths, again.lengths)
+    assert walk.success_rate == again.success_rate
+    # an episode shorter than the limit can only have ended by touching the ball
+    np.testing.assert_array_equal(walk.successes[walk.lengths < 60], True)
+    np.testing.assert_array_equal(walk.lengths[~walk.successes], 60)
+    assert mean_actions(walk.lengths) == np.mean(walk.lengths)
+
+
+def test_mean_actions_by_hand() -> None:
+    assert mean_actions([3, 5, 100]) == 36.0

@@ -64,21 +64,43 @@ def test_results_hold_what_their_names_say(runs) -> None:
     sizes = [n for n, _ in results["intervals_vs_examples"]]
     assert sizes == sorted(sizes)
     q = results["qlearning"]
-    assert 0 <= q["random"] <= 1
+    assert set(q["random"]) == {"success", "mean_actions"}
+    # every start that fails takes the full 40 actions, so the mean is bounded by them
+    assert (1 - q["random"]["success"]) * 40 <= q["random"]["mean_actions"] <= 40
     spaces = [name for name in q if name != "random"]
     assert len(spaces) == 2
     for name in spaces:
         assert q[name]["seeds"] == [0, 1]
         assert q[name]["mean"] == pytest.approx(sum(q[name]["success"]) / 2)
+        assert (1 - q[name]["mean"]) * 40 <= q[name]["mean_actions"] <= 40
+
+
+def test_results_carry_the_fingerprints(runs) -> None:
+    _, results, _ = runs
+    prints = results["fingerprints"]
+    assert len(prints["class_distribution"]) == 10
+    assert sum(prints["class_distribution"]) == pytest.approx(1, abs=1e-3)
+    # TVD from the paper's shares, recomputed from the stored shares
+    paper_shares = paper.TABLE4.counts.sum(axis=0) / paper.TABLE4_EXAMPLES
+    tvd = sum(abs(a - b) for a, b in zip(prints["class_distribution"], paper_shares)) / 2
+    assert prints["tvd"] == pytest.approx(tvd, abs=1e-3)
+    assert 0 <= prints["ball_visible"] <= 1
+    assert set(prints["variance_ratios"]) == {"f2/f1", "f5/f4", "f8/f7"}
+    t2 = results["table2"]
+    assert prints["variance_ratios"]["f2/f1"] == pytest.approx(t2["f2"] / t2["f1"], rel=1e-3)
+    assert len(results["interval_draws"]) == 6
+    assert results["interval_draws"][0] == len(results["table4"]["bounds"])
 
 
 def test_every_target_has_a_verdict(runs) -> None:
     _, results, _ = runs
-    assert len(results["targets"]) == 7
+    # selection, six strong r, near-zero, series, TVD, ball in view, 3 ratios,
+    # intervals, greedy success, actions against the random walk
+    assert len(results["targets"]) == 17
     for row in results["targets"]:
         assert set(row) == {"target", "met", "ours"} and isinstance(row["met"], bool)
     series = next(t for t in results["targets"] if "touch series" in t["target"])
-    assert series["met"] == (results["touch_series"] * paper.ACTIONS / 4000 >= 400)
+    assert series["met"] == (380 <= results["touch_series"] * paper.ACTIONS / 4000 <= 540)
 
 
 def test_the_same_seed_gives_the_same_results(runs) -> None:
