@@ -298,3 +298,49 @@ def _r(x: np.ndarray, s: np.ndarray) -> float:
     if len(x) < 3 or np.ptp(x) == 0 or np.ptp(s) == 0:
         return float("nan")
     return float(pearson_r(x, s))
+
+
+def steps_profile(
+    dataset: Dataset, feature_id: str, max_steps: int = 30, *, visible_only: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A feature's mean against the steps before the touch: the mechanism behind its r.
+
+    Parameters
+    ----------
+    dataset : Dataset
+        Touch-ended series.
+    feature_id : str
+        "f1" .. "f9" (or a feature's name).
+    max_steps : int
+        Steps t = 0 (the touching action's frame) .. ``max_steps``.
+    visible_only : bool
+        Only the frames where the feature's colour is visible (its area > 0), so that
+        the absent-colour code (centre, area 0) cannot make the curve.
+
+    Returns
+    -------
+    t, mean, sem : ndarray, shape (max_steps + 1,)
+        The mean value at each t and its standard error (NaN where no row has that t).
+    """
+    if not isinstance(max_steps, (int, np.integer)) or max_steps < 0:
+        raise ValueError(f"max_steps must be an int >= 0, got {max_steps!r}")
+    values = dataset.feature(feature_id)
+    t = dataset.steps_before_touch
+    keep = t <= max_steps
+    if visible_only:
+        f_id = (
+            feature_id
+            if feature_id in AREA_OF
+            else FEATURE_IDS[dataset.feature_names.index(feature_id)]
+        )
+        keep &= dataset.feature(AREA_OF[f_id]) > 0
+    count = np.bincount(t[keep], minlength=max_steps + 1).astype(float)
+    total = np.bincount(t[keep], values[keep], minlength=max_steps + 1)
+    square = np.bincount(t[keep], values[keep] ** 2, minlength=max_steps + 1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = total / count
+        var = square / count - mean**2
+        sem = np.sqrt(np.maximum(var, 0) / np.maximum(count - 1, 1))
+    mean[count == 0] = np.nan
+    sem[count == 0] = np.nan
+    return np.arange(max_steps + 1), mean, sem

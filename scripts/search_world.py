@@ -40,82 +40,39 @@ from typing import Any
 import numpy as np
 
 from berkeley import paper
-from berkeley.config import BallConfig, CameraConfig, FieldConfig, WorldConfig
 from berkeley.experiment import run_experiment
 from berkeley.features import FEATURE_IDS
 from berkeley.fidelity import NEAR_ZERO, STRONG, fidelity
+from berkeley.world_search import SPACE, parameters_for, world_from_params
 
 ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "search"  # the study and the finals' raw results (git-ignored)
 JOURNAL = WORK / "world_search.journal"
 FINALS = WORK / "finals.jsonl"
 DATA = ROOT / "berkeley" / "data"
-STUDY = "world-search-v1"
+STUDY = "world-search-v2"
 SCREEN_SEEDS = (0, 1)
 TABLE3_KEYS = [f for f in STRONG] + [f"{f} visible" for f in STRONG] + list(NEAR_ZERO)
 
 
 def propose(trial: Any) -> dict[str, Any]:
-    """The parameters of one world (define-by-run: each camera model has its own)."""
-    p: dict[str, Any] = {}
-    p["model"] = trial.suggest_categorical("model", ["panoramic", "pinhole"])
-    p["wall_height"] = trial.suggest_float("wall_height", 0.2, 0.6)
-    p["camera_height"] = trial.suggest_float(
-        "camera_height", 0.05, min(0.4, p["wall_height"] - 0.02)
-    )
-    if p["model"] == "panoramic":
-        p["width_px"] = trial.suggest_categorical("width_px", [32, 48, 64, 96, 128])
-        p["height_px"] = trial.suggest_categorical("height_px", [16, 24, 32, 48])
-        p["vfov_deg"] = trial.suggest_float("vfov_deg", 50.0, 160.0)
-        p["tilt_deg"] = trial.suggest_float("tilt_deg", -20.0, 50.0)
-        p["forward"] = trial.suggest_float("forward", 0.0, 0.15)
-    else:
-        p["hfov_deg"] = trial.suggest_float("hfov_deg", 50.0, 160.0)
-        p["tilt_deg"] = trial.suggest_float("tilt_deg", -10.0, 60.0)
-    p["field_length"] = trial.suggest_float("field_length", 2.5, 6.0)
-    p["field_aspect"] = trial.suggest_float("field_aspect", 0.6, 1.0)
-    p["ball_wall_margin"] = trial.suggest_float("ball_wall_margin", 0.15, 1.0)
-    p["robot_clearance"] = trial.suggest_float("robot_clearance", 0.35, 1.5)
-    p["wall_policy"] = trial.suggest_categorical("wall_policy", ["discard", "keep"])
-    p["memory"] = trial.suggest_categorical("memory", [0, 10, 20, 30, 40, 50, 60, 80, 100])
-    p["after_touch"] = trial.suggest_categorical("after_touch", ["respawn", "leave"])
+    """The parameters of one world, drawn from :data:`berkeley.world_search.SPACE`
+    (define-by-run: each camera model has its own parameters)."""
+    p: dict[str, Any] = {"model": trial.suggest_categorical("model", list(SPACE["model"][1]))}
+    for name in parameters_for(p["model"]):
+        if name == "model":
+            continue
+        kind, *spec = SPACE[name]
+        if kind == "float":
+            p[name] = trial.suggest_float(name, *spec)
+        else:
+            p[name] = trial.suggest_categorical(name, list(spec[0]))
     return p
-
-
-def world(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
-    """The world and the experiment's options for parameters ``p`` (ValueError if invalid)."""
-    length = float(p["field_length"])
-    field = FieldConfig(
-        length=length, width=length * float(p["field_aspect"]), wall_height=float(p["wall_height"])
-    )
-    if p["model"] == "panoramic":
-        camera = CameraConfig(
-            model="panoramic",
-            width_px=int(p["width_px"]),
-            height_px=int(p["height_px"]),
-            vfov_deg=float(p["vfov_deg"]),
-            tilt_deg=float(p["tilt_deg"]),
-            height=float(p["camera_height"]),
-            forward=float(p["forward"]),
-        )
-    else:
-        camera = CameraConfig(
-            hfov_deg=float(p["hfov_deg"]),
-            tilt_deg=float(p["tilt_deg"]),
-            height=float(p["camera_height"]),
-        )
-    ball = BallConfig(
-        wall_margin=float(p["ball_wall_margin"]), robot_clearance=float(p["robot_clearance"])
-    )
-    config = WorldConfig(field=field, ball=ball, camera=camera)
-    memory = int(p["memory"]) or None
-    options = {"wall_policy": p["wall_policy"], "memory": memory, "after_touch": p["after_touch"]}
-    return config, options
 
 
 def measure(p: dict[str, Any], actions: int, seed: int) -> dict[str, Any]:
     """Run one world on one seed and return every figure (plain data)."""
-    config, options = world(p)
+    config, options = world_from_params(p)
     start = time.perf_counter()
     data = run_experiment(actions, seed=seed, config=config, n_jobs=1, use_cache=False, **options)
     if len(data) < paper.TABLE4_EXAMPLES // 4:  # too few to sample Table 4 from
@@ -199,7 +156,7 @@ def _worker(worker: int, trials: int, actions: int) -> None:
 KNOWN = {
     "model": "panoramic",
     "wall_height": 0.4,
-    "camera_height": 0.15,
+    "camera_share": 0.375,
     "width_px": 64,
     "height_px": 32,
     "vfov_deg": 90.0,
@@ -208,7 +165,7 @@ KNOWN = {
     "field_length": 4.0,
     "field_aspect": 0.8,
     "ball_wall_margin": 0.6,
-    "robot_clearance": 0.5,
+    "clearance_share": 0.116,
     "wall_policy": "keep",
     "memory": 40,
     "after_touch": "respawn",
@@ -218,7 +175,7 @@ KNOWN = {
 def screen(trials: int, actions: int, workers: int) -> None:
     """Run the screen until the study holds ``trials`` finished trials."""
     study = _study(seed=0)
-    if not study.trials:
+    if not any(t.params == KNOWN for t in study.trials):
         study.enqueue_trial(KNOWN)
     procs = [
         multiprocessing.Process(target=_worker, args=(k, trials, actions)) for k in range(workers)

@@ -155,3 +155,19 @@ def test_series_scale_to_the_papers_run() -> None:
     data = _dataset(n_series=50, length=40)
     assert fidelity(data).series_per_paper_run == pytest.approx(50 * paper.ACTIONS / 2000)
     assert math.isclose(PAPER_CLASS_SHARES[0], 927 / 2381, rel_tol=1e-9)
+
+
+def test_steps_profile_by_hand() -> None:
+    from berkeley.fidelity import steps_profile
+
+    data = _dataset(n_series=3, length=4)
+    t, mean, sem = steps_profile(data, "f3", max_steps=5)
+    assert list(t) == [0, 1, 2, 3, 4, 5]
+    f3 = data.features[:, 2]
+    for step in range(4):
+        rows = data.steps_before_touch == step
+        assert mean[step] == pytest.approx(f3[rows].mean())
+        assert sem[step] == pytest.approx(f3[rows].std(ddof=1) / np.sqrt(3))
+    assert np.isnan(mean[4]) and np.isnan(mean[5])
+    with pytest.raises(ValueError, match="max_steps must be an int >= 0"):
+        steps_profile(data, "f3", max_steps=-1)

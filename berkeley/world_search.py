@@ -1,0 +1,144 @@
+"""The world search: what it varies, how a point of it becomes a world, and its table.
+
+The paper leaves the world open (section 4 and ``DIGEST.md``): the camera, the field,
+what happens at walls and after a touch, how far back a touch reaches. The search
+(``scripts/search_world.py``, Optuna's TPE sampler) chooses them by how closely the
+random walk earns the paper's pattern and fingerprints (:mod:`berkeley.fidelity`).
+This module holds the parts the script, the tests and notebook 06 share:
+
+- :data:`SPACE`, every parameter and its range;
+- :func:`world_from_params`, a point of the space as a ``WorldConfig`` plus the
+  experiment's series rules;
+- :func:`load_table` and :func:`pareto_front`, the search's table as package data
+  (``berkeley/data/world_search.csv``, ``berkeley/data/world_finals.csv``).
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from importlib import resources
+from typing import Any
+
+from berkeley.config import BallConfig, CameraConfig, FieldConfig, WorldConfig
+
+# name -> ("float", low, high) | ("choice", options); "camera" parameters depend on the
+# model, so the panoramic and the pinhole camera each have their own.
+SPACE: dict[str, tuple] = {
+    "model": ("choice", ("panoramic", "pinhole")),
+    "wall_height": ("float", 0.2, 0.6),  # m
+    "camera_share": ("float", 0.1, 0.95),  # camera height as a share of the wall's
+    "width_px": ("choice", (32, 48, 64, 96, 128)),  # panoramic only
+    "height_px": ("choice", (16, 24, 32, 48)),  # panoramic only
+    "vfov_deg": ("float", 50.0, 160.0),  # panoramic only
+    "forward": ("float", 0.0, 0.15),  # m, panoramic only (the pinhole sits at the front)
+    "hfov_deg": ("float", 50.0, 160.0),  # pinhole only
+    "tilt_deg": ("float", -20.0, 60.0),
+    "field_length": ("float", 2.5, 6.0),  # m
+    "field_aspect": ("float", 0.6, 1.0),  # width / length
+    "ball_wall_margin": ("float", 0.15, 1.0),  # m (at most 40 % of the field's width)
+    "clearance_share": ("float", 0.0, 1.0),  # the ball's clearance, across its valid range
+    "wall_policy": ("choice", ("discard", "keep")),
+    "memory": ("choice", (0, 10, 20, 30, 40, 50, 60, 80, 100)),  # 0: the whole series
+    "after_touch": ("choice", ("respawn", "leave")),
+}
+PANORAMIC_ONLY = ("width_px", "height_px", "vfov_deg", "forward")
+PINHOLE_ONLY = ("hfov_deg",)
+GOAL_HEIGHT = 0.25  # m, the default goal, lowered to 60 % of a lower wall
+
+
+def parameters_for(model: str) -> list[str]:
+    """The names of :data:`SPACE` that a world with camera ``model`` uses."""
+    skip = PINHOLE_ONLY if model == "panoramic" else PANORAMIC_ONLY
+    return [name for name in SPACE if name not in skip]
+
+
+def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
+    """The world and the experiment's series rules for one point of :data:`SPACE`.
+
+    Returns ``(config, rules)``, where ``rules`` are the keyword arguments
+    ``wall_policy``, ``memory`` and ``after_touch`` of
+    :func:`berkeley.experiment.run_experiment`. Raises ``ValueError`` for a point
+    that is no valid world.
+    """
+    missing = [name for name in parameters_for(str(p.get("model"))) if name not in p]
+    if missing:
+        raise ValueError(f"p must give every parameter of the search space, missing {missing}")
+    length, wall = float(p["field_length"]), float(p["wall_height"])
+    field = FieldConfig(
+        length=length,
+        width=length * float(p["field_aspect"]),
+        wall_height=wall,
+        goal_height=min(GOAL_HEIGHT, 0.6 * wall),
+    )
+    height = float(p["camera_share"]) * wall
+    if p["model"] == "panoramic":
+        camera = CameraConfig(
+            model="panoramic",
+            width_px=int(p["width_px"]),
+            height_px=int(p["height_px"]),
+            vfov_deg=float(p["vfov_deg"]),
+            tilt_deg=float(p["tilt_deg"]),
+            height=height,
+            forward=float(p["forward"]),
+        )
+    else:
+        camera = CameraConfig(
+            hfov_deg=float(p["hfov_deg"]), tilt_deg=float(p["tilt_deg"]), height=height
+        )
+    margin = min(float(p["ball_wall_margin"]), 0.4 * field.width)
+    low, high = _clearance_range(WorldConfig(field=field), margin)
+    clearance = low + float(p["clearance_share"]) * (high - low)
+    ball = BallConfig(wall_margin=margin, robot_clearance=clearance)
+    config = WorldConfig(field=field, ball=ball, camera=camera)
+    rules = {
+        "wall_policy": str(p["wall_policy"]),
+        "memory": int(p["memory"]) or None,
+        "after_touch": str(p["after_touch"]),
+    }
+    return config, rules
+
+
+def _clearance_range(base: WorldConfig, margin: float) -> tuple[float, float]:
+    """The ball's valid clearances from the robot (``WorldConfig`` checks the same)."""
+    robot, field = base.robot, base.field
+    low = math.hypot(robot.length, robot.width) / 2 + base.ball.radius
+    free = math.hypot(field.length - 2 * margin, field.width - 2 * margin) / 2
+    return low, max(low, 0.98 * free)
+
+
+def load_table(name: str = "world_search.csv") -> list[dict[str, Any]]:
+    """A table the search wrote as package data, with numbers as numbers."""
+    text = resources.files("berkeley").joinpath("data", name).read_text(encoding="utf-8")
+    return [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(text.splitlines())]
+
+
+def pareto_front(rows: list[dict[str, Any]], keys: tuple[str, str]) -> list[dict[str, Any]]:
+    """The rows no other row beats on both ``keys`` (smaller is better), sorted by the first.
+
+    Examples
+    --------
+    >>> rows = [{"a": 1, "b": 3}, {"a": 2, "b": 2}, {"a": 3, "b": 3}, {"a": 3, "b": 1}]
+    >>> [(r["a"], r["b"]) for r in pareto_front(rows, ("a", "b"))]
+    [(1, 3), (2, 2), (3, 1)]
+    """
+    a, b = keys
+    front = [
+        row
+        for row in rows
+        if not any(
+            o[a] <= row[a] and o[b] <= row[b] and (o[a], o[b]) != (row[a], row[b]) for o in rows
+        )
+    ]
+    return sorted(front, key=lambda row: (row[a], row[b]))
+
+
+def _number(text: str) -> Any:
+    if text == "":
+        return None
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
