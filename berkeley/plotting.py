@@ -155,3 +155,62 @@ def _axes(ax: plt.Axes | None, figsize: tuple[float, float]) -> tuple[plt.Figure
         return ax.figure, ax
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
     return fig, ax
+
+
+def steps_profiles(
+    profiles: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
+    paper_r: Mapping[str, float],
+    *,
+    titles: Mapping[str, str] | None = None,
+    ncols: int = 3,
+) -> plt.Figure:
+    """Each feature's mean against the steps before the touch (t = 0 is the touching
+    action's frame), with the sign Table 3 gives it: the mechanism behind each r.
+
+    ``profiles`` maps a feature id to ``(t, mean, sem)`` from
+    :func:`berkeley.fidelity.steps_profile`; ``paper_r`` to the paper's r.
+    """
+    names = list(profiles)
+    nrows = -(-len(names) // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 2.7 * nrows), layout="constrained")
+    for ax, name in zip(np.ravel(axes), names, strict=False):
+        t, mean, sem = profiles[name]
+        ax.fill_between(t, mean - sem, mean + sem, alpha=0.3)
+        ax.plot(t, mean, marker=".")
+        ax.invert_xaxis()  # time runs left to right, toward the touch
+        r = paper_r[name]
+        trend = "rises" if r > 0 else "falls"
+        label = (titles or {}).get(name, name)
+        ax.set_title(f"{label}: paper r {r:+.2f} ({trend})", fontsize="medium")
+        ax.set_xlabel("steps before the touch t")
+    for ax in np.ravel(axes)[len(names) :]:
+        ax.axis("off")
+    return fig
+
+
+def pareto_plot(
+    rows: Sequence[Mapping[str, object]],
+    front: Sequence[Mapping[str, object]],
+    keys: tuple[str, str],
+    *,
+    group: str = "model",
+    chosen: Mapping[str, object] | None = None,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """Every screened world by its two shortfalls (0 = every target met), coloured by
+    ``group``, with the Pareto front as a line and the chosen world ringed."""
+    fig, ax = _axes(ax, figsize=(7, 4.5))
+    a, b = keys
+    for value in sorted({str(row[group]) for row in rows}):
+        mine = [row for row in rows if str(row[group]) == value]
+        ax.scatter([r[a] for r in mine], [r[b] for r in mine], s=14, alpha=0.6, label=value)
+    ax.plot([r[a] for r in front], [r[b] for r in front], "k-", lw=1, label="Pareto front")
+    if chosen is not None:
+        ax.scatter([chosen[a]], [chosen[b]], s=160, facecolors="none", edgecolors="r", lw=2,
+                   label="chosen")  # fmt: skip
+    ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_yscale("symlog", linthresh=0.1)
+    ax.set_xlabel(a.replace("_", " "))
+    ax.set_ylabel(b.replace("_", " "))
+    ax.legend(fontsize="small")
+    return fig
