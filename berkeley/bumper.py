@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from berkeley._validate import check_instance
 from berkeley.config import RobotConfig
 
 # A contact point within this distance of the front line is on the front edge. pymunk
@@ -77,6 +78,7 @@ class Bumper:
     """
 
     def __init__(self, robot: RobotConfig) -> None:
+        check_instance("robot", robot, RobotConfig)
         self.n_sensors = robot.n_sensors
         self.front = robot.length / 2  # x of the front edge in the robot frame
         self.half_width = robot.width / 2
@@ -89,6 +91,8 @@ class Bumper:
 
     def sensor_at(self, y: float) -> int:
         """The sensor under robot-frame ``y`` on the front edge (clipped to the ends)."""
+        if not math.isfinite(y):
+            raise ValueError(f"y must be a finite number, got {y!r}")
         index = math.floor((self.half_width - y) / self.sensor_width)
         return min(max(index, 0), self.n_sensors - 1)
 

@@ -66,6 +66,7 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 
+from berkeley._validate import as_floats
 from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
 from berkeley.panorama import PanoramicCamera
 
@@ -81,17 +82,6 @@ _AREA_SCALE = math.sqrt(2 * math.pi / (_BALL_VERTICES * math.sin(2 * math.pi / _
 _UNIT_CIRCLE = _AREA_SCALE * np.column_stack((np.cos(_PHI), np.sin(_PHI)))
 
 Polygon = list[tuple[float, float, float]]
-
-
-def _as_floats(value: Sequence[float], n: int, name: str) -> tuple[float, ...]:
-    """``value`` as a tuple of ``n`` finite floats, or a ``ValueError`` naming it."""
-    try:
-        out = tuple([float(v) for v in value])
-    except (TypeError, ValueError):
-        out = ()
-    if len(out) != n or not math.isfinite(sum(out)):  # a sum is finite iff every term is
-        raise ValueError(f"{name} must be {n} finite numbers, got {value!r}")
-    return out
 
 
 def clip_polygon(polygon: Polygon, planes: Sequence[Sequence[float]]) -> Polygon:
@@ -147,7 +137,7 @@ class Camera:
     >>> from berkeley.config import WorldConfig
     >>> camera = Camera(WorldConfig())
     >>> camera.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape
-    (120, 160, 3)
+    (60, 80, 3)
     """
 
     def __init__(self, config: WorldConfig) -> None:
@@ -229,7 +219,7 @@ class Camera:
             Rows are the camera's X (right), Y (down) and Z (optical axis) axes in world
             coordinates, so ``rotation @ (p - origin)`` is ``p`` in the camera frame.
         """
-        x, y, theta = _as_floats(pose, 3, "pose")
+        x, y, theta = as_floats("pose", pose, 3)
         cam, field = self.config.camera, self.config.field
         c, s = math.cos(theta), math.sin(theta)
         ct, st = self._cos_tilt, self._sin_tilt
@@ -410,7 +400,7 @@ class Camera:
         ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
             BGR image. The same arguments always give the same image.
         """
-        bx, by = _as_floats(ball_xy, 2, "ball_xy")
+        bx, by = as_floats("ball_xy", ball_xy, 2)
         origin, rotation = self.frame(pose)
         image = self._walls.copy()  # white: whatever the faces below leave is a wall
         corners = ((self._corners - origin) @ rotation.T).tolist()

@@ -17,8 +17,20 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
+
+from berkeley._validate import (
+    check_bool,
+    check_choice,
+    check_instance,
+    check_int,
+    check_positive,
+    check_range,
+    require,
+)
 
 # The paper's five actions (section 4, Figure 3): (left, right) wheel speeds as a
 # fraction of the maximum wheel speed. a1 and a5 pivot about one stopped wheel.
@@ -43,19 +55,22 @@ BACKGROUND: tuple[int, int, int] = (40, 40, 40)  # above the walls: matches no c
 CAMERA_MODELS: tuple[str, ...] = ("pinhole", "panoramic")
 
 
-def _check(condition: bool, name: str, expected: str, value: Any) -> None:
-    """Raise ``ValueError`` naming the argument when ``condition`` is false."""
-    if not condition:
-        raise ValueError(f"{name} must be {expected}, got {value!r}")
+Check = Callable[[str, Any], Any]
+_fraction: Check = partial(check_range, low=0.0, high=1.0)
 
 
-def _positive(name: str, value: float) -> None:
-    _check(
-        isinstance(value, (int, float)) and math.isfinite(value) and value > 0,
-        name,
-        "a finite number > 0",
-        value,
-    )
+def _count(minimum: int) -> Check:
+    return partial(check_int, minimum=minimum)
+
+
+def _checked(part: Any, prefix: str, checks: dict[str, Check]) -> None:
+    """Check each named field of a frozen ``part`` and store it in its plain Python type.
+
+    ``np.int64(80)`` becomes ``80`` and ``3`` for a length becomes ``3.0``, so equal
+    worlds have equal :meth:`WorldConfig.to_dict` (what cache keys hash).
+    """
+    for name, check in checks.items():
+        object.__setattr__(part, name, check(f"{prefix}.{name}", getattr(part, name)))
 
 
 @dataclass(frozen=True)
@@ -70,10 +85,10 @@ class FieldConfig:
     goals: bool = True  # draw the goals (they are never a feature)
 
     def __post_init__(self) -> None:
-        for name in ("length", "width", "wall_height", "goal_width", "goal_height"):
-            _positive(f"field.{name}", getattr(self, name))
-        _check(self.goal_width < self.width, "field.goal_width", "< field.width", self.goal_width)
-        _check(
+        sizes = ("length", "width", "wall_height", "goal_width", "goal_height")
+        _checked(self, "field", {name: check_positive for name in sizes} | {"goals": check_bool})
+        require(self.goal_width < self.width, "field.goal_width", "< field.width", self.goal_width)
+        require(
             self.goal_height <= self.wall_height,
             "field.goal_height",
             "<= field.wall_height",
@@ -94,11 +109,13 @@ class BallConfig:
     robot_clearance: float = 0.5  # m: and at least this far from the robot's centre
 
     def __post_init__(self) -> None:
-        for name in ("radius", "mass", "wall_margin", "robot_clearance"):
-            _positive(f"ball.{name}", getattr(self, name))
-        for name in ("friction", "elasticity", "damping"):
-            value = getattr(self, name)
-            _check(0 <= value <= 1, f"ball.{name}", "in [0, 1]", value)
+        sizes = ("radius", "mass", "wall_margin", "robot_clearance")
+        fractions = ("friction", "elasticity", "damping")
+        _checked(
+            self,
+            "ball",
+            {name: check_positive for name in sizes} | {name: _fraction for name in fractions},
+        )
 
 
 @dataclass(frozen=True)
@@ -119,7 +136,7 @@ class RobotConfig:
     reflex_turn_min_deg: float = 90.0
 
     def __post_init__(self) -> None:
-        for name in (
+        positive = (
             "length",
             "width",
             "mass",
@@ -127,19 +144,15 @@ class RobotConfig:
             "action_duration",
             "wall_margin",
             "reflex_backoff",
-        ):
-            _positive(f"robot.{name}", getattr(self, name))
-        _check(
-            isinstance(self.n_sensors, int) and self.n_sensors >= 1,
-            "robot.n_sensors",
-            "an int >= 1",
-            self.n_sensors,
         )
-        _check(
-            0 <= self.reflex_turn_min_deg <= 180,
-            "robot.reflex_turn_min_deg",
-            "in [0, 180]",
-            self.reflex_turn_min_deg,
+        _checked(
+            self,
+            "robot",
+            {name: check_positive for name in positive}
+            | {
+                "n_sensors": _count(1),
+                "reflex_turn_min_deg": partial(check_range, low=0.0, high=180.0),
+            },
         )
 
 
@@ -170,15 +183,21 @@ class CameraConfig:
     vfov_deg: float = 90.0
 
     def __post_init__(self) -> None:
-        _check(self.model in CAMERA_MODELS, "camera.model", f"one of {CAMERA_MODELS}", self.model)
-        _check(0 < self.vfov_deg < 180, "camera.vfov_deg", "in (0, 180)", self.vfov_deg)
-        for name in ("width_px", "height_px"):
-            value = getattr(self, name)
-            _check(isinstance(value, int) and value >= 8, f"camera.{name}", "an int >= 8", value)
-        _check(0 < self.hfov_deg < 170, "camera.hfov_deg", "in (0, 170)", self.hfov_deg)
-        _positive("camera.height", self.height)
-        _check(-80 <= self.tilt_deg <= 89, "camera.tilt_deg", "in [-80, 89]", self.tilt_deg)
-        _check(self.forward >= 0, "camera.forward", ">= 0", self.forward)
+        _checked(
+            self,
+            "camera",
+            {
+                "model": partial(check_choice, choices=CAMERA_MODELS),
+                "vfov_deg": partial(check_range, low=0, high=180, low_open=True, high_open=True),
+                "width_px": _count(8),
+                "height_px": _count(8),
+                "hfov_deg": partial(check_range, low=0, high=170, low_open=True, high_open=True),
+                "height": check_positive,
+                "tilt_deg": partial(check_range, low=-80.0, high=89.0),
+                # on the robot: WorldConfig checks it is not ahead of the robot's front edge
+                "forward": partial(check_range, low=0.0),
+            },
+        )
 
     @property
     def focal_px(self) -> float:
@@ -203,11 +222,16 @@ class PhysicsConfig:
     wall_thickness: float = 0.2  # m
 
     def __post_init__(self) -> None:
-        for name in ("substeps", "iterations"):
-            value = getattr(self, name)
-            _check(isinstance(value, int) and value >= 1, f"physics.{name}", "an int >= 1", value)
-        for name in ("collision_slop", "wall_thickness"):
-            _positive(f"physics.{name}", getattr(self, name))
+        _checked(
+            self,
+            "physics",
+            {
+                "substeps": _count(1),
+                "iterations": _count(1),
+                "collision_slop": check_positive,
+                "wall_thickness": check_positive,
+            },
+        )
 
 
 @dataclass(frozen=True)
@@ -221,35 +245,38 @@ class WorldConfig:
     physics: PhysicsConfig = dataclasses.field(default_factory=PhysicsConfig)
 
     def __post_init__(self) -> None:
+        for name, kind in _PARTS.items():
+            check_instance(name, getattr(self, name), kind)
         free = min(self.field.length, self.field.width) - 2 * self.ball.wall_margin
         margin = self.ball.wall_margin
-        _check(free > 0, "ball.wall_margin", "less than half the field's width", margin)
+        require(free > 0, "ball.wall_margin", "less than half the field's width", margin)
         self._check_placement()
         self._check_tunnelling()
+        self._check_camera_mount()
 
     def _check_placement(self) -> None:
         """Random placements (``World.reset``) must exist and never overlap anything."""
         field, ball, robot = self.field, self.ball, self.robot
         reach = math.hypot(robot.length, robot.width) / 2  # centre to corner
-        _check(
+        require(
             robot.wall_margin >= reach,
             "robot.wall_margin",
             f">= the robot's half-diagonal {reach:.3f} m (else a new robot overlaps a wall)",
             robot.wall_margin,
         )
-        _check(
+        require(
             2 * robot.wall_margin < min(field.length, field.width),
             "robot.wall_margin",
             "less than half the field's width",
             robot.wall_margin,
         )
-        _check(
+        require(
             ball.wall_margin >= ball.radius,
             "ball.wall_margin",
             f">= ball.radius {ball.radius} m",
             ball.wall_margin,
         )
-        _check(
+        require(
             ball.robot_clearance >= reach + ball.radius,
             "ball.robot_clearance",
             f">= robot half-diagonal + ball.radius = {reach + ball.radius:.3f} m",
@@ -257,18 +284,29 @@ class WorldConfig:
         )
         # the ball's allowed rectangle must stick out of the disc kept clear around the robot
         free = math.hypot(field.length - 2 * ball.wall_margin, field.width - 2 * ball.wall_margin)
-        _check(
+        require(
             free > 2 * ball.robot_clearance,
             "ball.robot_clearance",
             f"< {free / 2:.3f} m (half the diagonal of the ball's allowed area)",
             ball.robot_clearance,
         )
 
+    def _check_camera_mount(self) -> None:
+        """The camera sits on the robot: at most at its front edge, ``robot.length / 2``."""
+        front = self.robot.length / 2
+        require(
+            self.camera.forward <= front,
+            "camera.forward",
+            f"<= robot.length / 2 = {front:g} m (the camera sits on the robot, at most at "
+            "its front edge)",
+            self.camera.forward,
+        )
+
     def _check_tunnelling(self) -> None:
         """No body may move a wall's thickness in one substep (pushed ball: <= 2x robot)."""
         robot, physics = self.robot, self.physics
         substep = 2 * robot.max_wheel_speed * robot.action_duration / physics.substeps
-        _check(
+        require(
             substep < physics.wall_thickness,
             "physics.substeps",
             f"large enough that 2 * max_wheel_speed * action_duration / substeps "
@@ -284,5 +322,13 @@ class WorldConfig:
         """Every parameter, nested by part: what cache keys hash."""
         return dataclasses.asdict(self)
 
+
+_PARTS = {
+    "field": FieldConfig,
+    "ball": BallConfig,
+    "robot": RobotConfig,
+    "camera": CameraConfig,
+    "physics": PhysicsConfig,
+}
 
 DEFAULT = WorldConfig()

@@ -48,6 +48,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from berkeley._validate import as_finite_1d
 from berkeley.config import GREEN, RED, WHITE
 
 FEATURE_IDS: tuple[str, ...] = ("f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8", "f9")
@@ -178,7 +179,7 @@ def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:
     list of (id, name, value)
         E.g. ``[("f1", "red x", 79.5), ...]``.
     """
-    arr = np.asarray(values, dtype=float)
+    arr = as_finite_1d("values", values, allow_nan=True)  # NaN: an undefined r, say
     if arr.shape != (9,):
         raise ValueError(f"values must hold one number per feature, shape (9,), got {arr.shape}")
     return list(zip(FEATURE_IDS, FEATURE_NAMES, arr.tolist(), strict=True))

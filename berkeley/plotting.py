@@ -17,7 +17,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
 
-N_CLASSES = 10
+from berkeley._validate import as_finite_1d, check_int, check_same_length
+from berkeley.stimulus import N_CLASSES
+
 CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
 
 
@@ -33,9 +35,10 @@ def stimulus_histogram(
 ) -> plt.Figure:
     """The paper's Figure 4: a stacked histogram of the stimulus classes over a feature,
     with ChiMerge's interval boundaries as arrows."""
+    values = as_finite_1d("values", values)
+    classes = as_finite_1d("classes", classes)
+    check_same_length(values=values, classes=classes)
     fig, ax = _axes(ax, figsize=(9, 4))
-    values = np.asarray(values, dtype=float)
-    classes = np.asarray(classes)
     edges = np.histogram_bin_edges(values, bins=bins)
     stacks = [values[classes == k] for k in range(1, N_CLASSES + 1)]
     ax.hist(stacks, bins=edges, stacked=True, color=CLASS_COLOURS, label=_class_labels())
@@ -69,11 +72,13 @@ def paper_beside_ours(
     ax: plt.Axes | None = None,
 ) -> plt.Figure:
     """Paired bars, one pair per feature: our value beside the paper's (Tables 2, 3)."""
-    fig, ax = _axes(ax, figsize=(9, 3.5))
     keys = list(paper)
+    theirs = as_finite_1d("paper", [paper[k] for k in keys], allow_nan=True)
+    mine = as_finite_1d("ours", [ours.get(k, np.nan) for k in keys], allow_nan=True)
+    fig, ax = _axes(ax, figsize=(9, 3.5))
     x = np.arange(len(keys))
-    ax.bar(x - 0.2, [paper[k] for k in keys], width=0.4, label="paper", color="0.6")
-    ax.bar(x + 0.2, [ours.get(k, np.nan) for k in keys], width=0.4, label="ours", color="C0")
+    ax.bar(x - 0.2, theirs, width=0.4, label="paper", color="0.6")
+    ax.bar(x + 0.2, mine, width=0.4, label="ours", color="C0")
     ax.set_xticks(x, [f"{k}\n{names[k]}" if names else k for k in keys], fontsize="small")
     ax.axhline(0, color="k", lw=0.8)
     ax.set_ylabel(ylabel)
@@ -91,10 +96,11 @@ def learning_curves(
     ax: plt.Axes | None = None,
 ) -> plt.Figure:
     """Moving averages of per-episode outcomes, one line per state space (or seed)."""
+    window = check_int("window", window, minimum=1)
+    outcomes = {name: as_finite_1d(f"curves[{name!r}]", c) for name, c in curves.items()}
     fig, ax = _axes(ax, figsize=(8, 3.5))
-    for name, outcome in curves.items():
-        outcome = np.asarray(outcome, dtype=float)
-        w = max(1, min(window, len(outcome)))
+    for name, outcome in outcomes.items():
+        w = min(window, len(outcome))
         smooth = np.convolve(outcome, np.ones(w) / w, mode="valid")
         ax.plot(np.arange(w, len(outcome) + 1), smooth, label=name)
     ax.set_xlabel("episode")
@@ -112,6 +118,10 @@ def image_row(
     title: str | None = None,
 ) -> plt.Figure:
     """Camera frames side by side (OpenCV BGR by default)."""
+    if len(images) == 0:
+        raise ValueError("images must hold at least one image")
+    if captions is not None:
+        check_same_length(images=images, captions=captions)
     fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.2), squeeze=False)
     for i, (ax, image) in enumerate(zip(axes[0], images, strict=True)):
         ax.imshow(image[..., ::-1] if bgr else image)
@@ -138,6 +148,8 @@ def threshold_player(
     HTML (matplotlib's ``to_jshtml``): display it with ``IPython.display.HTML``. It needs
     no kernel, so the static book shows each threshold's effect as a scrubbable frame.
     """
+    if len(values) == 0:
+        raise ValueError("values must hold at least one threshold")
     fig, ax = plt.subplots(figsize=figsize, layout="constrained")
 
     def frame(i: int) -> None:

@@ -45,8 +45,10 @@ from berkeley._validate import (
     as_finite_2d,
     check_choice,
     check_int,
+    check_range,
     check_real,
     check_same_length,
+    check_seed,
 )
 
 R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
@@ -77,13 +79,25 @@ def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
     ys = as_finite_1d("y", y, min_length=2)
     check_same_length(x=xs, y=ys)
     for name, raw in (("x", xs), ("y", ys)):
-        if np.ptp(raw) == 0:
+        if raw.max() == raw.min():
             raise ValueError(f"{name} is constant ({raw[0]!r}): Pearson r is undefined")
-    dx, dy = xs - xs.mean(), ys - ys.mean()
-    # scale first so the products cannot overflow or underflow
-    dx, dy = dx / np.abs(dx).max(), dy / np.abs(dy).max()
+    # Scaled by powers of two (exact) before the mean, so that neither the sum behind the
+    # mean nor the products can overflow (x near 1.7e308) or underflow; r is unchanged.
+    dx, dy = _centred(_unit_scale(xs)), _centred(_unit_scale(ys))
     r = float(np.dot(dx, dy) / math.sqrt(np.dot(dx, dx) * np.dot(dy, dy)))
+    if not abs(r) <= 1 + 1e-12:  # rounding may overshoot by an ulp; anything else is a bug
+        raise ArithmeticError(f"pearson_r computed r = {r}: not a correlation")
     return max(-1.0, min(1.0, r))
+
+
+def _unit_scale(v: np.ndarray) -> np.ndarray:
+    """``v`` times a power of two that brings its largest magnitude into [0.5, 1)."""
+    return np.ldexp(v, -int(np.frexp(np.abs(v).max())[1]))
+
+
+def _centred(v: np.ndarray) -> np.ndarray:
+    """``v`` minus its mean, scaled (by a power of two) to a largest magnitude near 1."""
+    return _unit_scale(v - v.mean())
 
 
 def feature_variances(features: ArrayLike) -> np.ndarray:
@@ -182,12 +196,8 @@ def _decide(r: float | None, variation: float, rule: tuple[float, str, float]) -
 
 def _rule(r_threshold: float, mode: str, min_variation: float) -> tuple[float, str, float]:
     check_choice("mode", mode, MODES)
-    r_threshold = check_real("r_threshold", r_threshold)
-    if not -1 <= r_threshold <= 1:
-        raise ValueError(f"r_threshold must be in [-1, 1], got {r_threshold!r}")
-    min_variation = check_real("min_variation", min_variation)
-    if min_variation < 0:
-        raise ValueError(f"min_variation must be >= 0, got {min_variation!r}")
+    r_threshold = check_range("r_threshold", r_threshold, -1, 1)
+    min_variation = check_range("min_variation", min_variation, 0)
     return r_threshold, mode, min_variation
 
 
@@ -284,9 +294,7 @@ def select_from_summary(
     ids, names = _ids_and_names(len(r), list(r), names)
     rows = []
     for i, name in zip(ids, names, strict=True):
-        v = check_real(f"variance[{i!r}]", variance[i])
-        if v < 0:
-            raise ValueError(f"variance[{i!r}] must be >= 0, got {v!r}")
+        v = check_range(f"variance[{i!r}]", variance[i], 0)
         ri = None if r[i] is None else check_real(f"r[{i!r}]", r[i])
         selected, reason = _decide(ri, math.sqrt(v), rule)
         rows.append(FeatureRow(i, name, v, ri, math.sqrt(v), selected, reason))
@@ -312,7 +320,7 @@ def bootstrap_r(
     ids = as_1d("series", series)
     check_same_length(features=values, stimulus=s, series=ids)
     n_resamples = check_int("n_resamples", n_resamples, minimum=1)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_seed("seed", seed))
     _, group = np.unique(ids, return_inverse=True)
     order = np.argsort(group, kind="stable")
     rows_of = np.split(order, np.cumsum(np.bincount(group))[:-1])

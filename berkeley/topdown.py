@@ -18,7 +18,8 @@ from collections.abc import Sequence
 import cv2
 import numpy as np
 
-from berkeley.camera import Camera, _as_floats
+from berkeley._validate import as_floats, check_instance, check_range
+from berkeley.camera import Camera
 from berkeley.config import BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
 
 MARGIN_M = 0.1  # m of surround drawn outside the walls
@@ -122,13 +123,11 @@ def render_topdown(
     ndarray, shape (rows, columns, 3), dtype uint8
         An RGB image (not BGR: it goes to matplotlib, notebooks and ``Env.render``).
     """
-    if not isinstance(config, WorldConfig):
-        raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-    pose = _as_floats(pose, 3, "pose")
-    ball_xy = _as_floats(ball_xy, 2, "ball_xy")
-    if not (isinstance(scale_px_per_m, (int, float)) and 10 <= scale_px_per_m <= 2000):
-        raise ValueError(f"scale_px_per_m must be a number in [10, 2000], got {scale_px_per_m!r}")
-    canvas = _Canvas(config, float(scale_px_per_m))
+    check_instance("config", config, WorldConfig)
+    pose = as_floats("pose", pose, 3)
+    ball_xy = as_floats("ball_xy", ball_xy, 2)
+    scale = check_range("scale_px_per_m", scale_px_per_m, 10, 2000)
+    canvas = _Canvas(config, scale)
     image = np.empty((canvas.height, canvas.width, 3), np.uint8)
     image[:] = SURROUND
     field = config.field
@@ -138,7 +137,10 @@ def render_topdown(
         _draw_wedge(image, canvas, Camera(config), pose)
     _draw_walls(image, canvas, config)
     if trajectory is not None:
-        path = np.asarray(trajectory, dtype=float)
+        try:
+            path = np.asarray(trajectory, dtype=float)
+        except (TypeError, ValueError):
+            path = np.empty(0)
         if path.ndim != 2 or path.shape[1] != 2 or not np.isfinite(path).all():
             raise ValueError(
                 f"trajectory must be finite (x, y) points, shape (n, 2), got {path.shape}"

@@ -73,6 +73,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+from berkeley._validate import as_floats
 from berkeley.bumper import Bumper, Pose, Touch, to_robot_frame
 from berkeley.config import DEFAULT, WorldConfig
 from berkeley.robot import Motion, action_motion, reflex_motions
@@ -252,8 +253,8 @@ class World:
         rng : the generator for the wall reflex and :meth:`respawn_ball`; by default the
             world keeps the one it had.
         """
-        pose = _floats(robot, 3, "robot")
-        ball_xy = _floats(ball, 2, "ball")
+        pose = as_floats("robot", robot, 3)
+        ball_xy = as_floats("ball", ball, 2)
         self._check_robot_inside(pose)
         self._check_ball_free(ball_xy, pose)
         if rng is not None:
@@ -440,14 +441,3 @@ def robot_distance(config: WorldConfig, pose: Pose, xy: tuple[float, float]) -> 
     dx = max(abs(x) - config.robot.length / 2, 0.0)
     dy = max(abs(y) - config.robot.width / 2, 0.0)
     return math.hypot(dx, dy)
-
-
-def _floats(values: object, n: int, name: str) -> tuple[float, ...]:
-    """``values`` as a tuple of ``n`` finite floats, or a ValueError naming ``name``."""
-    try:
-        out = tuple(float(v) for v in values)  # type: ignore[union-attr]
-    except (TypeError, ValueError):
-        out = ()
-    if len(out) != n or not all(math.isfinite(v) for v in out):
-        raise ValueError(f"{name} must be {n} finite numbers, got {values!r}")
-    return out

@@ -42,6 +42,28 @@ def test_pearson_r_by_hand():
     assert pearson_r([0, 1, 2, 3], [0, 1, 0, 1]) == pytest.approx(1 / np.sqrt(5))
 
 
+def test_pearson_r_near_the_float_limits_is_still_right():
+    # x = c (1, 1, -1), y = (1, 2, 3): sum dx dy = -c, sum dx^2 = 8c^2/3, sum dy^2 = 2, so
+    # r = -1 / sqrt(4 / 3) = -sqrt(3) / 2 for every c; near 1.7e308 the sum behind the mean
+    # overflows if taken first
+    for c in (1.7e308, 1.0, 1e-300, 5e-324 * 8):
+        assert pearson_r([c, c, -c], [1, 2, 3]) == pytest.approx(-np.sqrt(3) / 2, abs=1e-12)
+    assert pearson_r([1, 2, 3], [1.7e308, 1.7e308, -1.7e308]) == pytest.approx(-np.sqrt(3) / 2)
+
+
+@given(
+    st.lists(st.floats(-1e3, 1e3).filter(lambda v: v == 0 or abs(v) > 1e-6), min_size=3),
+    # (x * scale must stay a normal float for the scaled data to be the same data)
+    st.sampled_from([1.5e305, 2.0**1000, 1e-290, 2.0**-1000, -1e290]),
+)
+def test_pearson_r_does_not_depend_on_the_scale(values, scale):
+    x = np.array(values)
+    assume(np.ptp(x) > 1e-3 * (1 + np.abs(x).max()))
+    y = np.arange(len(x), dtype=float) ** 2
+    expected = scipy.stats.pearsonr(x, y).statistic
+    assert pearson_r(x * scale, y) == pytest.approx(np.sign(scale) * expected, abs=1e-9)
+
+
 def test_pearson_r_of_a_constant_is_undefined_not_nan():
     with pytest.raises(ValueError, match="x is constant.*undefined"):
         pearson_r([2.0, 2.0, 2.0], [1.0, 2.0, 3.0])
@@ -198,15 +220,32 @@ def test_select_from_summary_bad_input():
 
 
 def test_bootstrap_r_resamples_whole_series():
-    rng = np.random.default_rng(0)
-    series = np.repeat(np.arange(40), 5)
-    stimulus = np.tile(0.9 ** np.arange(4, -1, -1), 40)
-    features = np.column_stack([stimulus * 3 + rng.normal(0, 0.1, 200), rng.normal(size=200)])
-    boot = selection.bootstrap_r(features, stimulus, series, n_resamples=50, seed=1)
-    assert boot.shape == (50, 2)
-    np.testing.assert_array_equal(boot, selection.bootstrap_r(features, stimulus, series, 50, 1))
-    full = selection.pearson_r(features[:, 0], stimulus)
-    assert np.all(np.abs(boot[:, 0] - full) < 0.05)  # a strong r stays strong
+    """Two kinds of series: in A the feature rises with the stimulus, in B it falls. A
+    resample of whole series is k copies of A-series and n - k of B-series, so its r is
+    one of n + 1 values r(k) computed here by hand; resampling single steps would mix the
+    rows of a series and give r values outside that set."""
+    n_a = n_b = 4
+    s = 0.9 ** np.arange(4, -1, -1)  # one series of 5 steps
+    series = np.repeat(np.arange(n_a + n_b), 5)
+    stimulus = np.tile(s, n_a + n_b)
+    feature = np.concatenate([np.tile(s, n_a), np.tile(-s, n_b)])
+    noise = np.random.default_rng(0).normal(size=len(series))
+    features = np.column_stack([feature, noise])
+    boot = selection.bootstrap_r(features, stimulus, series, n_resamples=200, seed=1)
+    n = n_a + n_b
+    possible = [
+        scipy.stats.pearsonr(np.concatenate([np.tile(s, k), np.tile(-s, n - k)]), np.tile(s, n))
+        for k in range(1, n)
+    ]
+    possible = np.array([p.statistic for p in possible] + [1.0, -1.0])  # k = n, k = 0
+    distance = np.abs(boot[:, 0, None] - possible[None, :]).min(axis=1)
+    assert distance.max() < 1e-9  # every resample is some k whole A-series
+    assert len(np.unique(boot[:, 0].round(9))) >= 5  # and k varies across resamples
+    # the draw counts k follow Binomial(8, 1/2): r(k) is increasing in k, so a median near 0
+    assert abs(np.median(boot[:, 0])) < 0.35
+    np.testing.assert_array_equal(boot, selection.bootstrap_r(features, stimulus, series, 200, 1))
     assert boot[:, 1].std() > 0.01  # a noise feature's r spreads over the resamples
     with pytest.raises(ValueError, match="n_resamples"):
         selection.bootstrap_r(features, stimulus, series, n_resamples=0, seed=1)
+    with pytest.raises(ValueError, match="seed must be an int >= 0"):
+        selection.bootstrap_r(features, stimulus, series, n_resamples=2, seed=-1)

@@ -82,7 +82,7 @@ def test_classes_keep_the_shape():
 @pytest.mark.parametrize(
     ("call", "error", "match"),
     [
-        (lambda: discounted_stimulus(0), ValueError, "length must be >= 1"),
+        (lambda: discounted_stimulus(0), ValueError, "length must be an int >= 1, got 0"),
         (lambda: discounted_stimulus(2.5), TypeError, "length must be an int"),
         (lambda: discounted_stimulus(True), TypeError, "length must be an int"),
         (lambda: discounted_stimulus(3, gamma=1.5), ValueError, r"gamma must be in \[0, 1\]"),
