@@ -46,7 +46,7 @@ _EXPORTS: dict[str, str] = {
     "ChiMergeResult": "chimerge",
     "QLearner": "qlearning",
     "q_update": "qlearning",
-    "IntervalStates": "qlearning",
+    "IntervalStates": "states",
     "train": "qlearning",
     "evaluate": "qlearning",
     "random_policy": "qlearning",

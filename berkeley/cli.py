@@ -11,7 +11,7 @@ sources (see :mod:`berkeley.grading.generate`).
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 
@@ -22,13 +22,38 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _int_at_least(minimum: int, what: str = "") -> Callable[[str], int]:
+    """An argparse type: an integer >= ``minimum``; else exit 2 saying what is allowed."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = None
+        if value is None or value < minimum:
+            raise argparse.ArgumentTypeError(f"expected an integer >= {minimum}{what}, got {text}")
+        return value
+
+    return parse
+
+
+def _actions(text: str) -> int:
+    """``--actions``: at least reproduce's minimum (imported only when the option is given)."""
+    from berkeley.paper import RANDOM_ACTIONS
+    from berkeley.reproduce import MIN_ACTIONS
+
+    return _int_at_least(MIN_ACTIONS, f" (the paper's run: {RANDOM_ACTIONS})")(text)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="berkeley", description="Touch teaches vision.")
     commands = parser.add_subparsers(dest="command", required=True)
 
     rep = commands.add_parser("reproduce", help="reproduce the paper: tables, figures, behaviour")
-    rep.add_argument("--actions", type=_positive_int, default=None, help="random actions (58223)")
-    rep.add_argument("--seed", type=int, default=0, help="the seed of every random draw (0)")
+    rep.add_argument("--actions", type=_actions, default=None, help="random actions (58223)")
+    rep.add_argument(
+        "--seed", type=_int_at_least(0), default=0, help="the seed of every random draw (0)"
+    )
     rep.add_argument("--out", type=Path, default=Path("results"), help="output folder (results)")
     rep.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
     rep.add_argument("--no-cache", action="store_true", help="recompute the dataset")
@@ -46,10 +71,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         import matplotlib
 
         matplotlib.use("Agg")  # figures go to files; no window, whatever the display
-        from berkeley.reproduce import PAPER_ACTIONS, reproduce
+        from berkeley.paper import RANDOM_ACTIONS
+        from berkeley.reproduce import reproduce
 
         reproduce(
-            actions=args.actions or PAPER_ACTIONS,
+            actions=args.actions or RANDOM_ACTIONS,
             seed=args.seed,
             out=args.out,
             n_jobs=args.jobs,

@@ -23,11 +23,15 @@ its own world and its own seed from :class:`numpy.random.SeedSequence`. The spli
 depends on how many cores run them, so ``n_jobs`` changes the speed, not the numbers.
 Lives run in parallel through joblib, so a bigger machine (or a Dask/Ray joblib backend)
 runs them unchanged. Results are cached (:mod:`berkeley.cache`) under a key made of every
-parameter that shapes them.
+parameter that shapes them and of the source code of the modules that simulate
+(:data:`SIMULATION_MODULES`), so editing the simulation never reuses a stale dataset.
 """
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import importlib.util
 import os
 from dataclasses import dataclass, fields
 from typing import Any
@@ -36,15 +40,21 @@ import numpy as np
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
-from berkeley import __version__, cache
+from berkeley import __version__, cache, paper
+from berkeley._validate import (
+    check_bool,
+    check_choice,
+    check_instance,
+    check_int,
+    check_n_jobs,
+    check_seed,
+)
 from berkeley.camera import make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES, blob_features
-from berkeley.stimulus import stimulus_classes
+from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
 from berkeley.world import World
 
-PAPER_ACTIONS = 58_223  # section 4.1
-GAMMA = 0.9  # the discount of the tactile stimulus, s_t = 0.9^t
 LIVES = 8  # independent worlds the actions are split across (fixed: results never depend on n_jobs)
 WALL_POLICIES = ("discard", "keep")
 AFTER_TOUCH_CHOICES = ("respawn", "leave")
@@ -53,6 +63,19 @@ AFTER_TOUCH_CHOICES = ("respawn", "leave")
 WALL_POLICY = "discard"
 MEMORY: int | None = None
 AFTER_TOUCH = "respawn"
+# The modules whose code shapes a dataset: their source is part of the cache key. A module
+# listed here that does not exist (yet) is left out.
+SIMULATION_MODULES = (
+    "config",
+    "world",
+    "robot",
+    "bumper",
+    "camera",
+    "panorama",
+    "features",
+    "experiment",
+    "stimulus",
+)
 
 
 @dataclass(frozen=True)
@@ -109,8 +132,8 @@ class Dataset:
 
     def sample(self, n: int, seed: int) -> Dataset:
         """``n`` rows drawn uniformly without replacement (seeded), in their original order."""
-        if not 0 < n <= len(self):
-            raise ValueError(f"n must be in [1, {len(self)}], got {n!r}")
+        n = check_int("n", n, minimum=1, maximum=len(self))
+        seed = check_seed("seed", seed)
         rows = np.sort(np.random.default_rng(seed).choice(len(self), size=n, replace=False))
         return self._rows(rows)
 
@@ -139,6 +162,9 @@ class Dataset:
 
     @classmethod
     def from_arrays(cls, arrays: dict[str, np.ndarray]) -> Dataset:
+        """The dataset :meth:`to_arrays` stored, after checking every array is there with
+        its shape and kind; a ``ValueError`` saying what is wrong otherwise."""
+        _check_arrays(arrays)
         n_actions, n_wall = (int(v) for v in arrays["counts"])
         parts = {name: arrays[name] for name in _ROW_ARRAYS | {"touch_sensors"}}
         return cls(**parts, n_actions=n_actions, n_wall_series=n_wall)
@@ -156,8 +182,49 @@ _ROW_ARRAYS = {
 }
 
 
+# name -> (columns of each row or None for one value per row, dtype kind: "f" float,
+# "i" integer, "b" bool)
+_ROW_LAYOUT = {
+    "features": (len(FEATURE_IDS), "f"),
+    "series": (None, "i"),
+    "steps_before_touch": (None, "i"),
+    "stimulus": (None, "f"),
+    "classes": (None, "i"),
+    "actions": (None, "i"),
+    "poses": (3, "f"),
+    "balls": (2, "f"),
+}
+
+
+def _check_arrays(arrays: dict[str, np.ndarray]) -> None:
+    """What :meth:`Dataset.from_arrays` accepts: every array, consistent shapes and kinds."""
+    missing = sorted((_ROW_ARRAYS | {"touch_sensors", "counts"}) - set(arrays))
+    if missing:
+        raise ValueError(f"dataset arrays: missing {', '.join(missing)}")
+    n = len(arrays["series"])
+    for name, (columns, kind) in _ROW_LAYOUT.items():
+        array = arrays[name]
+        shape = (n,) if columns is None else (n, columns)
+        if array.shape != shape or array.dtype.kind != kind:
+            raise ValueError(
+                f"dataset arrays: {name} must have shape {shape} and dtype kind {kind!r}, "
+                f"got {array.shape} {array.dtype}"
+            )
+    sensors, counts = arrays["touch_sensors"], arrays["counts"]
+    n_series = len(np.unique(arrays["series"]))
+    if sensors.ndim != 2 or len(sensors) != n_series or sensors.dtype.kind != "b":
+        raise ValueError(
+            f"dataset arrays: touch_sensors must be bool of shape ({n_series}, n_sensors), "
+            f"got {sensors.shape} {sensors.dtype}"
+        )
+    if counts.shape != (2,) or counts.dtype.kind != "i":
+        raise ValueError(f"dataset arrays: counts must be 2 ints, got {counts!r}")
+    if n and not (1 <= arrays["classes"].min() and arrays["classes"].max() <= N_CLASSES):
+        raise ValueError(f"dataset arrays: classes must lie in 1..{N_CLASSES}")
+
+
 def run_experiment(
-    n_actions: int = PAPER_ACTIONS,
+    n_actions: int = paper.RANDOM_ACTIONS,
     *,
     seed: int = 0,
     config: WorldConfig | None = None,
@@ -186,32 +253,57 @@ def run_experiment(
     use_cache : reuse (and write) the cached result for these exact parameters.
     progress : show a tqdm bar over the lives.
     """
-    if not isinstance(n_actions, (int, np.integer)) or n_actions < LIVES:
-        raise ValueError(f"n_actions must be an int >= {LIVES}, got {n_actions!r}")
-    if not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be an int >= 0, got {seed!r}")
-    if wall_policy not in WALL_POLICIES:
-        raise ValueError(f"wall_policy must be one of {WALL_POLICIES}, got {wall_policy!r}")
-    if memory is not None and (not isinstance(memory, (int, np.integer)) or memory < 1):
-        raise ValueError(f"memory must be None or an int >= 1, got {memory!r}")
-    if after_touch not in AFTER_TOUCH_CHOICES:
-        raise ValueError(f"after_touch must be one of {AFTER_TOUCH_CHOICES}, got {after_touch!r}")
-    config = config or WorldConfig()
+    n_actions = check_int("n_actions", n_actions, minimum=LIVES)
+    seed = check_seed("seed", seed)
+    config = WorldConfig() if config is None else check_instance("config", config, WorldConfig)
+    n_jobs = check_n_jobs("n_jobs", n_jobs)
+    wall_policy = check_choice("wall_policy", wall_policy, WALL_POLICIES)
+    memory = None if memory is None else check_int("memory", memory, minimum=1)
+    after_touch = check_choice("after_touch", after_touch, AFTER_TOUCH_CHOICES)
+    use_cache = check_bool("use_cache", use_cache)
+    progress = check_bool("progress", progress)
     options = {"wall_policy": wall_policy, "memory": memory, "after_touch": after_touch}
-    params = _params(int(n_actions), int(seed), config, options)
-    if use_cache and (hit := cache.load("experiment", params)) is not None:
-        return Dataset.from_arrays(hit)
-    dataset = _run_lives(int(n_actions), int(seed), config, options, n_jobs, progress)
+    params = _params(n_actions, seed, config, options)
+    hit = cache.load("experiment", params, parse=Dataset.from_arrays) if use_cache else None
+    if hit is not None:
+        return hit
+    dataset = _run_lives(n_actions, seed, config, options, n_jobs, progress)
     if use_cache:
-        cache.save("experiment", params, dataset.to_arrays())
+        cache.save("experiment", params, dataset.to_arrays())  # warns if it cannot
     return dataset
+
+
+def code_hash() -> str:
+    """SHA-256 of the source of :data:`SIMULATION_MODULES`, computed once per process."""
+    return _code_hash(SIMULATION_MODULES)
+
+
+@functools.cache
+def _code_hash(modules: tuple[str, ...]) -> str:
+    digest = hashlib.sha256()
+    for name in modules:
+        source = _source(name)
+        if source is not None:
+            digest.update(f"{name}\0{len(source)}\0".encode())
+            digest.update(source)
+    return digest.hexdigest()[:16]
+
+
+def _source(module: str) -> bytes | None:
+    """The source of ``berkeley.<module>`` as bytes, or None if there is no such module."""
+    spec = importlib.util.find_spec(f"berkeley.{module}")
+    if spec is None or spec.origin is None:
+        return None
+    with open(spec.origin, "rb") as handle:
+        return handle.read()
 
 
 def _params(
     n_actions: int, seed: int, config: WorldConfig, options: dict[str, Any]
 ) -> dict[str, Any]:
     return {
-        "berkeley": __version__,  # a release that changes the simulation changes the key
+        "berkeley": __version__,
+        "code": code_hash(),  # editing the simulation changes the key, not only a release
         "n_actions": n_actions,
         "seed": seed,
         "lives": LIVES,
@@ -254,7 +346,10 @@ def run_life(
     Returns a dict of per-series lists (features, actions, poses, balls, sensors) and
     the number of series discarded at a wall.
     """
-    rng = np.random.default_rng(seed)
+    n_actions = check_int("n_actions", n_actions, minimum=0)
+    rng = np.random.default_rng(check_seed("seed", seed, generator=True))
+    wall_policy = check_choice("wall_policy", wall_policy, WALL_POLICIES)
+    after_touch = check_choice("after_touch", after_touch, AFTER_TOUCH_CHOICES)
     world, camera = World(config), make_camera(config)
     world.reset(rng)
     kept: list[dict[str, Any]] = []
@@ -304,7 +399,8 @@ def _pool(lives: list[dict], n_actions: int, n_sensors: int, memory: int | None)
     # t counts down to 0 at the touch within each series
     steps = np.concatenate([np.arange(n - 1, -1, -1) for n in lengths]) if len(series) else []
     steps = np.asarray(steps, dtype=int)
-    stimulus = GAMMA ** steps.astype(float)
+    stimulus = np.concatenate([discounted_stimulus(n) for n in lengths]) if len(series) else []
+    stimulus = np.asarray(stimulus, dtype=float)
     return Dataset(
         features=_stack([s["features"] for s in series], (0, len(FEATURE_IDS))),
         series=np.repeat(np.arange(len(series)), lengths),

@@ -157,7 +157,11 @@ class Fidelity:
         lo, hi = SERIES_RANGE
         n = self.series_per_paper_run
         rows.append(
-            (f"{lo}-{hi} touch series per {paper.ACTIONS} actions", lo <= n <= hi, f"{n:.0f}")
+            (
+                f"{lo}-{hi} touch series per {paper.RANDOM_ACTIONS} actions",
+                lo <= n <= hi,
+                f"{n:.0f}",
+            )
         )
         rows.append(
             (
@@ -239,7 +243,7 @@ def fidelity(dataset: Dataset, seed: int = 0) -> Fidelity:
     return Fidelity(
         r=r,
         r_visible=r_vis,
-        series_per_paper_run=dataset.n_series * paper.ACTIONS / dataset.n_actions,
+        series_per_paper_run=dataset.n_series * paper.RANDOM_ACTIONS / dataset.n_actions,
         class_distribution=shares,
         tvd=total_variation(shares, PAPER_CLASS_SHARES),
         ball_visible=float(np.mean(sample.feature("f3") > 0)),

@@ -7,10 +7,9 @@ notebooks can put our results beside them without retyping:
 - :data:`TABLE3`: Pearson r of each feature with the stimulus, eq. (1) (Table 3);
 - :data:`TABLE4`: ChiMerge on f3 at significance 0.95 (Table 4): 14 intervals, their
   lower bounds, class frequencies and chi2 with the next interval, eq. (2);
-- the experiment's size: :data:`ACTIONS` random actions, :data:`TOUCH_SERIES` series.
-
-``ACTIONS`` here is a count (58,223); the five actions themselves are
-``berkeley.config.ACTIONS``.
+- the experiment's size: :data:`RANDOM_ACTIONS` random actions (a count, 58,223; the
+  five actions themselves are :data:`berkeley.config.ACTIONS`), :data:`TOUCH_SERIES`
+  series.
 """
 
 from __future__ import annotations
@@ -21,11 +20,16 @@ from importlib import resources
 
 import numpy as np
 
-ACTIONS = 58223  # random actions in the paper's experiment
+RANDOM_ACTIONS = 58223  # random actions in the paper's experiment (section 4.1)
 TOUCH_SERIES = 459  # action series ended by touching the ball
 SIGNIFICANCE = 0.95  # ChiMerge's significance level in Table 4
 CHI2_THRESHOLD = 16.92  # chi2.ppf(0.95, df=9), as the paper rounds it
 TABLE4_EXAMPLES = 2381  # examples counted in Table 4 (the sum of its frequencies)
+
+
+# The old name of RANDOM_ACTIONS, still used by the notebooks until they move to the new
+# one; it is easily confused with berkeley.config.ACTIONS, the five actions themselves.
+ACTIONS = RANDOM_ACTIONS
 
 
 def _read(name: str) -> list[dict[str, str]]:

@@ -6,10 +6,11 @@ pieces, each usable on its own:
 
 - :func:`q_update`, eq. (3) on one transition;
 - :class:`QLearner`, a Q table with seeded epsilon-greedy exploration;
-- :class:`IntervalStates`, a Gymnasium observation wrapper that turns the nine blob
-  features (f1..f9) into one discrete state through interval bounds;
 - :func:`train` and :func:`evaluate`, episodes and fixed-start greedy tests that return
   learning curves and success rates; :func:`random_policy` is the baseline.
+
+The states themselves (ChiMerge's intervals of the selected feature, turned into one
+discrete observation) are :mod:`berkeley.states`.
 
 Conventions, decided here because the paper leaves them open:
 
@@ -28,56 +29,26 @@ Conventions, decided here because the paper leaves them open:
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from numbers import Integral, Real
 from typing import Any
 
 import gymnasium
 import numpy as np
 
-# The blob features in the order of the observation vector (section 4.1).
-DEFAULT_FEATURE_IDS: tuple[str, ...] = tuple(f"f{i}" for i in range(1, 10))
+from berkeley._validate import (
+    check_bool,
+    check_instance,
+    check_int,
+    check_real,
+    check_seed,
+    check_unit_interval,
+)
 
 Policy = Callable[[int], int]
 
 
-# --- validation (private; shared helpers may later move to berkeley._validate) ---------
-
-
-def _unit_interval(value: Any, name: str) -> float:
-    """``value`` as a float in [0, 1], or an error naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a number in [0, 1], got {value!r}")
-    if not 0.0 <= value <= 1.0:  # also rejects NaN
-        raise ValueError(f"{name} must be in [0, 1], got {value!r}")
-    return float(value)
-
-
-def _finite(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise TypeError(f"{name} must be a finite number, got {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _count(value: Any, name: str, minimum: int = 1) -> int:
-    """``value`` as an int >= ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, Integral):
-        raise TypeError(f"{name} must be an int >= {minimum}, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be an int >= {minimum}, got {value!r}")
-    return int(value)
-
-
-def _index(value: Any, name: str, size: int) -> int:
-    """``value`` as an int in ``range(size)``: a state or an action."""
-    if isinstance(value, bool) or not isinstance(value, Integral):
-        raise TypeError(f"{name} must be an int in [0, {size - 1}], got {value!r}")
-    if not 0 <= value < size:
-        raise ValueError(f"{name} must be in [0, {size - 1}], got {value!r}")
-    return int(value)
+# --- checks of this module's own objects (the generic ones are berkeley._validate's) ---
 
 
 def _q_table(Q: Any) -> np.ndarray:
@@ -159,15 +130,14 @@ def q_update(
     """
     Q = _q_table(Q)
     n_states, n_actions = Q.shape
-    s = _index(s, "s", n_states)
-    a = _index(a, "a", n_actions)
-    s_next = _index(s_next, "s_next", n_states)
-    r = _finite(r, "r")
-    alpha = _unit_interval(alpha, "alpha")
-    gamma = _unit_interval(gamma, "gamma")
-    if not isinstance(done, (bool, np.bool_)):
-        raise TypeError(f"done must be a bool, got {done!r}")
-    return _apply_update(Q, s, a, r, s_next, alpha, gamma, bool(done))
+    s = check_int("s", s, minimum=0, maximum=n_states - 1)
+    a = check_int("a", a, minimum=0, maximum=n_actions - 1)
+    s_next = check_int("s_next", s_next, minimum=0, maximum=n_states - 1)
+    r = check_real("r", r)
+    alpha = check_unit_interval("alpha", alpha)
+    gamma = check_unit_interval("gamma", gamma)
+    done = check_bool("done", done)
+    return _apply_update(Q, s, a, r, s_next, alpha, gamma, done)
 
 
 # --- the learner ----------------------------------------------------------------------
@@ -207,13 +177,13 @@ class QLearner:
         q_init: float = 0.0,
         seed: int | np.random.Generator | None = None,
     ) -> None:
-        self.n_states = _count(n_states, "n_states")
-        self.n_actions = _count(n_actions, "n_actions")
+        self.n_states = check_int("n_states", n_states, minimum=1)
+        self.n_actions = check_int("n_actions", n_actions, minimum=1)
         self.alpha = alpha
         self.gamma = gamma
         self.epsilon = epsilon
-        self.q = np.full((self.n_states, self.n_actions), _finite(q_init, "q_init"))
-        self.rng = np.random.default_rng(seed)
+        self.q = np.full((self.n_states, self.n_actions), check_real("q_init", q_init))
+        self.rng = np.random.default_rng(check_seed("seed", seed, generator=True, allow_none=True))
 
     # alpha, gamma and epsilon are checked whenever they are set
     @property
@@ -223,7 +193,7 @@ class QLearner:
 
     @alpha.setter
     def alpha(self, value: float) -> None:
-        self._alpha = _unit_interval(value, "alpha")
+        self._alpha = check_unit_interval("alpha", value)
 
     @property
     def gamma(self) -> float:
@@ -232,7 +202,7 @@ class QLearner:
 
     @gamma.setter
     def gamma(self, value: float) -> None:
-        self._gamma = _unit_interval(value, "gamma")
+        self._gamma = check_unit_interval("gamma", value)
 
     @property
     def epsilon(self) -> float:
@@ -241,7 +211,7 @@ class QLearner:
 
     @epsilon.setter
     def epsilon(self, value: float) -> None:
-        self._epsilon = _unit_interval(value, "epsilon")
+        self._epsilon = check_unit_interval("epsilon", value)
 
     def act(self, s: int) -> int:
         """An epsilon-greedy action in state ``s``.
@@ -250,7 +220,7 @@ class QLearner:
         one included); otherwise a greedy one, ties broken uniformly at random. All
         draws come from the learner's generator.
         """
-        s = _index(s, "s", self.n_states)
+        s = check_int("s", s, minimum=0, maximum=self.n_states - 1)
         if self.rng.random() < self._epsilon:
             return int(self.rng.integers(self.n_actions))
         row = self.q[s]
@@ -259,16 +229,17 @@ class QLearner:
 
     def greedy(self, s: int) -> int:
         """The greedy action in state ``s``; ties go to the lowest action index."""
-        s = _index(s, "s", self.n_states)
+        s = check_int("s", s, minimum=0, maximum=self.n_states - 1)
         return int(np.argmax(self.q[s]))
 
     def update(self, s: int, a: int, r: float, s_next: int, done: bool) -> float:
         """Eq. (3) on one transition (see :func:`q_update`); returns the new ``Q[s, a]``."""
-        s = _index(s, "s", self.n_states)
-        a = _index(a, "a", self.n_actions)
-        s_next = _index(s_next, "s_next", self.n_states)
-        r = _finite(r, "r")
-        return _apply_update(self.q, s, a, r, s_next, self._alpha, self._gamma, bool(done))
+        s = check_int("s", s, minimum=0, maximum=self.n_states - 1)
+        a = check_int("a", a, minimum=0, maximum=self.n_actions - 1)
+        s_next = check_int("s_next", s_next, minimum=0, maximum=self.n_states - 1)
+        r = check_real("r", r)
+        done = check_bool("done", done)
+        return _apply_update(self.q, s, a, r, s_next, self._alpha, self._gamma, done)
 
     def policy(self) -> np.ndarray:
         """The greedy action of every state, shape (n_states,); ties to the lowest index."""
@@ -279,131 +250,6 @@ class QLearner:
             f"QLearner(n_states={self.n_states}, n_actions={self.n_actions}, "
             f"alpha={self._alpha}, gamma={self._gamma}, epsilon={self._epsilon})"
         )
-
-
-# --- features -> state ----------------------------------------------------------------
-
-
-def _as_bounds(value: Any, name: str) -> np.ndarray:
-    """Strictly increasing finite lower bounds; a ChiMerge result gives its ``.bounds``."""
-    bounds = np.asarray(getattr(value, "bounds", value), dtype=float)
-    if bounds.ndim != 1 or bounds.size == 0:
-        raise ValueError(f"{name} must be a non-empty 1-D sequence of lower bounds")
-    if not np.all(np.isfinite(bounds)):
-        raise ValueError(f"{name} must be finite, got {bounds.tolist()}")
-    if np.any(np.diff(bounds) <= 0):
-        raise ValueError(f"{name} must be strictly increasing, got {bounds.tolist()}")
-    return bounds
-
-
-def _parse_bounds(
-    bounds: Mapping[str, Sequence[float]] | Sequence[tuple[int, Sequence[float]]],
-    feature_ids: Sequence[str],
-) -> list[tuple[int, np.ndarray]]:
-    """``[(feature index, bounds), ...]`` in the given order, from either spelling."""
-    if isinstance(bounds, Mapping):
-        pairs = []
-        for key, value in bounds.items():
-            if key not in feature_ids:
-                raise ValueError(f"bounds: unknown feature {key!r}; expected one of {feature_ids}")
-            pairs.append((feature_ids.index(key), value))
-    else:
-        pairs = list(bounds)
-    if not pairs:
-        raise ValueError("bounds must name at least one feature")
-    parsed = []
-    for item in pairs:
-        if not (isinstance(item, tuple) and len(item) == 2):
-            raise TypeError(f"bounds items must be (feature index, bounds) pairs, got {item!r}")
-        index = _index(item[0], "bounds feature index", len(feature_ids))
-        parsed.append((index, _as_bounds(item[1], f"bounds[{feature_ids[index]!r}]")))
-    indices = [index for index, _ in parsed]
-    if len(set(indices)) != len(indices):
-        raise ValueError(f"bounds names a feature twice: {[feature_ids[i] for i in indices]}")
-    return parsed
-
-
-class IntervalStates(gymnasium.ObservationWrapper):
-    """Observe one discrete state: the intervals that the chosen features fall in.
-
-    Each chosen feature is cut at its interval lower bounds (ChiMerge's ``.bounds``,
-    eq. 2): a value ``v`` lies in interval ``searchsorted(bounds, v, side="right") - 1``,
-    so a value equal to a bound opens that bound's interval, and a value below the
-    first bound (unseen while the bounds were learned) joins interval 0. With several
-    features the state is the mixed-radix number of their interval indices, the first
-    feature the most significant digit (``numpy.ravel_multi_index``): with f3 in 3
-    intervals and f1 in 2, state = 2 * i3 + i1.
-
-    Parameters
-    ----------
-    env : gymnasium.Env
-        An env whose observation is a 1-D feature vector (a ``Box``), e.g.
-        ``BallReachEnv``: index 0..8 are f1..f9.
-    bounds : mapping or sequence of pairs
-        Per chosen feature, the ascending lower bounds of its intervals, either
-        ``{"f3": [...], ...}`` (names from ``feature_ids``; the mapping's order is the
-        feature order) or ``[(2, [...]), ...]`` (indices into the observation). A
-        ChiMerge result may stand for its ``.bounds``.
-    feature_ids : sequence of str
-        Names of the observation's entries, in order.
-
-    Raises
-    ------
-    TypeError
-        If the env's observation space is not a 1-D ``Box``.
-    ValueError
-        On unknown or repeated features, bounds that are empty, non-finite or not
-        strictly increasing, and (at run time) a chosen feature that is NaN or infinite.
-    """
-
-    def __init__(
-        self,
-        env: gymnasium.Env,
-        bounds: Mapping[str, Sequence[float]] | Sequence[tuple[int, Sequence[float]]],
-        feature_ids: Sequence[str] = DEFAULT_FEATURE_IDS,
-    ) -> None:
-        super().__init__(env)
-        space = env.observation_space
-        if not isinstance(space, gymnasium.spaces.Box) or len(space.shape) != 1:
-            raise TypeError(f"env.observation_space must be a 1-D Box, got {space}")
-        self.feature_ids = tuple(feature_ids)
-        if len(self.feature_ids) != space.shape[0]:
-            raise ValueError(
-                f"feature_ids must name the {space.shape[0]} observation entries, "
-                f"got {len(self.feature_ids)}"
-            )
-        parsed = _parse_bounds(bounds, self.feature_ids)
-        self.features: tuple[int, ...] = tuple(index for index, _ in parsed)
-        self.bounds: tuple[np.ndarray, ...] = tuple(b for _, b in parsed)
-        self.dims: tuple[int, ...] = tuple(b.size for b in self.bounds)
-        self.observation_space = gymnasium.spaces.Discrete(self.n_states)
-
-    @property
-    def n_states(self) -> int:
-        """Number of product states: the product of the interval counts."""
-        return math.prod(self.dims)
-
-    def state_of(self, features: Sequence[float] | np.ndarray) -> int:
-        """The state of one feature vector (f1..f9)."""
-        x = np.asarray(features, dtype=float)
-        if x.shape != (len(self.feature_ids),):
-            raise ValueError(f"features must have shape ({len(self.feature_ids)},), got {x.shape}")
-        digits = []
-        for index, bounds in zip(self.features, self.bounds, strict=True):
-            value = x[index]
-            if not math.isfinite(value):
-                raise ValueError(f"feature {self.feature_ids[index]} is {value}, not finite")
-            digits.append(max(int(np.searchsorted(bounds, value, side="right")) - 1, 0))
-        return int(np.ravel_multi_index(digits, self.dims))
-
-    def decode(self, state: int) -> tuple[int, ...]:
-        """The interval index of each chosen feature in ``state`` (inverse of the product)."""
-        state = _index(state, "state", self.n_states)
-        return tuple(int(i) for i in np.unravel_index(state, self.dims))
-
-    def observation(self, observation: np.ndarray) -> int:
-        """Gymnasium's hook: the wrapped env's feature vector -> its state."""
-        return self.state_of(observation)
 
 
 # --- training and evaluation ----------------------------------------------------------
@@ -444,7 +290,7 @@ class LearningCurve:
         window : int >= 1
         of : {"returns", "lengths", "successes"}
         """
-        window = _count(window, "window")
+        window = check_int("window", window, minimum=1)
         if of not in ("returns", "lengths", "successes"):
             raise ValueError(f"of must be 'returns', 'lengths' or 'successes', got {of!r}")
         values = np.asarray(getattr(self, of), dtype=float)
@@ -456,7 +302,7 @@ class LearningCurve:
 
 def _episode_seeds(seed: int, episodes: int) -> np.ndarray:
     """Reset seeds, one per episode; episode k's seed does not depend on ``episodes``."""
-    seed = _count(seed, "seed", minimum=0)
+    seed = check_seed("seed", seed)
     return np.random.SeedSequence(seed).generate_state(episodes).astype(np.int64)
 
 
@@ -518,10 +364,10 @@ def train(
     -------
     LearningCurve
     """
-    if not isinstance(learner, QLearner):
-        raise TypeError(f"learner must be a QLearner, got {type(learner).__name__}")
-    episodes = _count(episodes, "episodes")
-    limit = math.inf if max_steps is None else _count(max_steps, "max_steps")
+    check_instance("env", env, gymnasium.Env)
+    check_instance("learner", learner, QLearner)
+    episodes = check_int("episodes", episodes, minimum=1)
+    limit = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
     _check_spaces(env, learner.n_states, learner.n_actions)
     seeds = _episode_seeds(seed, episodes)
     returns = np.zeros(episodes)
@@ -594,11 +440,10 @@ def _run_episode(env: gymnasium.Env, policy: Policy, start: int, max_steps: int)
     terminated = truncated = False
     while not (terminated or truncated) and len(actions) < max_steps:
         a = policy(s)
-        if isinstance(a, bool) or not isinstance(a, Integral) or not 0 <= a < n_actions:
-            raise ValueError(
-                f"policy returned {a!r} in state {s}; expected an int action "
-                f"in [0, {n_actions - 1}]"
-            )
+        try:
+            check_int("action", a, minimum=0, maximum=n_actions - 1)
+        except (TypeError, ValueError) as err:
+            raise ValueError(f"policy returned {a!r} in state {s}: {err}") from None
         s, r, terminated, truncated, _ = env.step(int(a))
         states.append(int(s))
         actions.append(int(a))
@@ -637,12 +482,13 @@ def evaluate(
     -------
     Evaluation
     """
+    check_instance("env", env, gymnasium.Env)
     n_states = _discrete_size(env.observation_space, "env.observation_space")
     _discrete_size(env.action_space, "env.action_space")
-    max_steps = _count(max_steps, "max_steps")
-    if isinstance(starts, Integral) and not isinstance(starts, bool):
-        starts = range(_count(starts, "starts"))
-    seeds = [_count(start, "starts entries", minimum=0) for start in starts]
+    max_steps = check_int("max_steps", max_steps, minimum=1)
+    if isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
+        starts = range(check_int("starts", starts, minimum=1))
+    seeds = [check_seed(f"starts[{i}]", start) for i, start in enumerate(starts)]
     if not seeds:
         raise ValueError("starts must hold at least one seed")
     act = _as_policy(policy, n_states)
@@ -655,8 +501,8 @@ def random_policy(n_actions: int, seed: int | np.random.Generator | None) -> Pol
     Its generator is seeded once, so each call draws the next action of one stream:
     make a fresh policy with the same seed to repeat an evaluation.
     """
-    n_actions = _count(n_actions, "n_actions")
-    rng = np.random.default_rng(seed)
+    n_actions = check_int("n_actions", n_actions, minimum=1)
+    rng = np.random.default_rng(check_seed("seed", seed, generator=True, allow_none=True))
 
     def policy(s: int) -> int:
         return int(rng.integers(n_actions))

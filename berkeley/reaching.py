@@ -2,8 +2,10 @@
 
 A *state space* is a mapping from feature ids to interval lower bounds, e.g. the
 paper's ``{"f3": table4.bounds}`` (red area's ChiMerge intervals alone), or one that
-adds where the ball is horizontally, ``{"f3": ..., "f1": ...}``. The environment is
-:class:`berkeley.env.BallReachEnv` seen through :class:`berkeley.qlearning.IntervalStates`.
+adds where the ball is horizontally, ``{"f3": ..., "f1": ...}`` (both from
+:func:`berkeley.states.state_spaces`). The environment is
+:class:`berkeley.env.BallReachEnv` seen through :class:`berkeley.states.IntervalStates`
+(:func:`berkeley.states.make_env`).
 
 The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
 ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2,
@@ -20,11 +22,17 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from joblib import Parallel, delayed
 
+from berkeley._validate import (
+    check_instance,
+    check_int,
+    check_n_jobs,
+    check_seed,
+    check_unit_interval,
+)
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.env import BallReachEnv
-from berkeley.qlearning import Evaluation, IntervalStates, QLearner, evaluate, random_policy, train
-
-StateSpace = Mapping[str, Sequence[float]]
+from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train
+from berkeley.states import StateSpace, make_env
+from berkeley.stimulus import GAMMA
 
 
 @dataclass(frozen=True)
@@ -33,7 +41,7 @@ class ReachSettings:
 
     episodes: int = 600
     alpha: float = 0.2
-    gamma: float = 0.9
+    gamma: float = GAMMA  # the stimulus's own discount (section 3.1)
     epsilon: float = 0.1
     max_steps: int = 100
     eval_starts: int = 200  # greedy evaluation from this many fixed starts
@@ -41,7 +49,15 @@ class ReachSettings:
         1_000_000  # start seeds eval_offset ... + eval_starts - 1, unseen in training
     )
 
+    def __post_init__(self) -> None:
+        for name in ("episodes", "max_steps", "eval_starts"):
+            object.__setattr__(self, name, check_int(name, getattr(self, name), minimum=1))
+        for name in ("alpha", "gamma", "epsilon"):
+            object.__setattr__(self, name, check_unit_interval(name, getattr(self, name)))
+        object.__setattr__(self, "eval_offset", check_seed("eval_offset", self.eval_offset))
+
     def starts(self) -> list[int]:
+        """The evaluation's start seeds: ``eval_offset .. eval_offset + eval_starts - 1``."""
         return list(range(self.eval_offset, self.eval_offset + self.eval_starts))
 
 
@@ -68,15 +84,12 @@ class Episode:
     touched: bool
 
 
-def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:
-    """The reaching task seen through the intervals of ``space``."""
-    return IntervalStates(BallReachEnv(config, max_steps=max_steps), dict(space))
-
-
 def learn_to_reach(
     config: WorldConfig, name: str, space: StateSpace, seed: int, settings: ReachSettings
 ) -> ReachResult:
     """Train Q-learning (eq. 3) on ``space`` with ``seed``, then evaluate it greedily."""
+    seed = check_seed("seed", seed)
+    settings = check_instance("settings", settings, ReachSettings)
     env = make_env(config, space, settings.max_steps)
     learner = QLearner(
         env.n_states,
@@ -104,6 +117,13 @@ def greedy_episode(
 ) -> Episode:
     """Follow the greedy policy of ``q`` from start seed ``start`` (the paper's Figure 5)."""
     env = make_env(config, space, max_steps)
+    start = check_seed("start", start)
+    q = np.asarray(q)
+    if q.shape != (env.n_states, len(ACTIONS)) or not np.issubdtype(q.dtype, np.number):
+        raise ValueError(
+            f"q must be a table of numbers of shape ({env.n_states}, {len(ACTIONS)}) "
+            f"(states x actions), got {q.dtype} array of shape {q.shape}"
+        )
     state, info = env.reset(seed=start)
     episode = Episode([info["pose"]], [info["ball_xy"]], [], touched=False)
     for _ in range(max_steps):
@@ -126,6 +146,8 @@ def random_baseline(
     Returns the :class:`~berkeley.qlearning.Evaluation`: ``.success_rate`` and, per
     start, ``.lengths`` (a start that never reaches the ball counts ``max_steps``).
     """
+    seed = check_seed("seed", seed)
+    settings = check_instance("settings", settings, ReachSettings)
     env = make_env(config, space, settings.max_steps)
     policy = random_policy(len(ACTIONS), seed)
     return evaluate(env, policy, settings.starts(), max_steps=settings.max_steps)
@@ -146,6 +168,14 @@ def compare_state_spaces(
     n_jobs: int | None = None,
 ) -> dict[str, list[ReachResult]]:
     """Every state space trained with every seed (in parallel through joblib)."""
+    if not isinstance(spaces, Mapping) or not spaces:
+        raise ValueError(
+            f"spaces must be a non-empty mapping of name to state space, got {spaces!r}"
+        )
+    seeds = [check_seed(f"seeds[{i}]", s) for i, s in enumerate(seeds)]
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
+    n_jobs = check_n_jobs("n_jobs", n_jobs)
     jobs = [(name, space, s) for name, space in spaces.items() for s in seeds]
     runs = Parallel(n_jobs=n_jobs or -1)(
         delayed(learn_to_reach)(config, name, space, s, settings) for name, space, s in jobs

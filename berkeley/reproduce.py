@@ -27,13 +27,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from berkeley import paper, plotting
+from berkeley._validate import check_instance, check_int, check_seed
 from berkeley.camera import make_camera
 from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.config import WorldConfig
 from berkeley.experiment import (
     AFTER_TOUCH,
     MEMORY,
-    PAPER_ACTIONS,
     WALL_POLICY,
     Dataset,
     run_experiment,
@@ -50,17 +50,21 @@ from berkeley.reaching import (
     settings_dict,
 )
 from berkeley.selection import SelectionResult, feature_variances, select_features
+from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
 from berkeley.topdown import render_topdown
 
-__all__ = ["PAPER_ACTIONS", "reproduce"]
+__all__ = ["MIN_ACTIONS", "reproduce"]
 
+# Fewer random actions than this can leave no touch-ended series to correlate (about one
+# action in 70 touches the ball: 1,000 actions give some 14 series, 100 give one or none).
+MIN_ACTIONS = 1000
 Q_SEEDS = (0, 1, 2)
 SAMPLE_SIZES = (250, 500, 1000, paper.TABLE4_EXAMPLES, 5000, 10_000, 20_000)
 
 
 def reproduce(
-    actions: int = PAPER_ACTIONS,
+    actions: int = paper.RANDOM_ACTIONS,
     *,
     seed: int = 0,
     out: Path | str = "results",
@@ -75,9 +79,13 @@ def reproduce(
 
     Returns the content of ``results.json``.
     """
+    actions = check_int("actions", actions, minimum=MIN_ACTIONS)
+    seed = check_seed("seed", seed)
     started = time.perf_counter()
-    config = config or WorldConfig()
-    settings = settings or ReachSettings()
+    config = WorldConfig() if config is None else check_instance("config", config, WorldConfig)
+    settings = (
+        ReachSettings() if settings is None else check_instance("settings", settings, ReachSettings)
+    )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
 
@@ -86,6 +94,11 @@ def reproduce(
         actions, seed=seed, config=config, n_jobs=n_jobs, use_cache=use_cache, progress=progress
     )
     _say(progress, f"    {data.n_series} touch-ended series, {len(data)} steps")
+    if len(data) == 0 or np.ptp(data.stimulus) == 0:
+        raise ValueError(
+            f"{actions} random actions (seed {seed}) gave {data.n_series} touch-ended series "
+            f"of {len(data)} steps: too few to correlate; use more actions"
+        )
 
     _say(progress, "2/4 feature selection (eq. 1): Tables 2 and 3")
     selection = select_features(
@@ -120,18 +133,6 @@ def reproduce(
     if progress:
         print(report)
     return results
-
-
-def state_spaces(
-    chosen: str, table4: ChiMergeResult, config: WorldConfig
-) -> dict[str, dict[str, list[float]]]:
-    """The paper's state (the selected feature's intervals alone) and one that adds
-    where the ball is horizontally: f1 cut into the left, centre and right thirds of the
-    image (an absent ball has f1 at the centre and f3's first interval)."""
-    width = config.camera.width_px
-    paper_state = {chosen: table4.bounds.tolist()}
-    with_side = {**paper_state, "f1": [0.0, width / 3, 2 * width / 3]}
-    return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
 
 
 def targets(results: dict, selection: SelectionResult, fit: Fidelity) -> list[dict]:
@@ -312,7 +313,7 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         "# berkeley reproduce",
         "",
         f"{results['actions']} random actions gave {results['touch_series']} touch-ended series "
-        f"(paper: {paper.ACTIONS} gave {paper.TOUCH_SERIES}); "
+        f"(paper: {paper.RANDOM_ACTIONS} gave {paper.TOUCH_SERIES}); "
         f"Series rules: {_rules_text(results['series_rules'])}; "
         f"{results['wall_series_discarded']} wall touches.",
         "",

@@ -205,7 +205,7 @@ def final(top: int, seeds: list[int]) -> None:
         for seed in seeds:
             if (trial.number, seed) in have:
                 continue
-            run = measure(trial.params, paper.ACTIONS, seed)
+            run = measure(trial.params, paper.RANDOM_ACTIONS, seed)
             with FINALS.open("a") as out:
                 out.write(json.dumps({"trial": trial.number, "params": trial.params, **run}) + "\n")
             print(

@@ -10,7 +10,7 @@ import pytest
 from berkeley import cache, experiment
 from berkeley.config import WorldConfig
 from berkeley.experiment import LIVES, run_experiment
-from berkeley.stimulus import stimulus_classes
+from berkeley.stimulus import discounted_stimulus, stimulus_classes
 
 ACTIONS = 2400
 
@@ -135,14 +135,44 @@ def test_samples_and_subsets(data: experiment.Dataset) -> None:
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "message"),
+    ("kwargs", "error", "message"),
     [
-        ({"n_actions": 3}, "n_actions"),
-        ({"n_actions": 1000.5}, "n_actions"),
-        ({"n_actions": 1000, "seed": -1}, "seed"),
-        ({"n_actions": 1000, "wall_policy": "ignore"}, "wall_policy"),
+        ({"n_actions": 3}, ValueError, "n_actions must be an int >= 8, got 3"),
+        ({"n_actions": 1000.5}, TypeError, "n_actions must be an int"),
+        ({"n_actions": True}, TypeError, "n_actions must be an int"),
+        ({"n_actions": 1000, "seed": -1}, ValueError, "seed must be an int >= 0, got -1"),
+        ({"n_actions": 1000, "seed": True}, TypeError, "seed must be an int >= 0, got True"),
+        ({"n_actions": 1000, "seed": 1.0}, TypeError, "seed"),
+        ({"n_actions": 1000, "config": {}}, TypeError, "config must be a WorldConfig, got dict"),
+        ({"n_actions": 1000, "n_jobs": 0}, ValueError, "n_jobs must be an int >= 1, got 0"),
+        ({"n_actions": 1000, "n_jobs": 1.5}, TypeError, "n_jobs"),
+        ({"n_actions": 1000, "wall_policy": "ignore"}, ValueError, "wall_policy"),
+        ({"n_actions": 1000, "use_cache": "no"}, TypeError, "use_cache must be True or False"),
+        ({"n_actions": 1000, "progress": 1}, TypeError, "progress"),
     ],
 )
-def test_bad_input_names_the_argument(kwargs: dict, message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+def test_bad_input_names_the_argument(kwargs: dict, error: type, message: str) -> None:
+    with pytest.raises(error, match=message):
         run_experiment(**kwargs)
+
+
+def test_numpy_integers_are_counts_and_seeds() -> None:
+    a = run_experiment(np.int64(LIVES * 10), seed=np.int32(2), use_cache=False, n_jobs=1)
+    b = run_experiment(LIVES * 10, seed=2, use_cache=False, n_jobs=1)
+    assert a.n_actions == LIVES * 10 and type(a.n_actions) is int
+    np.testing.assert_array_equal(a.features, b.features)
+
+
+def test_stimulus_is_discounted_stimulus_of_each_series(data: experiment.Dataset) -> None:
+    for sid in np.unique(data.series)[:20]:
+        rows = data.series == sid
+        np.testing.assert_array_equal(data.stimulus[rows], discounted_stimulus(int(rows.sum())))
+
+
+def test_sample_checks_its_arguments(data: experiment.Dataset) -> None:
+    with pytest.raises(TypeError, match="n must be an int"):
+        data.sample(10.0, seed=0)
+    with pytest.raises(ValueError, match="seed must be an int >= 0"):
+        data.sample(10, seed=-1)
+    with pytest.raises(ValueError, match=r"n must be an int in \[1, "):
+        data.sample(0, seed=0)

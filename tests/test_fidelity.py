@@ -153,7 +153,7 @@ def test_a_ball_left_after_a_touch_does_not_jump(tmp_path, monkeypatch) -> None:
 
 def test_series_scale_to_the_papers_run() -> None:
     data = _dataset(n_series=50, length=40)
-    assert fidelity(data).series_per_paper_run == pytest.approx(50 * paper.ACTIONS / 2000)
+    assert fidelity(data).series_per_paper_run == pytest.approx(50 * paper.RANDOM_ACTIONS / 2000)
     assert math.isclose(PAPER_CLASS_SHARES[0], 927 / 2381, rel_tol=1e-9)
 
 

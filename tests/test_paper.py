@@ -42,4 +42,4 @@ def test_table4_examples_rebuild_the_frequencies():
 
 
 def test_experiment_size():
-    assert paper.ACTIONS == 58223 and paper.TOUCH_SERIES == 459
+    assert paper.RANDOM_ACTIONS == 58223 and paper.TOUCH_SERIES == 459

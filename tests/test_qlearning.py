@@ -9,17 +9,12 @@ from __future__ import annotations
 
 import math
 
-import gymnasium
 import numpy as np
 import pytest
-from gymnasium import spaces
-from gymnasium.utils.env_checker import check_env
-from hypothesis import given
-from hypothesis import strategies as st
 from scipy import stats
+from stand_in_envs import ChainEnv, FeatureEnv
 
 from berkeley.qlearning import (
-    IntervalStates,
     LearningCurve,
     QLearner,
     evaluate,
@@ -29,61 +24,6 @@ from berkeley.qlearning import (
 )
 
 P_MIN = 1e-3  # significance of the frequency tests (their seeds are fixed)
-
-
-# --- stand-in environments ------------------------------------------------------------
-
-
-class ChainEnv(gymnasium.Env):
-    """States 0..n-1 in a row; action 0 steps left (0 stays put), 1 steps right.
-
-    Stepping onto the last state gives reward 1 and terminates. Starts are drawn from
-    ``np_random`` over the non-goal states unless ``start`` fixes one; the env truncates
-    after ``truncate_after`` steps if given.
-    """
-
-    def __init__(self, n: int = 5, start: int | None = None, truncate_after: int | None = None):
-        self.n, self.start, self.truncate_after = n, start, truncate_after
-        self.observation_space = spaces.Discrete(n)
-        self.action_space = spaces.Discrete(2)
-
-    def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        self.s = self.start if self.start is not None else int(self.np_random.integers(self.n - 1))
-        self.t = 0
-        return self.s, {}
-
-    def step(self, action):
-        self.s = min(self.s + 1, self.n - 1) if action == 1 else max(self.s - 1, 0)
-        self.t += 1
-        terminated = self.s == self.n - 1
-        truncated = self.truncate_after is not None and self.t >= self.truncate_after
-        return self.s, float(terminated), terminated, truncated, {}
-
-
-class FeatureEnv(gymnasium.Env):
-    """Stand-in for BallReachEnv: 9 random features in [0, 10), 5 actions.
-
-    "Touching the ball" is f3 >= 9 (reward 1, terminated); truncated after 20 steps.
-    """
-
-    def __init__(self):
-        self.observation_space = spaces.Box(0.0, 10.0, shape=(9,), dtype=np.float64)
-        self.action_space = spaces.Discrete(5)
-
-    def _obs(self):
-        return self.np_random.uniform(0.0, 10.0, size=9)
-
-    def reset(self, *, seed=None, options=None):
-        super().reset(seed=seed)
-        self.t = 0
-        return self._obs(), {}
-
-    def step(self, action):
-        self.t += 1
-        obs = self._obs()
-        terminated = bool(obs[2] >= 9.0)
-        return obs, float(terminated), terminated, self.t >= 20, {}
 
 
 def chain_q_star(n: int, gamma: float) -> np.ndarray:
@@ -325,75 +265,6 @@ def test_random_policy_is_seeded_and_uniform():
     assert e1 == e2
 
 
-# --- IntervalStates -------------------------------------------------------------------
-
-
-def features(**values: float) -> np.ndarray:
-    x = np.zeros(9)
-    for name, value in values.items():
-        x[int(name[1:]) - 1] = value
-    return x
-
-
-def test_interval_of_one_feature_hand_cases():
-    wrapper = IntervalStates(FeatureEnv(), {"f3": [0.0, 10.0, 50.0]})
-    assert wrapper.n_states == 3 and wrapper.observation_space == spaces.Discrete(3)
-    cases = {0.0: 0, 9.99: 0, 10.0: 1, 49.0: 1, 50.0: 2, 1e6: 2, -5.0: 0}
-    for value, interval in cases.items():
-        assert wrapper.state_of(features(f3=value)) == interval, value
-    assert wrapper.decode(2) == (2,)
-
-
-def test_product_state_is_mixed_radix_in_the_given_order():
-    f3_first = IntervalStates(FeatureEnv(), {"f3": [0.0, 10.0, 50.0], "f1": [0.0, 80.0]})
-    x = features(f3=20.0, f1=100.0)  # f3 in interval 1 of 3, f1 in interval 1 of 2
-    assert f3_first.n_states == 6 and f3_first.dims == (3, 2)
-    assert f3_first.state_of(x) == 1 * 2 + 1
-    assert f3_first.decode(3) == (1, 1)
-    f1_first = IntervalStates(FeatureEnv(), {"f1": [0.0, 80.0], "f3": [0.0, 10.0, 50.0]})
-    assert f1_first.state_of(x) == 1 * 3 + 1
-    assert f1_first.state_of(features(f3=50.0, f1=-1.0)) == 0 * 3 + 2
-    by_index = IntervalStates(FeatureEnv(), [(2, [0.0, 10.0, 50.0]), (0, [0.0, 80.0])])
-    assert by_index.state_of(x) == f3_first.state_of(x)
-    # every state decodes to distinct digits and back
-    digits = {f3_first.decode(s) for s in range(6)}
-    assert digits == {(i, j) for i in range(3) for j in range(2)}
-
-
-class _Result:  # what a ChiMerge result looks like to the wrapper
-    bounds = np.array([1.0, 2.0])
-
-
-def test_a_chimerge_result_stands_for_its_bounds():
-    wrapper = IntervalStates(FeatureEnv(), {"f3": _Result()})
-    assert wrapper.state_of(features(f3=2.0)) == 1
-
-
-@given(
-    st.lists(st.floats(-100, 100), min_size=1, max_size=8, unique=True),
-    st.floats(-200, 200),
-)
-def test_a_value_lies_in_its_interval(bounds, value):
-    bounds = sorted(bounds)
-    k = IntervalStates(FeatureEnv(), {"f5": bounds}).state_of(features(f5=value))
-    assert 0 <= k < len(bounds)
-    assert value >= bounds[k] or k == 0
-    assert k == len(bounds) - 1 or value < bounds[k + 1]
-
-
-@pytest.mark.filterwarnings("ignore:.*different from the unwrapped")  # checking the wrapper
-def test_wrapped_env_passes_gymnasium_checks_and_trains():
-    env = IntervalStates(FeatureEnv(), {"f3": [0.0, 3.0, 6.0, 9.0], "f1": [0.0, 5.0]})
-    check_env(env, skip_render_check=True)
-    obs, _ = env.reset(seed=0)
-    assert isinstance(obs, int) and env.observation_space.contains(obs)
-    learner = QLearner(env.n_states, 5, seed=0)
-    curve = train(env, learner, episodes=20, seed=0)
-    assert curve.lengths.max() <= 20
-    result = evaluate(env, learner.policy(), starts=5, max_steps=20)
-    assert len(result.records) == 5
-
-
 # --- bad input ------------------------------------------------------------------------
 
 
@@ -455,38 +326,6 @@ def test_q_update_rejects_bad_tables_and_rewards():
         q_update(np.zeros((2, 2)), 0, 0, math.nan, 1, 0.5, 0.9, False)
     with pytest.raises(TypeError, match="done"):
         q_update(np.zeros((2, 2)), 0, 0, 1.0, 1, 0.5, 0.9, "no")
-
-
-@pytest.mark.parametrize(
-    "bounds, message",
-    [
-        ({"f10": [0.0]}, "unknown feature"),
-        ({}, "at least one"),
-        ({"f3": []}, "non-empty"),
-        ({"f3": [1.0, 1.0]}, "strictly increasing"),
-        ({"f3": [2.0, 1.0]}, "strictly increasing"),
-        ({"f3": [0.0, math.nan]}, "finite"),
-        ([(2, [0.0]), (2, [1.0])], "twice"),
-        ([(9, [0.0])], "bounds feature index"),
-    ],
-)
-def test_interval_states_bad_bounds(bounds, message):
-    with pytest.raises(ValueError, match=message):
-        IntervalStates(FeatureEnv(), bounds)
-
-
-def test_interval_states_bad_env_and_observations():
-    with pytest.raises(TypeError, match="observation_space"):
-        IntervalStates(ChainEnv(), {"f1": [0.0]})
-    with pytest.raises(ValueError, match="feature_ids"):
-        IntervalStates(FeatureEnv(), {"a": [0.0]}, feature_ids=("a", "b"))
-    wrapper = IntervalStates(FeatureEnv(), {"f3": [0.0, 1.0]})
-    with pytest.raises(ValueError, match="f3"):
-        wrapper.state_of(features(f3=math.nan))
-    with pytest.raises(ValueError, match="shape"):
-        wrapper.state_of([1.0, 2.0])
-    with pytest.raises(ValueError, match="state"):
-        wrapper.decode(2)
 
 
 def test_train_and_evaluate_bad_input():

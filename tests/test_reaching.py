@@ -1,12 +1,21 @@
-"""Behaviour learning on constructed states (section 4.3), at small sizes."""
+"""Behaviour learning on constructed states (section 4.3), at small sizes.
+
+Independent facts used: greedy episodes stepped one by one on the env (not through
+``evaluate``); a random walk written out by hand on the bare ``BallReachEnv``; Fisher's
+exact test of two success counts.
+"""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
+from scipy import stats
 
-from berkeley.config import WorldConfig
+from berkeley.config import ACTIONS, WorldConfig
+from berkeley.env import BallReachEnv
 from berkeley.reaching import (
     ReachSettings,
+    compare_state_spaces,
     greedy_episode,
     learn_to_reach,
     mean_actions,
@@ -23,8 +32,15 @@ def test_learning_is_deterministic_given_its_seed() -> None:
     b = learn_to_reach(CONFIG, "f3", SPACE, 0, SMALL)
     np.testing.assert_array_equal(a.q, b.q)
     assert a.success_rate == b.success_rate
-    assert 0.0 <= a.success_rate <= 1.0
     assert a.q.shape == (len(SPACE["f3"]), 5)
+    assert not np.array_equal(a.q, learn_to_reach(CONFIG, "f3", SPACE, 1, SMALL).q)
+
+
+def test_the_success_rate_is_that_of_the_greedy_episodes() -> None:
+    run = learn_to_reach(CONFIG, "f3", SPACE, 0, SMALL)
+    episodes = [greedy_episode(CONFIG, SPACE, run.q, s, SMALL.max_steps) for s in SMALL.starts()]
+    assert run.success_rate == np.mean([e.touched for e in episodes])
+    np.testing.assert_array_equal(run.eval_lengths, [len(e.actions) for e in episodes])
 
 
 def test_a_greedy_episode_follows_the_table_and_ends_at_a_touch() -> None:
@@ -54,3 +70,86 @@ def test_the_random_baseline_repeats_and_its_lengths_say_when_it_touched() -> No
 
 def test_mean_actions_by_hand() -> None:
     assert mean_actions([3, 5, 100]) == 36.0
+
+
+def _random_walk(settings: ReachSettings, seed: int) -> tuple[list[bool], list[int]]:
+    """The random baseline by hand: one action stream, the bare env, each start in turn."""
+    rng = np.random.default_rng(seed)
+    env = BallReachEnv(CONFIG, max_steps=settings.max_steps)
+    touched, lengths = [], []
+    for start in settings.starts():
+        env.reset(seed=start)
+        steps, terminated, truncated = 0, False, False
+        while not (terminated or truncated) and steps < settings.max_steps:
+            _, _, terminated, truncated, _ = env.step(int(rng.integers(len(ACTIONS))))
+            steps += 1
+        touched.append(bool(terminated))
+        lengths.append(steps)
+    return touched, lengths
+
+
+def test_the_random_baseline_is_a_random_walk_from_the_same_starts() -> None:
+    walk = random_baseline(CONFIG, SPACE, SMALL)
+    touched, lengths = _random_walk(SMALL, seed=0)
+    np.testing.assert_array_equal(walk.successes, touched)
+    np.testing.assert_array_equal(walk.lengths, lengths)
+    other_space = {"f1": [0.0, 40.0]}  # a random policy ignores the state it is shown
+    np.testing.assert_array_equal(random_baseline(CONFIG, other_space, SMALL).lengths, lengths)
+    touched, _ = _random_walk(SMALL, seed=3)
+    assert random_baseline(CONFIG, SPACE, SMALL, seed=3).success_rate == np.mean(touched)
+
+
+def test_q_learning_beats_the_random_policy() -> None:
+    """The paper's headline (section 4.3): on f3's intervals alone Q-learning learns to
+    reach the ball far more often than random actions do, from the same 50 unseen starts.
+
+    Seeded: three learners of 150 episodes (at most 40 actions each). One run in ten or
+    so ends on a poor greedy table (constant alpha and epsilon), so the claim is on the
+    median learner and the pooled counts, as ``berkeley reproduce`` pools seeds.
+    """
+    settings = ReachSettings(episodes=150, eval_starts=50, max_steps=40)
+    space = {"f3": [0.0, 1.0, 30.0, 100.0, 300.0]}
+    rates = [learn_to_reach(CONFIG, "f3", space, seed, settings).success_rate for seed in range(3)]
+    random_rate = random_baseline(CONFIG, space, settings, seed=0).success_rate
+    n = settings.eval_starts
+    learned_hits, random_hits = round(sum(rates) * n), round(random_rate * n)
+    table = [[learned_hits, 3 * n - learned_hits], [random_hits, n - random_hits]]
+    assert np.median(rates) >= 0.9
+    assert np.mean(rates) - random_rate >= 0.3
+    assert stats.fisher_exact(table, alternative="greater").pvalue < 1e-6
+
+
+def test_compare_state_spaces_runs_every_space_with_every_seed() -> None:
+    spaces = {"a": SPACE, "b": {"f3": [0.0, 50.0]}}
+    tiny = ReachSettings(episodes=3, eval_starts=2, max_steps=10)
+    runs = compare_state_spaces(CONFIG, spaces, [0, 1], tiny, n_jobs=1)
+    assert {name: [r.seed for r in rs] for name, rs in runs.items()} == {"a": [0, 1], "b": [0, 1]}
+    alone = learn_to_reach(CONFIG, "b", spaces["b"], 1, tiny)
+    np.testing.assert_array_equal(runs["b"][1].q, alone.q)
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "match"),
+    [
+        (lambda: ReachSettings(episodes=0), ValueError, "episodes must be an int >= 1"),
+        (lambda: ReachSettings(alpha=2), ValueError, r"alpha must be in \[0, 1\]"),
+        (lambda: ReachSettings(epsilon="0.1"), TypeError, "epsilon"),
+        (lambda: ReachSettings(eval_offset=-5), ValueError, "eval_offset"),
+        (lambda: learn_to_reach(CONFIG, "f3", SPACE, -1, SMALL), ValueError, "seed must be"),
+        (lambda: learn_to_reach(CONFIG, "f3", SPACE, 0, {}), TypeError, "settings must be"),
+        (lambda: random_baseline(CONFIG, SPACE, SMALL, seed=True), TypeError, "seed must be"),
+        (lambda: greedy_episode(CONFIG, SPACE, np.zeros((3, 5)), 0), ValueError, "q must be"),
+        (lambda: greedy_episode(CONFIG, SPACE, np.zeros((4, 5)), -1), ValueError, "start"),
+        (lambda: compare_state_spaces(CONFIG, {}, [0], SMALL), ValueError, "spaces"),
+        (lambda: compare_state_spaces(CONFIG, {"a": SPACE}, [], SMALL), ValueError, "seeds"),
+        (lambda: compare_state_spaces(CONFIG, {"a": SPACE}, [-1], SMALL), ValueError, "seeds"),
+        (
+            lambda: compare_state_spaces(CONFIG, {"a": SPACE}, [0], SMALL, n_jobs=0),
+            ValueError,
+            "n_jobs must be an int >= 1",
+        ),
+    ],
+)
+def test_bad_arguments_are_named(call, error, match) -> None:
+    with pytest.raises(error, match=match):
+        call()

@@ -82,7 +82,9 @@ def test_results_carry_the_fingerprints(runs) -> None:
     assert sum(prints["class_distribution"]) == pytest.approx(1, abs=1e-3)
     # TVD from the paper's shares, recomputed from the stored shares
     paper_shares = paper.TABLE4.counts.sum(axis=0) / paper.TABLE4_EXAMPLES
-    tvd = sum(abs(a - b) for a, b in zip(prints["class_distribution"], paper_shares)) / 2
+    tvd = (
+        sum(abs(a - b) for a, b in zip(prints["class_distribution"], paper_shares, strict=True)) / 2
+    )
     assert prints["tvd"] == pytest.approx(tvd, abs=1e-3)
     assert 0 <= prints["ball_visible"] <= 1
     assert set(prints["variance_ratios"]) == {"f2/f1", "f5/f4", "f8/f7"}
@@ -100,7 +102,7 @@ def test_every_target_has_a_verdict(runs) -> None:
     for row in results["targets"]:
         assert set(row) == {"target", "met", "ours"} and isinstance(row["met"], bool)
     series = next(t for t in results["targets"] if "touch series" in t["target"])
-    assert series["met"] == (380 <= results["touch_series"] * paper.ACTIONS / 4000 <= 540)
+    assert series["met"] == (380 <= results["touch_series"] * paper.RANDOM_ACTIONS / 4000 <= 540)
 
 
 def test_the_same_seed_gives_the_same_results(runs) -> None:
@@ -111,7 +113,26 @@ def test_the_same_seed_gives_the_same_results(runs) -> None:
     assert first == second
 
 
-def test_the_command_line_rejects_bad_arguments(capsys: pytest.CaptureFixture) -> None:
-    with pytest.raises(SystemExit):
-        main(["reproduce", "--actions", "0"])
-    assert "expected an integer >= 1" in capsys.readouterr().err
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ["--actions", "8"],
+            "--actions: expected an integer >= 1000 (the paper's run: 58223), got 8",
+        ),
+        (["--actions", "3"], "--actions: expected an integer >= 1000"),
+        (["--actions", "999"], "--actions: expected an integer >= 1000"),
+        (["--actions", "many"], "--actions: expected an integer >= 1000"),
+        (["--seed", "-1"], "--seed: expected an integer >= 0, got -1"),
+        (["--seed", "1.5"], "--seed: expected an integer >= 0, got 1.5"),
+        (["--jobs", "0"], "--jobs: expected an integer >= 1, got 0"),
+    ],
+)
+def test_the_command_line_rejects_bad_arguments(
+    args: list[str], message: str, capsys: pytest.CaptureFixture
+) -> None:
+    with pytest.raises(SystemExit) as exit_:
+        main(["reproduce", *args])
+    assert exit_.value.code == 2  # argparse's usage error, not a traceback
+    err = capsys.readouterr().err
+    assert err.startswith("usage: berkeley reproduce") and message in err

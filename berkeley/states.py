@@ -1,0 +1,266 @@
+"""Intervals as states: what Q-learning sees of the world (section 4.2 of the paper).
+
+This is the paper's central step. Touch picks the feature that matters (eq. 1,
+:mod:`berkeley.selection`), ChiMerge cuts it into intervals whose stimulus classes differ
+(eq. 2, :mod:`berkeley.chimerge`), and those intervals *are* the states on which
+Q-learning (eq. 3, :mod:`berkeley.qlearning`) learns to reach the ball. Here:
+
+- :class:`IntervalStates`, a Gymnasium observation wrapper that turns the nine blob
+  features f1..f9 of each camera frame into one discrete state;
+- :func:`state_spaces`, the two state spaces ``berkeley reproduce`` compares: the
+  paper's (the selected feature's intervals alone) and one that adds the ball's side;
+- :func:`make_env`, the reaching task (:class:`berkeley.env.BallReachEnv`) seen through
+  a state space.
+
+A *state space* (:data:`StateSpace`) maps feature ids to the ascending lower bounds of
+their intervals, e.g. ``{"f3": table4.bounds}``. A value ``v`` lies in interval ``i``
+when ``bounds[i] <= v < bounds[i + 1]``, the convention of
+:meth:`berkeley.chimerge.ChiMergeResult.interval_of`, which does the lookup for both;
+a value below the first bound (unseen while the bounds were learned) joins interval 0.
+Notebook ``05_qlearning`` trains on these states.
+
+References
+----------
+.. [1] The paper this course rebuilds: an architecture for a cognitive robot in which
+   touch gives meaning to vision (a RoboCup robot; title reconstructed, the course's
+   copy has no title page), section 4.2 and eq. (3).
+.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", Proceedings of the
+   Tenth National Conference on Artificial Intelligence (AAAI-92), pp. 123-128, 1992.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+from berkeley._validate import check_instance, check_int
+from berkeley.chimerge import ChiMergeResult, _interval_index
+from berkeley.config import WorldConfig
+from berkeley.env import BallReachEnv
+from berkeley.features import FEATURE_IDS
+
+StateSpace = Mapping[str, Sequence[float]]
+"""Feature id -> ascending interval lower bounds, e.g. ``{"f3": [0.0, 12.0, 40.0]}``."""
+
+Bounds = Mapping[str, Sequence[float]] | Sequence[tuple[int, Sequence[float]]]
+
+
+def _as_bounds(value: Any, name: str) -> np.ndarray:
+    """Strictly increasing finite lower bounds; a ChiMerge result gives its ``.bounds``."""
+    try:
+        bounds = np.asarray(getattr(value, "bounds", value), dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a sequence of numbers, got {value!r}") from None
+    if bounds.ndim != 1 or bounds.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D sequence of lower bounds")
+    if not np.all(np.isfinite(bounds)):
+        raise ValueError(f"{name} must be finite, got {bounds.tolist()}")
+    if np.any(np.diff(bounds) <= 0):
+        raise ValueError(f"{name} must be strictly increasing, got {bounds.tolist()}")
+    return bounds
+
+
+def _parse_bounds(bounds: Bounds, feature_ids: Sequence[str]) -> list[tuple[int, np.ndarray]]:
+    """``[(feature index, bounds), ...]`` in the given order, from either spelling."""
+    if isinstance(bounds, Mapping):
+        pairs = []
+        for key, value in bounds.items():
+            if key not in feature_ids:
+                raise ValueError(f"bounds: unknown feature {key!r}; expected one of {feature_ids}")
+            pairs.append((feature_ids.index(key), value))
+    elif isinstance(bounds, (str, bytes)) or not isinstance(bounds, Sequence):
+        raise TypeError(
+            f"bounds must be a mapping {{feature id: bounds}} or a sequence of "
+            f"(feature index, bounds) pairs, got {type(bounds).__name__}"
+        )
+    else:
+        pairs = list(bounds)
+    if not pairs:
+        raise ValueError("bounds must name at least one feature")
+    parsed = []
+    for item in pairs:
+        if not (isinstance(item, tuple) and len(item) == 2):
+            raise TypeError(f"bounds items must be (feature index, bounds) pairs, got {item!r}")
+        index = check_int("bounds feature index", item[0], minimum=0, maximum=len(feature_ids) - 1)
+        parsed.append((index, _as_bounds(item[1], f"bounds[{feature_ids[index]!r}]")))
+    indices = [index for index, _ in parsed]
+    if len(set(indices)) != len(indices):
+        raise ValueError(f"bounds names a feature twice: {[feature_ids[i] for i in indices]}")
+    return parsed
+
+
+class IntervalStates(gymnasium.ObservationWrapper, gymnasium.utils.RecordConstructorArgs):
+    """Observe one discrete state: the intervals that the chosen features fall in.
+
+    Each chosen feature is cut at its interval lower bounds (ChiMerge's ``.bounds``,
+    eq. 2): a value ``v`` lies in interval ``i`` when ``bounds[i] <= v < bounds[i + 1]``,
+    so a value equal to a bound opens that bound's interval, and a value below the
+    first bound (unseen while the bounds were learned) joins interval 0. With several
+    features the state is the mixed-radix number of their interval indices, the first
+    feature the most significant digit (``numpy.ravel_multi_index``): with f3 in 3
+    intervals and f1 in 2, state = 2 * i3 + i1.
+
+    The constructor's arguments are recorded (``gymnasium.utils.RecordConstructorArgs``),
+    so the wrapper is part of ``env.spec`` and ``gymnasium.make(env.spec)`` rebuilds it.
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        An env whose observation is a 1-D feature vector (a ``Box``), e.g.
+        ``BallReachEnv``: index 0..8 are f1..f9.
+    bounds : mapping or sequence of pairs
+        Per chosen feature, the ascending lower bounds of its intervals, either
+        ``{"f3": [...], ...}`` (names from ``feature_ids``; the mapping's order is the
+        feature order) or ``[(2, [...]), ...]`` (indices into the observation). A
+        ChiMerge result may stand for its ``.bounds``.
+    feature_ids : sequence of str
+        Names of the observation's entries, in order (default f1..f9).
+
+    Attributes
+    ----------
+    features : tuple of int
+        The observation index of each chosen feature, in digit order.
+    bounds : tuple of numpy.ndarray
+        Each chosen feature's lower bounds.
+    dims : tuple of int
+        Each chosen feature's number of intervals.
+
+    Raises
+    ------
+    TypeError
+        If the env's observation space is not a 1-D ``Box``, or ``bounds`` is neither
+        spelling.
+    ValueError
+        On unknown or repeated features, bounds that are empty, non-finite or not
+        strictly increasing, and (at run time) a chosen feature that is NaN or infinite.
+
+    Examples
+    --------
+    f3 (the red area, in pixels) cut into three intervals: no ball, far, near.
+
+    >>> from berkeley.env import BallReachEnv
+    >>> env = IntervalStates(BallReachEnv(max_steps=20), {"f3": [0.0, 10.0, 50.0]})
+    >>> env.observation_space
+    Discrete(3)
+    >>> features = [40.0, 30.0, 12.0, 40.0, 45.0, 2000.0, 40.0, 10.0, 500.0]
+    >>> env.state_of(features)  # f3 = 12 lies in [10, 50)
+    1
+    >>> state, info = env.reset(seed=0)
+    >>> env.observation_space.contains(state)
+    True
+    """
+
+    def __init__(
+        self,
+        env: gymnasium.Env,
+        bounds: Bounds,
+        feature_ids: Sequence[str] = FEATURE_IDS,
+    ) -> None:
+        gymnasium.utils.RecordConstructorArgs.__init__(
+            self, bounds=bounds, feature_ids=tuple(feature_ids)
+        )
+        gymnasium.ObservationWrapper.__init__(self, env)
+        space = env.observation_space
+        if not isinstance(space, gymnasium.spaces.Box) or len(space.shape) != 1:
+            raise TypeError(f"env.observation_space must be a 1-D Box, got {space}")
+        self.feature_ids = tuple(feature_ids)
+        if len(self.feature_ids) != space.shape[0]:
+            raise ValueError(
+                f"feature_ids must name the {space.shape[0]} observation entries, "
+                f"got {len(self.feature_ids)}"
+            )
+        parsed = _parse_bounds(bounds, self.feature_ids)
+        self.features: tuple[int, ...] = tuple(index for index, _ in parsed)
+        self.bounds: tuple[np.ndarray, ...] = tuple(b for _, b in parsed)
+        self.dims: tuple[int, ...] = tuple(b.size for b in self.bounds)
+        self.observation_space = gymnasium.spaces.Discrete(self.n_states)
+
+    @property
+    def n_states(self) -> int:
+        """Number of product states: the product of the interval counts."""
+        return math.prod(self.dims)
+
+    def state_of(self, features: Sequence[float] | np.ndarray) -> int:
+        """The state of one feature vector (f1..f9)."""
+        try:
+            x = np.asarray(features, dtype=float)
+        except (TypeError, ValueError):
+            raise TypeError(f"features must be numbers, got {features!r}") from None
+        if x.shape != (len(self.feature_ids),):
+            raise ValueError(f"features must have shape ({len(self.feature_ids)},), got {x.shape}")
+        digits = []
+        for index, bounds in zip(self.features, self.bounds, strict=True):
+            value = x[index]
+            if not math.isfinite(value):
+                raise ValueError(f"feature {self.feature_ids[index]} is {value}, not finite")
+            digits.append(_interval_index(bounds, value))
+        return int(np.ravel_multi_index(digits, self.dims))
+
+    def decode(self, state: int) -> tuple[int, ...]:
+        """The interval index of each chosen feature in ``state`` (inverse of the product)."""
+        state = check_int("state", state, minimum=0, maximum=self.n_states - 1)
+        return tuple(int(i) for i in np.unravel_index(state, self.dims))
+
+    def observation(self, observation: np.ndarray) -> int:
+        """Gymnasium's hook: the wrapped env's feature vector -> its state."""
+        return self.state_of(observation)
+
+
+def state_spaces(
+    chosen: str, table4: ChiMergeResult, config: WorldConfig
+) -> dict[str, dict[str, list[float]]]:
+    """The two state spaces ``berkeley reproduce`` compares, by name.
+
+    The paper's: the selected feature's ChiMerge intervals alone. And one that adds
+    where the ball is horizontally: f1 (red x) cut into the left, centre and right
+    thirds of the image. An absent ball has f1 at the image centre and the selected
+    feature in its first interval (:mod:`berkeley.features`).
+
+    Parameters
+    ----------
+    chosen : str
+        The selected feature's id, e.g. ``"f3"``.
+    table4 : ChiMergeResult
+        ChiMerge's intervals of ``chosen`` (eq. 2, Table 4).
+    config : WorldConfig
+        The world; its image width places the thirds.
+
+    Returns
+    -------
+    dict
+        ``{name: state space}``, the paper's first.
+    """
+    if chosen not in FEATURE_IDS:
+        raise ValueError(f"chosen must be one of {FEATURE_IDS}, got {chosen!r}")
+    bounds = _as_bounds(table4, "table4")
+    width = check_instance("config", config, WorldConfig).camera.width_px
+    paper_state = {chosen: bounds.tolist()}
+    with_side = {**paper_state, "f1": [0.0, width / 3, 2 * width / 3]}
+    return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
+
+
+def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:
+    """The reaching task seen through the intervals of ``space``.
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    space : StateSpace
+        Feature id -> interval lower bounds (see :func:`state_spaces`).
+    max_steps : int
+        The episode's step limit, >= 1 (the env then truncates).
+
+    Returns
+    -------
+    IntervalStates
+        ``BallReachEnv(config, max_steps)`` with discrete states.
+    """
+    if not isinstance(space, Mapping):
+        raise TypeError(f"space must be a mapping of feature id to bounds, got {space!r}")
+    max_steps = check_int("max_steps", max_steps, minimum=1)
+    return IntervalStates(BallReachEnv(config, max_steps=max_steps), dict(space))
