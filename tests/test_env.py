@@ -19,6 +19,7 @@ from gymnasium.utils.env_checker import check_env
 import berkeley.env
 from berkeley.env import ENV_ID, BallReachEnv
 from berkeley.features import blob_features
+from berkeley.topdown import ROBOT, render_topdown
 
 A1, A3 = 0, 2
 
@@ -63,12 +64,26 @@ def test_image_observation_and_render_are_the_camera_in_rgb() -> None:
     assert obs.shape == (env.config.camera.height_px, env.config.camera.width_px, 3)
 
 
-def test_topdown_render_is_an_rgb_image() -> None:
+def test_topdown_render_is_the_field_with_the_episodes_path() -> None:
     env = BallReachEnv(render_mode="topdown")
-    env.reset(seed=0)
-    env.step(A3)
+    _, info = env.reset(seed=0)
+    poses = [info["pose"]]
+    for _ in range(3):
+        *_, info = env.step(A3)
+        poses.append(info["pose"])
     frame = env.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    path = np.array(poses)[:, :2]  # the robot's centres, reset included
+    expected = render_topdown(env.config, info["pose"], info["ball_xy"], path)
+    np.testing.assert_array_equal(frame, expected)
+    scale, margin = 150, 0.1  # render_topdown's default pixels per metre, its surround
+
+    def pixel(x: float, y: float) -> tuple[int, ...]:
+        row = frame.shape[0] - 1 - round((y + margin) * scale)
+        return tuple(int(c) for c in frame[row, round((x + margin) * scale)])
+
+    assert pixel(*info["ball_xy"]) == (255, 0, 0)  # the ball, red in RGB
+    x, y, theta = info["pose"]  # a point inside the robot, behind its centre
+    assert pixel(x - 0.05 * np.cos(theta), y - 0.05 * np.sin(theta)) == ROBOT[::-1]
 
 
 def test_render_without_a_mode_returns_none() -> None:
