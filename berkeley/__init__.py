@@ -5,7 +5,20 @@ A robot that bumps into things learns, from touch alone, which visual feature ma
 (ChiMerge, eq. 2), and then learns to reach the ball on those states (Q-learning, eq. 3).
 
 The public names below are imported lazily, so ``import berkeley`` stays quick and a
-notebook that only needs ChiMerge never loads the simulator.
+notebook that only needs ChiMerge never loads the simulator. ``ARCHITECTURE.md`` maps
+the paper's sections and equations to the modules.
+
+References
+----------
+.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
+   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
+   their correlation with a discounted tactile stimulus. (The title is reconstructed:
+   the copy the course works from has no title page.)
+.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", in *Proceedings of
+   the Tenth National Conference on Artificial Intelligence (AAAI-92)*, pp. 123-128,
+   AAAI Press, 1992.
+.. [3] C. J. C. H. Watkins and P. Dayan, "Q-learning", *Machine Learning* 8(3-4),
+   pp. 279-292, 1992.
 """
 
 from __future__ import annotations

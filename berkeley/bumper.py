@@ -41,10 +41,14 @@ class Touch:
 
     Attributes
     ----------
-    kind : ``"ball"`` or ``"wall"``.
-    first, last : the sensors that fired are ``first..last`` (inclusive).
-    pose : the robot's pose at the moment of contact.
-    ball_xy : the ball's centre at the moment of contact.
+    kind : {"ball", "wall"}
+        What the bumper touched.
+    first, last : int
+        The sensors that fired are ``first..last`` (inclusive), 0 at the robot's left.
+    pose : (x, y, theta)
+        The robot's pose at the moment of contact.
+    ball_xy : (x, y)
+        The ball's centre at the moment of contact.
     """
 
     kind: str
@@ -74,7 +78,8 @@ class Bumper:
 
     Parameters
     ----------
-    robot : the robot's size and ``n_sensors``.
+    robot : RobotConfig
+        The robot's size and ``n_sensors``.
     """
 
     def __init__(self, robot: RobotConfig) -> None:

@@ -84,16 +84,26 @@ class Dataset:
 
     Attributes
     ----------
-    features : (n, 9) float array, f1..f9 of the frame before each action.
-    series : (n,) int, the series each row belongs to (unique across lives).
-    steps_before_touch : (n,) int, t in s_t = gamma^t (0 for the touching action).
-    stimulus : (n,) float, the discounted tactile stimulus s_t.
-    classes : (n,) int, the stimulus class 1..10 of each row.
-    actions : (n,) int, the action 0..4 taken after the frame.
-    poses : (n, 3) float, the robot's pose (x, y, theta) at the frame.
-    balls : (n, 2) float, the ball's position at the frame.
-    touch_sensors : (n_series, 16) bool, which sensors touched the ball, per series.
-    n_actions, n_wall_series : ints, all actions taken; series discarded at a wall.
+    features : ndarray of float, shape (n, 9)
+        f1..f9 of the frame before each action.
+    series : ndarray of int, shape (n,)
+        The series each row belongs to (unique across lives).
+    steps_before_touch : ndarray of int, shape (n,)
+        t in s_t = gamma^t (0 for the touching action).
+    stimulus : ndarray of float, shape (n,)
+        The discounted tactile stimulus s_t (:func:`berkeley.stimulus.discounted_stimulus`).
+    classes : ndarray of int, shape (n,)
+        The stimulus class 1..10 of each row.
+    actions : ndarray of int, shape (n,)
+        The action 0..4 taken after the frame.
+    poses : ndarray of float, shape (n, 3)
+        The robot's pose (x, y, theta) at the frame.
+    balls : ndarray of float, shape (n, 2)
+        The ball's position at the frame.
+    touch_sensors : ndarray of bool, shape (n_series, n_sensors)
+        Which sensors touched the ball, per series.
+    n_actions, n_wall_series : int
+        All actions taken; series discarded at a wall.
     """
 
     features: np.ndarray
@@ -239,19 +249,33 @@ def run_experiment(
 
     Parameters
     ----------
-    n_actions : the number of random actions (the paper: 58,223).
-    seed : the seed every random draw comes from.
-    config : the world; the built-in default if None.
-    n_jobs : parallel workers for the lives (default: the machine's cores, at most
+    n_actions : int >= LIVES
+        The number of random actions (the paper: 58,223, :data:`berkeley.paper.RANDOM_ACTIONS`).
+    seed : int >= 0
+        The seed every random draw comes from.
+    config : WorldConfig or None
+        The world; the built-in default if None.
+    n_jobs : int >= 1 or None
+        Parallel workers for the lives (default: the machine's cores, at most
         ``LIVES``). Changes the speed only.
-    wall_policy : "discard" (a wall touch ends and drops the series) or "keep".
-    memory : the robot remembers only its last ``memory`` frames: at a touch, the
-        steps t = 0 .. memory - 1 get their stimulus and older ones are forgotten
-        (None: the whole series since the last event). See :func:`remember`.
-    after_touch : "respawn" (the ball moves to a new random place) or "leave" (it
-        stays where the push left it).
-    use_cache : reuse (and write) the cached result for these exact parameters.
-    progress : show a tqdm bar over the lives.
+    wall_policy : {"discard", "keep"}
+        "discard": a wall touch ends and drops the series; "keep": it goes on.
+    memory : int >= 1 or None
+        The robot remembers only its last ``memory`` frames: at a touch, the steps
+        t = 0 .. memory - 1 get their stimulus and older ones are forgotten (None: the
+        whole series since the last event). See :func:`remember`.
+    after_touch : {"respawn", "leave"}
+        "respawn": the ball moves to a new random place; "leave": it stays where the
+        push left it.
+    use_cache : bool
+        Reuse (and write) the cached result for these exact parameters and this code.
+        A cache that cannot be written warns (:class:`berkeley.cache.CacheWarning`).
+    progress : bool
+        Show a tqdm bar over the lives.
+
+    Returns
+    -------
+    Dataset
     """
     n_actions = check_int("n_actions", n_actions, minimum=LIVES)
     seed = check_seed("seed", seed)
@@ -343,8 +367,24 @@ def run_life(
 ) -> dict:
     """One world's random walk: ``n_actions`` actions, touch-ended series kept.
 
-    Returns a dict of per-series lists (features, actions, poses, balls, sensors) and
-    the number of series discarded at a wall.
+    Parameters
+    ----------
+    n_actions : int >= 0
+        Actions to take.
+    seed : numpy.random.SeedSequence or int
+        Seeds the world's placements, the actions and the wall reflex.
+    config : WorldConfig
+        The world.
+    wall_policy : {"discard", "keep"}
+        See :func:`run_experiment`.
+    after_touch : {"respawn", "leave"}
+        See :func:`run_experiment`.
+
+    Returns
+    -------
+    dict
+        ``"series"``: a list of per-series dicts of lists (features, actions, poses,
+        balls, sensors); ``"n_wall"``: the number of series discarded at a wall.
     """
     n_actions = check_int("n_actions", n_actions, minimum=0)
     rng = np.random.default_rng(check_seed("seed", seed, generator=True))

@@ -48,11 +48,11 @@ class Table4:
 
     Attributes
     ----------
-    bounds
-        Lower bound of each of the 14 intervals of f3 (red area), ascending.
-    counts
+    bounds : numpy.ndarray
+        ``(14,)``: lower bound of each of the 14 intervals of f3 (red area), ascending.
+    counts : numpy.ndarray
         ``(14, 10)`` ints: examples of stimulus class 1..10 in each interval.
-    chi2
+    chi2 : numpy.ndarray
         ``(13,)``: chi2 of each interval with the next one, as printed.
     """
 

@@ -24,6 +24,15 @@ Conventions, decided here because the paper leaves them open:
 - Everything random draws from a caller-passed seed: the learner's exploration from its
   ``seed``, the episodes' start positions from ``train``'s ``seed`` (one reset seed per
   episode, from :class:`numpy.random.SeedSequence`). Same seeds, same Q table.
+
+References
+----------
+.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
+   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
+   their correlation with a discounted tactile stimulus. (The title is reconstructed:
+   the copy the course works from has no title page.) Section 4.2, eq. (3).
+.. [2] C. J. C. H. Watkins and P. Dayan, "Q-learning", *Machine Learning* 8(3-4),
+   pp. 279-292, 1992.
 """
 
 from __future__ import annotations

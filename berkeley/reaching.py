@@ -37,17 +37,31 @@ from berkeley.stimulus import GAMMA
 
 @dataclass(frozen=True)
 class ReachSettings:
-    """Q-learning and evaluation parameters (the paper leaves them open)."""
+    """Q-learning and evaluation parameters (the paper leaves them open); checked.
+
+    Attributes
+    ----------
+    episodes : int >= 1
+        Training episodes per run.
+    alpha, gamma, epsilon : float in [0, 1]
+        Learning rate and discount of eq. (3) (gamma: the stimulus's own, section 3.1),
+        exploration probability.
+    max_steps : int >= 1
+        Actions per episode, in training and evaluation.
+    eval_starts : int >= 1
+        Greedy evaluation from this many fixed starts ...
+    eval_offset : int >= 0
+        ... whose reset seeds are ``eval_offset .. eval_offset + eval_starts - 1``,
+        unseen in training.
+    """
 
     episodes: int = 600
     alpha: float = 0.2
-    gamma: float = GAMMA  # the stimulus's own discount (section 3.1)
+    gamma: float = GAMMA
     epsilon: float = 0.1
     max_steps: int = 100
-    eval_starts: int = 200  # greedy evaluation from this many fixed starts
-    eval_offset: int = (
-        1_000_000  # start seeds eval_offset ... + eval_starts - 1, unseen in training
-    )
+    eval_starts: int = 200
+    eval_offset: int = 1_000_000
 
     def __post_init__(self) -> None:
         for name in ("episodes", "max_steps", "eval_starts"):
@@ -63,7 +77,23 @@ class ReachSettings:
 
 @dataclass(frozen=True)
 class ReachResult:
-    """One training run: its learning curve, the greedy evaluation, the learned table."""
+    """One training run: its learning curve, the greedy evaluation, the learned table.
+
+    Attributes
+    ----------
+    name : str
+        The state space's name.
+    seed : int
+        The run's seed (exploration and training starts).
+    successes_during_training, episode_lengths : numpy.ndarray
+        Per training episode: whether it touched the ball, and its length.
+    success_rate : float
+        Greedy success from :meth:`ReachSettings.starts`.
+    eval_lengths : numpy.ndarray
+        Per evaluation start: the greedy episode's length.
+    q : numpy.ndarray
+        The learned table, states x actions.
+    """
 
     name: str
     seed: int
@@ -87,7 +117,25 @@ class Episode:
 def learn_to_reach(
     config: WorldConfig, name: str, space: StateSpace, seed: int, settings: ReachSettings
 ) -> ReachResult:
-    """Train Q-learning (eq. 3) on ``space`` with ``seed``, then evaluate it greedily."""
+    """Train Q-learning (eq. 3) on ``space`` with ``seed``, then evaluate it greedily.
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    name : str
+        A name for the state space, kept in the result.
+    space : StateSpace
+        Feature id -> interval lower bounds (:func:`berkeley.states.state_spaces`).
+    seed : int >= 0
+        Seeds the learner's exploration and the training episodes' starts.
+    settings : ReachSettings
+        Episodes, rates and the evaluation's starts.
+
+    Returns
+    -------
+    ReachResult
+    """
     seed = check_seed("seed", seed)
     settings = check_instance("settings", settings, ReachSettings)
     env = make_env(config, space, settings.max_steps)
@@ -115,7 +163,25 @@ def learn_to_reach(
 def greedy_episode(
     config: WorldConfig, space: StateSpace, q: np.ndarray, start: int, max_steps: int = 100
 ) -> Episode:
-    """Follow the greedy policy of ``q`` from start seed ``start`` (the paper's Figure 5)."""
+    """Follow the greedy policy of ``q`` from start seed ``start`` (the paper's Figure 5).
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    space : StateSpace
+        The state space ``q`` was learned on.
+    q : numpy.ndarray
+        A Q table of shape (states, 5).
+    start : int >= 0
+        The reset seed of the episode.
+    max_steps : int >= 1
+        The episode's step limit.
+
+    Returns
+    -------
+    Episode
+    """
     env = make_env(config, space, max_steps)
     start = check_seed("start", start)
     q = np.asarray(q)
@@ -143,8 +209,24 @@ def random_baseline(
     """Uniformly random actions from the same fixed starts as the greedy evaluation.
 
     The state space only shapes what the policy is shown; a random policy ignores it.
-    Returns the :class:`~berkeley.qlearning.Evaluation`: ``.success_rate`` and, per
-    start, ``.lengths`` (a start that never reaches the ball counts ``max_steps``).
+    One stream of actions, seeded by ``seed``, runs through the starts in turn.
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    space : StateSpace
+        Any state space (it does not change the result).
+    settings : ReachSettings
+        ``max_steps`` and the evaluation's starts.
+    seed : int >= 0
+        Seeds the random actions.
+
+    Returns
+    -------
+    Evaluation
+        ``.success_rate`` and, per start, ``.lengths`` (a start that never reaches the
+        ball counts ``max_steps``).
     """
     seed = check_seed("seed", seed)
     settings = check_instance("settings", settings, ReachSettings)
@@ -167,7 +249,26 @@ def compare_state_spaces(
     settings: ReachSettings,
     n_jobs: int | None = None,
 ) -> dict[str, list[ReachResult]]:
-    """Every state space trained with every seed (in parallel through joblib)."""
+    """Every state space trained with every seed (in parallel through joblib).
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    spaces : mapping of str to StateSpace
+        The state spaces, by name.
+    seeds : sequence of int
+        One run per seed (each >= 0) and state space.
+    settings : ReachSettings
+        As for :func:`learn_to_reach`.
+    n_jobs : int >= 1 or None
+        Worker processes; None: one per core.
+
+    Returns
+    -------
+    dict of str to list of ReachResult
+        Per state space, one result per seed in the order of ``seeds``.
+    """
     if not isinstance(spaces, Mapping) or not spaces:
         raise ValueError(
             f"spaces must be a non-empty mapping of name to state space, got {spaces!r}"

@@ -45,9 +45,12 @@ class Motion:
 
     Attributes
     ----------
-    speed : forward speed of the robot's centre along its heading, m/s (< 0: backwards).
-    turn_rate : counter-clockwise turn rate, rad/s.
-    duration : how long the motion lasts, s.
+    speed : float
+        Forward speed of the robot's centre along its heading, m/s (< 0: backwards).
+    turn_rate : float
+        Counter-clockwise turn rate, rad/s.
+    duration : float
+        How long the motion lasts, s.
     """
 
     speed: float
@@ -60,8 +63,9 @@ def check_action(action: object) -> int:
 
     Parameters
     ----------
-    action : an index 0..4 into :data:`berkeley.config.ACTIONS` (a1..a5); Python or
-        NumPy integers are accepted, bools and floats are not.
+    action : int
+        An index 0..4 into :data:`berkeley.config.ACTIONS` (a1..a5); Python or NumPy
+        integers are accepted, bools and floats are not.
 
     Raises
     ------

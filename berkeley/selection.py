@@ -28,6 +28,13 @@ its variation is at least ``min_variation`` (default 2.0 feature units: a blob t
 moves by less than about two pixels over a series cannot order its steps). On the
 paper's numbers this keeps f3 (variation 160) and rejects f2 (1.7), with r-threshold
 0.5. The notebook ``03_selection`` shows both tables.
+
+References
+----------
+.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
+   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
+   their correlation with a discounted tactile stimulus. (The title is reconstructed:
+   the copy the course works from has no title page.) Eq. (1), Tables 2 and 3.
 """
 
 from __future__ import annotations
@@ -61,7 +68,7 @@ def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
 
     Parameters
     ----------
-    x, y
+    x, y : array_like
         Finite numbers, the same length, at least 2 of them.
 
     Returns
@@ -225,18 +232,19 @@ def select_features(
 
     Parameters
     ----------
-    features
-        ``(n, k)``: every step of every series (rows), one column per feature.
-    stimulus
-        ``(n,)``: the discounted stimulus of each step (:func:`discounted_stimulus`).
-    series
-        ``(n,)``: the id of the series each step belongs to; r is pooled over all.
-    names, ids
+    features : array_like, shape (n, k)
+        Every step of every series (rows), one column per feature.
+    stimulus : array_like, shape (n,)
+        The discounted stimulus of each step (:func:`discounted_stimulus`).
+    series : array_like, shape (n,)
+        The id of the series each step belongs to; r is pooled over all.
+    names, ids : sequence of str or None
         Feature names and ids for the table (default ids ``f1, f2, ...``).
-    r_threshold, mode
-        Keep a feature when ``r >= r_threshold`` (``"signed"``, the paper's) or
-        ``|r| >= r_threshold`` (``"absolute"``).
-    min_variation
+    r_threshold : float in [-1, 1]
+        Keep a feature when ``r >= r_threshold`` (``mode="signed"``, the paper's) or
+        ``|r| >= r_threshold`` (``mode="absolute"``) ...
+    mode : {"signed", "absolute"}
+    min_variation : float >= 0
         ... and its pooled within-series standard deviation is at least this (feature
         units); see the module's docstring.
 

@@ -21,11 +21,13 @@ Notebook ``05_qlearning`` trains on these states.
 
 References
 ----------
-.. [1] The paper this course rebuilds: an architecture for a cognitive robot in which
-   touch gives meaning to vision (a RoboCup robot; title reconstructed, the course's
-   copy has no title page), section 4.2 and eq. (3).
-.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", Proceedings of the
-   Tenth National Conference on Artificial Intelligence (AAAI-92), pp. 123-128, 1992.
+.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
+   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
+   their correlation with a discounted tactile stimulus. (The title is reconstructed:
+   the copy the course works from has no title page.) Sections 4.1 and 4.2.
+.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", in *Proceedings of
+   the Tenth National Conference on Artificial Intelligence (AAAI-92)*, pp. 123-128,
+   AAAI Press, 1992.
 """
 
 from __future__ import annotations

@@ -8,7 +8,14 @@ step taken ``t`` steps before the touch gets the stimulus
 so the touching step has ``s_0 = 1`` and earlier steps fade geometrically. For ChiMerge
 (eq. 2) the stimulus is cut into ten classes of width 0.1: class ``k`` holds
 ``[(k - 1) / 10, k / 10)``, and class 10 also holds 1.0 (the paper writes them on the
-scale ``10 * s``: ``[0, 1), ..., [9, 10]``). The notebook ``02_stimulus`` plots both.
+scale ``10 * s``: ``[0, 1), ..., [9, 10]``). Notebook ``03_selection`` plots both.
+
+References
+----------
+.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
+   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
+   their correlation with a discounted tactile stimulus. (The title is reconstructed:
+   the copy the course works from has no title page.) Sections 3.1 and 4.1.
 """
 
 from __future__ import annotations
@@ -41,9 +48,9 @@ def discounted_stimulus(length: int, gamma: float = GAMMA) -> np.ndarray:
 
     Parameters
     ----------
-    length
+    length : int
         Number of steps in the series, the touching step included (>= 1).
-    gamma
+    gamma : float
         The discount, in [0, 1]; the paper uses 0.9.
 
     Returns
