@@ -27,10 +27,10 @@ import numpy as np
 from berkeley.camera import Camera
 from berkeley.config import WorldConfig
 from berkeley.features import blob_features
+from berkeley.paper import RANDOM_ACTIONS
 from berkeley.world import World
 
 REPEATS = 3
-PAPER_ACTIONS = 58_223
 
 
 def act(world: World, actions: np.ndarray) -> None:
@@ -83,7 +83,7 @@ def main(n_actions: int = 20_000) -> None:
     print(f"  act                      : {alone:9,.0f} actions/s")
     print(
         f"  act + render + features  : {full:9,.0f} actions/s "
-        f"(the paper's {PAPER_ACTIONS:,} actions in {PAPER_ACTIONS / full:.1f} s)"
+        f"(the paper's {RANDOM_ACTIONS:,} actions in {RANDOM_ACTIONS / full:.1f} s)"
     )
     print(profile(n_actions // 4))
 
