@@ -83,17 +83,18 @@ def check_range(
     high_open: bool = False,
 ) -> float:
     """``x`` as a finite float between ``low`` and ``high`` (closed ends unless ``*_open``)."""
+    if _is_real(x):
+        value = float(x)
+        above = value > low if low_open else value >= low
+        below = value < high if high_open else value <= high
+        if above and below and math.isfinite(value):  # the common case first
+            return value
     bounds = _bounds_text(low, high, low_open, high_open)
     if not _is_real(x):
         fail(name, f"a real number {bounds}".rstrip(), x, TypeError)
-    value = float(x)
-    if not math.isfinite(value):
+    if not math.isfinite(float(x)):
         fail(name, f"a finite number {bounds}".rstrip(), x)
-    above = value > low if low_open else value >= low
-    below = value < high if high_open else value <= high
-    if not (above and below):
-        fail(name, bounds, x)
-    return value
+    fail(name, bounds, x)
 
 
 def check_real(name: str, x: Any) -> float:
@@ -115,13 +116,10 @@ def check_int(name: str, x: Any, *, minimum: int | None = None, maximum: int | N
     """``x`` as an int (a NumPy integer too; not a bool, not a float such as ``3.0``)."""
     low = -math.inf if minimum is None else minimum
     high = math.inf if maximum is None else maximum
-    bounds = _bounds_text(low, high, False, False)
-    expected = f"an int {bounds}".rstrip()
-    if not _is_int(x):
-        fail(name, expected, x, TypeError)
-    if not low <= x <= high:
-        fail(name, expected, x)
-    return int(x)
+    if _is_int(x) and low <= x <= high:  # the common case first: this runs per step
+        return int(x)
+    expected = f"an int {_bounds_text(low, high, False, False)}".rstrip()
+    fail(name, expected, x, TypeError if not _is_int(x) else ValueError)
 
 
 def check_bool(name: str, x: Any) -> bool:
