@@ -56,23 +56,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from berkeley._validate import as_floats
 from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
 
 _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 # colour codes of the label image, and the BGR colour of each
 _FLOOR, _WALL, _SKY, _BLUE_GOAL, _YELLOW_GOAL, _BALL = range(6)
 _PALETTE = np.array([GREEN, WHITE, BACKGROUND, BLUE, YELLOW, RED], dtype=np.uint8)
-
-
-def _pose(pose: Sequence[float]) -> tuple[float, float, float]:
-    """``pose`` as three finite floats, or a ``ValueError`` naming it."""
-    try:
-        out = tuple(float(v) for v in pose)
-    except (TypeError, ValueError):
-        out = ()
-    if len(out) != 3 or not all(math.isfinite(v) for v in out):
-        raise ValueError(f"pose must be 3 finite numbers (x, y, theta), got {pose!r}")
-    return out  # type: ignore[return-value]
 
 
 class PanoramicCamera:
@@ -124,7 +114,7 @@ class PanoramicCamera:
 
     def origin(self, pose: Sequence[float]) -> np.ndarray:
         """The camera's centre in world coordinates (m), kept 1 mm inside the walls."""
-        x, y, theta = _pose(pose)
+        x, y, theta = as_floats("pose", pose, 3)
         cam, field = self.config.camera, self.config.field
         x = min(
             max(x + cam.forward * math.cos(theta), _WALL_CLEARANCE), field.length - _WALL_CLEARANCE
@@ -157,7 +147,7 @@ class PanoramicCamera:
             raise ValueError(
                 f"points must be finite world points of shape (3,) or (n, 3), got shape {pts.shape}"
             )
-        theta = _pose(pose)[2]
+        theta = as_floats("pose", pose, 3)[2]
         rel = pts.reshape(-1, 3) - self.origin(pose)
         ground = np.hypot(rel[:, 0], rel[:, 1])
         phi = (
@@ -176,7 +166,7 @@ class PanoramicCamera:
     def wall_distance(self, pose: Sequence[float]) -> np.ndarray:
         """Per column, the horizontal distance (m) from the camera to the wall it faces."""
         ox, oy, _ = self.origin(pose)
-        heading = self.azimuth + _pose(pose)[2]
+        heading = self.azimuth + as_floats("pose", pose, 3)[2]
         return self._wall_hits(ox, oy, np.cos(heading), np.sin(heading))[0]
 
     def _inf(self) -> np.ndarray:
@@ -202,9 +192,9 @@ class PanoramicCamera:
         row by row, so each boundary (sky | wall | goal | floor) is one row per column,
         found by a binary search in the rows' ``-tan(epsilon)`` (ascending).
         """
-        bx, by = _ball(ball_xy)
+        bx, by = as_floats("ball_xy", ball_xy, 2)
         ox, oy, oz = self.origin(pose)
-        heading = self.azimuth + _pose(pose)[2]
+        heading = self.azimuth + as_floats("pose", pose, 3)[2]
         c, s = np.cos(heading), np.sin(heading)
         field = self.config.field
         distance, short, hit_y = self._wall_hits(ox, oy, c, s)
@@ -247,13 +237,3 @@ class PanoramicCamera:
         """
         labels = self.labels(pose, ball_xy)
         return _PALETTE.take(labels.ravel(), axis=0).reshape(*labels.shape, 3)
-
-
-def _ball(ball_xy: Sequence[float]) -> tuple[float, float]:
-    try:
-        out = tuple(float(v) for v in ball_xy)
-    except (TypeError, ValueError):
-        out = ()
-    if len(out) != 2 or not all(math.isfinite(v) for v in out):
-        raise ValueError(f"ball_xy must be 2 finite numbers (x, y), got {ball_xy!r}")
-    return out  # type: ignore[return-value]
