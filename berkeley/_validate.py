@@ -112,13 +112,25 @@ def check_unit_interval(name: str, x: Any, *, open_: bool = False) -> float:
     return check_range(name, x, 0.0, 1.0, low_open=open_, high_open=open_)
 
 
-def check_int(name: str, x: Any, *, minimum: int | None = None, maximum: int | None = None) -> int:
-    """``x`` as an int (a NumPy integer too; not a bool, not a float such as ``3.0``)."""
+def check_int(
+    name: str,
+    x: Any,
+    *,
+    minimum: int | None = None,
+    maximum: int | None = None,
+    allow_none: bool = False,
+) -> int | None:
+    """``x`` as an int (a NumPy integer too; not a bool, not a float such as ``3.0``), or
+    None if ``allow_none``."""
     low = -math.inf if minimum is None else minimum
     high = math.inf if maximum is None else maximum
     if _is_int(x) and low <= x <= high:  # the common case first: this runs per step
         return int(x)
+    if x is None and allow_none:
+        return None
     expected = f"an int {_bounds_text(low, high, False, False)}".rstrip()
+    if allow_none:
+        expected = "None or " + expected
     fail(name, expected, x, TypeError if not _is_int(x) else ValueError)
 
 
@@ -168,9 +180,7 @@ def check_seed(
 
 def check_n_jobs(name: str, n_jobs: Any) -> int | None:
     """Worker processes: ``None`` (the library's default) or an int >= 1."""
-    if n_jobs is None:
-        return None
-    return check_int(name, n_jobs, minimum=1)
+    return check_int(name, n_jobs, minimum=1, allow_none=True)
 
 
 # --- sequences and arrays -------------------------------------------------------------

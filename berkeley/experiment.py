@@ -282,7 +282,7 @@ def run_experiment(
     config = WorldConfig() if config is None else check_instance("config", config, WorldConfig)
     n_jobs = check_n_jobs("n_jobs", n_jobs)
     wall_policy = check_choice("wall_policy", wall_policy, WALL_POLICIES)
-    memory = None if memory is None else check_int("memory", memory, minimum=1)
+    memory = check_int("memory", memory, minimum=1, allow_none=True)
     after_touch = check_choice("after_touch", after_touch, AFTER_TOUCH_CHOICES)
     use_cache = check_bool("use_cache", use_cache)
     progress = check_bool("progress", progress)

@@ -159,8 +159,15 @@ def test_a_damaged_entry_is_rebuilt(
     assert_same(cache.load("experiment", _params(), parse=Dataset.from_arrays), reference)
 
 
+RULES = {
+    "wall_policy": experiment.WALL_POLICY,
+    "memory": experiment.MEMORY,
+    "after_touch": experiment.AFTER_TOUCH,
+}
+
+
 def _params() -> dict:
-    return experiment._params(SMALL, 7, WorldConfig(), "discard")
+    return experiment._params(SMALL, 7, WorldConfig(), RULES)
 
 
 def test_from_arrays_says_what_is_wrong(reference: Dataset) -> None:
@@ -241,7 +248,7 @@ def test_the_hash_is_computed_once_per_process(monkeypatch: pytest.MonkeyPatch) 
     first = experiment.code_hash()
     for _ in range(3):
         assert experiment.code_hash() == first
-        experiment._params(SMALL, 0, WorldConfig(), "discard")
+        experiment._params(SMALL, 0, WorldConfig(), RULES)
     assert sorted(calls) == sorted(experiment.SIMULATION_MODULES)  # each read once
     experiment._code_hash.cache_clear()
 
@@ -249,7 +256,8 @@ def test_the_hash_is_computed_once_per_process(monkeypatch: pytest.MonkeyPatch) 
 _KEY_SCRIPT = """
 from berkeley import cache, experiment
 from berkeley.config import WorldConfig
-print(cache.cache_key(experiment._params(800, 0, WorldConfig(), "discard")))
+rules = {"wall_policy": "discard", "memory": None, "after_touch": "respawn"}
+print(cache.cache_key(experiment._params(800, 0, WorldConfig(), rules)))
 """
 
 
@@ -273,6 +281,7 @@ def _key_of_copy(tmp_path: Path, edit: bytes | None) -> str:
 
 
 def test_a_copy_of_the_package_with_an_edited_module_has_another_key(tmp_path: Path) -> None:
-    here = cache.cache_key(experiment._params(800, 0, WorldConfig(), "discard"))
+    rules = {"wall_policy": "discard", "memory": None, "after_touch": "respawn"}
+    here = cache.cache_key(experiment._params(800, 0, WorldConfig(), rules))
     assert _key_of_copy(tmp_path, None) == here  # where the code lives does not matter
     assert _key_of_copy(tmp_path, b"\nGIVE_WAY = 2e-3  # a changed constant\n") != here

@@ -144,7 +144,7 @@ def test_samples_and_subsets(data: experiment.Dataset) -> None:
         ({"n_actions": 1000, "seed": True}, TypeError, "seed must be an int >= 0, got True"),
         ({"n_actions": 1000, "seed": 1.0}, TypeError, "seed"),
         ({"n_actions": 1000, "config": {}}, TypeError, "config must be a WorldConfig, got dict"),
-        ({"n_actions": 1000, "n_jobs": 0}, ValueError, "n_jobs must be an int >= 1, got 0"),
+        ({"n_actions": 1000, "n_jobs": 0}, ValueError, "n_jobs must be None or an int >= 1, got 0"),
         ({"n_actions": 1000, "n_jobs": 1.5}, TypeError, "n_jobs"),
         ({"n_actions": 1000, "wall_policy": "ignore"}, ValueError, "wall_policy"),
         ({"n_actions": 1000, "use_cache": "no"}, TypeError, "use_cache must be True or False"),

@@ -146,7 +146,7 @@ def test_compare_state_spaces_runs_every_space_with_every_seed() -> None:
         (
             lambda: compare_state_spaces(CONFIG, {"a": SPACE}, [0], SMALL, n_jobs=0),
             ValueError,
-            "n_jobs must be an int >= 1",
+            "n_jobs must be None or an int >= 1",
         ),
     ],
 )
