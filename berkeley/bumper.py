@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from berkeley._validate import check_instance
 from berkeley.config import RobotConfig
 
 # A contact point within this distance of the front line is on the front edge. pymunk
@@ -40,10 +41,14 @@ class Touch:
 
     Attributes
     ----------
-    kind : ``"ball"`` or ``"wall"``.
-    first, last : the sensors that fired are ``first..last`` (inclusive).
-    pose : the robot's pose at the moment of contact.
-    ball_xy : the ball's centre at the moment of contact.
+    kind : {"ball", "wall"}
+        What the bumper touched.
+    first, last : int
+        The sensors that fired are ``first..last`` (inclusive), 0 at the robot's left.
+    pose : (x, y, theta)
+        The robot's pose at the moment of contact.
+    ball_xy : (x, y)
+        The ball's centre at the moment of contact.
     """
 
     kind: str
@@ -73,10 +78,12 @@ class Bumper:
 
     Parameters
     ----------
-    robot : the robot's size and ``n_sensors``.
+    robot : RobotConfig
+        The robot's size and ``n_sensors``.
     """
 
     def __init__(self, robot: RobotConfig) -> None:
+        check_instance("robot", robot, RobotConfig)
         self.n_sensors = robot.n_sensors
         self.front = robot.length / 2  # x of the front edge in the robot frame
         self.half_width = robot.width / 2
@@ -89,6 +96,8 @@ class Bumper:
 
     def sensor_at(self, y: float) -> int:
         """The sensor under robot-frame ``y`` on the front edge (clipped to the ends)."""
+        if not math.isfinite(y):
+            raise ValueError(f"y must be a finite number, got {y!r}")
         index = math.floor((self.half_width - y) / self.sensor_width)
         return min(max(index, 0), self.n_sensors - 1)
 

@@ -2,8 +2,10 @@
 
 A *state space* is a mapping from feature ids to interval lower bounds, e.g. the
 paper's ``{"f3": table4.bounds}`` (red area's ChiMerge intervals alone), or one that
-adds where the ball is horizontally, ``{"f3": ..., "f1": ...}``. The environment is
-:class:`berkeley.env.BallReachEnv` seen through :class:`berkeley.qlearning.IntervalStates`.
+adds where the ball is horizontally, ``{"f3": ..., "f1": ...}`` (both from
+:func:`berkeley.states.state_spaces`). The environment is
+:class:`berkeley.env.BallReachEnv` seen through :class:`berkeley.states.IntervalStates`
+(:func:`berkeley.states.make_env`).
 
 The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
 ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2,
@@ -20,34 +22,78 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from joblib import Parallel, delayed
 
+from berkeley._validate import (
+    check_instance,
+    check_int,
+    check_n_jobs,
+    check_seed,
+    check_unit_interval,
+)
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.env import BallReachEnv
-from berkeley.qlearning import Evaluation, IntervalStates, QLearner, evaluate, random_policy, train
-
-StateSpace = Mapping[str, Sequence[float]]
+from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train
+from berkeley.states import StateSpace, make_env
+from berkeley.stimulus import GAMMA
 
 
 @dataclass(frozen=True)
 class ReachSettings:
-    """Q-learning and evaluation parameters (the paper leaves them open)."""
+    """Q-learning and evaluation parameters (the paper leaves them open); checked.
+
+    Attributes
+    ----------
+    episodes : int >= 1
+        Training episodes per run.
+    alpha, gamma, epsilon : float in [0, 1]
+        Learning rate and discount of eq. (3) (gamma: the stimulus's own, section 3.1),
+        exploration probability.
+    max_steps : int >= 1
+        Actions per episode, in training and evaluation.
+    eval_starts : int >= 1
+        Greedy evaluation from this many fixed starts ...
+    eval_offset : int >= 0
+        ... whose reset seeds are ``eval_offset .. eval_offset + eval_starts - 1``,
+        unseen in training.
+    """
 
     episodes: int = 600
     alpha: float = 0.2
-    gamma: float = 0.9
+    gamma: float = GAMMA
     epsilon: float = 0.1
     max_steps: int = 100
-    eval_starts: int = 200  # greedy evaluation from this many fixed starts
-    eval_offset: int = (
-        1_000_000  # start seeds eval_offset ... + eval_starts - 1, unseen in training
-    )
+    eval_starts: int = 200
+    eval_offset: int = 1_000_000
+
+    def __post_init__(self) -> None:
+        for name in ("episodes", "max_steps", "eval_starts"):
+            object.__setattr__(self, name, check_int(name, getattr(self, name), minimum=1))
+        for name in ("alpha", "gamma", "epsilon"):
+            object.__setattr__(self, name, check_unit_interval(name, getattr(self, name)))
+        object.__setattr__(self, "eval_offset", check_seed("eval_offset", self.eval_offset))
 
     def starts(self) -> list[int]:
+        """The evaluation's start seeds: ``eval_offset .. eval_offset + eval_starts - 1``."""
         return list(range(self.eval_offset, self.eval_offset + self.eval_starts))
 
 
 @dataclass(frozen=True)
 class ReachResult:
-    """One training run: its learning curve, the greedy evaluation, the learned table."""
+    """One training run: its learning curve, the greedy evaluation, the learned table.
+
+    Attributes
+    ----------
+    name : str
+        The state space's name.
+    seed : int
+        The run's seed (exploration and training starts).
+    successes_during_training, episode_lengths : numpy.ndarray
+        Per training episode: whether it touched the ball, and its length.
+    success_rate : float
+        Greedy success from :meth:`ReachSettings.starts`.
+    eval_lengths : numpy.ndarray
+        Per evaluation start: the greedy episode's length.
+    q : numpy.ndarray
+        The learned table, states x actions.
+    """
 
     name: str
     seed: int
@@ -68,15 +114,30 @@ class Episode:
     touched: bool
 
 
-def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:
-    """The reaching task seen through the intervals of ``space``."""
-    return IntervalStates(BallReachEnv(config, max_steps=max_steps), dict(space))
-
-
 def learn_to_reach(
     config: WorldConfig, name: str, space: StateSpace, seed: int, settings: ReachSettings
 ) -> ReachResult:
-    """Train Q-learning (eq. 3) on ``space`` with ``seed``, then evaluate it greedily."""
+    """Train Q-learning (eq. 3) on ``space`` with ``seed``, then evaluate it greedily.
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    name : str
+        A name for the state space, kept in the result.
+    space : StateSpace
+        Feature id -> interval lower bounds (:func:`berkeley.states.state_spaces`).
+    seed : int >= 0
+        Seeds the learner's exploration and the training episodes' starts.
+    settings : ReachSettings
+        Episodes, rates and the evaluation's starts.
+
+    Returns
+    -------
+    ReachResult
+    """
+    seed = check_seed("seed", seed)
+    settings = check_instance("settings", settings, ReachSettings)
     env = make_env(config, space, settings.max_steps)
     learner = QLearner(
         env.n_states,
@@ -102,8 +163,33 @@ def learn_to_reach(
 def greedy_episode(
     config: WorldConfig, space: StateSpace, q: np.ndarray, start: int, max_steps: int = 100
 ) -> Episode:
-    """Follow the greedy policy of ``q`` from start seed ``start`` (the paper's Figure 5)."""
+    """Follow the greedy policy of ``q`` from start seed ``start`` (the paper's Figure 5).
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    space : StateSpace
+        The state space ``q`` was learned on.
+    q : numpy.ndarray
+        A Q table of shape (states, 5).
+    start : int >= 0
+        The reset seed of the episode.
+    max_steps : int >= 1
+        The episode's step limit.
+
+    Returns
+    -------
+    Episode
+    """
     env = make_env(config, space, max_steps)
+    start = check_seed("start", start)
+    q = np.asarray(q)
+    if q.shape != (env.n_states, len(ACTIONS)) or not np.issubdtype(q.dtype, np.number):
+        raise ValueError(
+            f"q must be a table of numbers of shape ({env.n_states}, {len(ACTIONS)}) "
+            f"(states x actions), got {q.dtype} array of shape {q.shape}"
+        )
     state, info = env.reset(seed=start)
     episode = Episode([info["pose"]], [info["ball_xy"]], [], touched=False)
     for _ in range(max_steps):
@@ -123,9 +209,27 @@ def random_baseline(
     """Uniformly random actions from the same fixed starts as the greedy evaluation.
 
     The state space only shapes what the policy is shown; a random policy ignores it.
-    Returns the :class:`~berkeley.qlearning.Evaluation`: ``.success_rate`` and, per
-    start, ``.lengths`` (a start that never reaches the ball counts ``max_steps``).
+    One stream of actions, seeded by ``seed``, runs through the starts in turn.
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    space : StateSpace
+        Any state space (it does not change the result).
+    settings : ReachSettings
+        ``max_steps`` and the evaluation's starts.
+    seed : int >= 0
+        Seeds the random actions.
+
+    Returns
+    -------
+    Evaluation
+        ``.success_rate`` and, per start, ``.lengths`` (a start that never reaches the
+        ball counts ``max_steps``).
     """
+    seed = check_seed("seed", seed)
+    settings = check_instance("settings", settings, ReachSettings)
     env = make_env(config, space, settings.max_steps)
     policy = random_policy(len(ACTIONS), seed)
     return evaluate(env, policy, settings.starts(), max_steps=settings.max_steps)
@@ -145,7 +249,34 @@ def compare_state_spaces(
     settings: ReachSettings,
     n_jobs: int | None = None,
 ) -> dict[str, list[ReachResult]]:
-    """Every state space trained with every seed (in parallel through joblib)."""
+    """Every state space trained with every seed (in parallel through joblib).
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world.
+    spaces : mapping of str to StateSpace
+        The state spaces, by name.
+    seeds : sequence of int
+        One run per seed (each >= 0) and state space.
+    settings : ReachSettings
+        As for :func:`learn_to_reach`.
+    n_jobs : int >= 1 or None
+        Worker processes; None: one per core.
+
+    Returns
+    -------
+    dict of str to list of ReachResult
+        Per state space, one result per seed in the order of ``seeds``.
+    """
+    if not isinstance(spaces, Mapping) or not spaces:
+        raise ValueError(
+            f"spaces must be a non-empty mapping of name to state space, got {spaces!r}"
+        )
+    seeds = [check_seed(f"seeds[{i}]", s) for i, s in enumerate(seeds)]
+    if not seeds:
+        raise ValueError("seeds must hold at least one seed")
+    n_jobs = check_n_jobs("n_jobs", n_jobs)
     jobs = [(name, space, s) for name, space in spaces.items() for s in seeds]
     runs = Parallel(n_jobs=n_jobs or -1)(
         delayed(learn_to_reach)(config, name, space, s, settings) for name, space, s in jobs

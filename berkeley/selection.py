@@ -28,6 +28,13 @@ its variation is at least ``min_variation`` (default 2.0 feature units: a blob t
 moves by less than about two pixels over a series cannot order its steps). On the
 paper's numbers this keeps f3 (variation 160) and rejects f2 (1.7), with r-threshold
 0.5. The notebook ``03_selection`` shows both tables.
+
+References
+----------
+.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
+   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
+   their correlation with a discounted tactile stimulus. (The title is reconstructed:
+   the copy the course works from has no title page.) Eq. (1), Tables 2 and 3.
 """
 
 from __future__ import annotations
@@ -45,8 +52,10 @@ from berkeley._validate import (
     as_finite_2d,
     check_choice,
     check_int,
+    check_range,
     check_real,
     check_same_length,
+    check_seed,
 )
 
 R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
@@ -59,7 +68,7 @@ def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
 
     Parameters
     ----------
-    x, y
+    x, y : array_like
         Finite numbers, the same length, at least 2 of them.
 
     Returns
@@ -77,13 +86,25 @@ def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
     ys = as_finite_1d("y", y, min_length=2)
     check_same_length(x=xs, y=ys)
     for name, raw in (("x", xs), ("y", ys)):
-        if np.ptp(raw) == 0:
+        if raw.max() == raw.min():
             raise ValueError(f"{name} is constant ({raw[0]!r}): Pearson r is undefined")
-    dx, dy = xs - xs.mean(), ys - ys.mean()
-    # scale first so the products cannot overflow or underflow
-    dx, dy = dx / np.abs(dx).max(), dy / np.abs(dy).max()
+    # Scaled by powers of two (exact) before the mean, so that neither the sum behind the
+    # mean nor the products can overflow (x near 1.7e308) or underflow; r is unchanged.
+    dx, dy = _centred(_unit_scale(xs)), _centred(_unit_scale(ys))
     r = float(np.dot(dx, dy) / math.sqrt(np.dot(dx, dx) * np.dot(dy, dy)))
+    if not abs(r) <= 1 + 1e-12:  # rounding may overshoot by an ulp; anything else is a bug
+        raise ArithmeticError(f"pearson_r computed r = {r}: not a correlation")
     return max(-1.0, min(1.0, r))
+
+
+def _unit_scale(v: np.ndarray) -> np.ndarray:
+    """``v`` times a power of two that brings its largest magnitude into [0.5, 1)."""
+    return np.ldexp(v, -int(np.frexp(np.abs(v).max())[1]))
+
+
+def _centred(v: np.ndarray) -> np.ndarray:
+    """``v`` minus its mean, scaled (by a power of two) to a largest magnitude near 1."""
+    return _unit_scale(v - v.mean())
 
 
 def feature_variances(features: ArrayLike) -> np.ndarray:
@@ -182,12 +203,8 @@ def _decide(r: float | None, variation: float, rule: tuple[float, str, float]) -
 
 def _rule(r_threshold: float, mode: str, min_variation: float) -> tuple[float, str, float]:
     check_choice("mode", mode, MODES)
-    r_threshold = check_real("r_threshold", r_threshold)
-    if not -1 <= r_threshold <= 1:
-        raise ValueError(f"r_threshold must be in [-1, 1], got {r_threshold!r}")
-    min_variation = check_real("min_variation", min_variation)
-    if min_variation < 0:
-        raise ValueError(f"min_variation must be >= 0, got {min_variation!r}")
+    r_threshold = check_range("r_threshold", r_threshold, -1, 1)
+    min_variation = check_range("min_variation", min_variation, 0)
     return r_threshold, mode, min_variation
 
 
@@ -215,18 +232,19 @@ def select_features(
 
     Parameters
     ----------
-    features
-        ``(n, k)``: every step of every series (rows), one column per feature.
-    stimulus
-        ``(n,)``: the discounted stimulus of each step (:func:`discounted_stimulus`).
-    series
-        ``(n,)``: the id of the series each step belongs to; r is pooled over all.
-    names, ids
+    features : array_like, shape (n, k)
+        Every step of every series (rows), one column per feature.
+    stimulus : array_like, shape (n,)
+        The discounted stimulus of each step (:func:`discounted_stimulus`).
+    series : array_like, shape (n,)
+        The id of the series each step belongs to; r is pooled over all.
+    names, ids : sequence of str or None
         Feature names and ids for the table (default ids ``f1, f2, ...``).
-    r_threshold, mode
-        Keep a feature when ``r >= r_threshold`` (``"signed"``, the paper's) or
-        ``|r| >= r_threshold`` (``"absolute"``).
-    min_variation
+    r_threshold : float in [-1, 1]
+        Keep a feature when ``r >= r_threshold`` (``mode="signed"``, the paper's) or
+        ``|r| >= r_threshold`` (``mode="absolute"``) ...
+    mode : {"signed", "absolute"}
+    min_variation : float >= 0
         ... and its pooled within-series standard deviation is at least this (feature
         units); see the module's docstring.
 
@@ -284,9 +302,7 @@ def select_from_summary(
     ids, names = _ids_and_names(len(r), list(r), names)
     rows = []
     for i, name in zip(ids, names, strict=True):
-        v = check_real(f"variance[{i!r}]", variance[i])
-        if v < 0:
-            raise ValueError(f"variance[{i!r}] must be >= 0, got {v!r}")
+        v = check_range(f"variance[{i!r}]", variance[i], 0)
         ri = None if r[i] is None else check_real(f"r[{i!r}]", r[i])
         selected, reason = _decide(ri, math.sqrt(v), rule)
         rows.append(FeatureRow(i, name, v, ri, math.sqrt(v), selected, reason))
@@ -312,7 +328,7 @@ def bootstrap_r(
     ids = as_1d("series", series)
     check_same_length(features=values, stimulus=s, series=ids)
     n_resamples = check_int("n_resamples", n_resamples, minimum=1)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(check_seed("seed", seed))
     _, group = np.unique(ids, return_inverse=True)
     order = np.argsort(group, kind="stable")
     rows_of = np.split(order, np.cumsum(np.bincount(group))[:-1])
