@@ -1,8 +1,8 @@
 """The exercise notebooks: generated from their sources, solutions pass, stubs fail.
 
 The solution and student versions are executed in a real python3 kernel (nbclient), as a
-learner would run them in JupyterLab; the check cells' printed verdicts and returned
-values are read back from the outputs.
+learner would run them in JupyterLab; the check cells' displayed verdicts (the returned
+report's text and HTML) and anything they printed are read back from the outputs.
 """
 
 from __future__ import annotations
@@ -110,8 +110,8 @@ def built(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return root / "student", root / "solutions"
 
 
-def _execute(path: Path) -> list[tuple[str, str]]:
-    """Run a notebook top to bottom; (printed text, returned value) of each check cell."""
+def _execute(path: Path) -> list[tuple[str, str, str]]:
+    """Run a notebook top to bottom; (printed, plain text, HTML) of each check cell."""
     nb = nbformat.read(path, as_version=4)
     NotebookClient(
         nb,
@@ -123,10 +123,9 @@ def _execute(path: Path) -> list[tuple[str, str]]:
     for cell in nb.cells:
         if cell.cell_type == "code" and cell.source.startswith("check("):
             printed = "".join(o.get("text", "") for o in cell.outputs if o.output_type == "stream")
-            value = "".join(
-                o["data"]["text/plain"] for o in cell.outputs if o.output_type == "execute_result"
-            )
-            results.append((printed, value))
+            shown = [o["data"] for o in cell.outputs if o.output_type == "execute_result"]
+            assert len(shown) == 1, cell.outputs
+            results.append((printed, shown[0]["text/plain"], shown[0]["text/html"]))
     return results
 
 
@@ -134,8 +133,9 @@ def _execute(path: Path) -> list[tuple[str, str]]:
 def test_the_solution_passes_its_check(built: tuple[Path, Path], name: str) -> None:
     results = _execute(built[1] / name)
     assert results
-    for printed, value in results:
-        assert value == "True" and printed.startswith("✔"), printed
+    for printed, text, html in results:
+        assert printed == "" and text.startswith("✔") and "Well done!" in text, text
+        assert "✔" in html and "#2e7d32" in html  # the green block
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -143,5 +143,7 @@ def test_the_student_version_runs_and_fails_its_check(built: tuple[Path, Path], 
     assert (built[0] / name).read_text() == (ROOT / "exercises" / name).read_text()
     results = _execute(built[0] / name)  # raises if any cell errors
     assert results
-    for printed, value in results:
-        assert value == "False" and "is not written yet: it raises NotImplementedError" in printed
+    for printed, text, html in results:
+        assert printed == "" and text.startswith("✘"), text
+        assert "is not written yet: it raises NotImplementedError" in text
+        assert "#c62828" in html  # the red block

@@ -1,12 +1,15 @@
-"""The checks: the library's reference passes, typical mistakes get their hint, and
-learner code that raises, hangs or mutates its inputs is reported, never a crash."""
+"""The checks: the solutions pass, typical mistakes get their hint, and learner code that
+raises, hangs or mutates its inputs is reported, never a crash.
+
+(What a hostile function cannot do, and the hidden cases, are in test_grading_isolation.py.)
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import inspect
 import math
-import threading
+import multiprocessing
 import time
 
 import cv2
@@ -17,9 +20,9 @@ from scipy import stats
 import berkeley
 from berkeley.chimerge import chimerge as library_chimerge
 from berkeley.config import GREEN, RED, WHITE
-from berkeley.grading import EXERCISES, check, grade
+from berkeley.grading import EXERCISES, Report, check, grade
 from berkeley.grading.chimerge_cases import chi2_model, chimerge_model
-from berkeley.qlearning import QLearner
+from berkeley.grading.generate import solution_functions
 
 IDS = (
     "discounted_stimulus",
@@ -32,23 +35,9 @@ IDS = (
     "blob_features",
 )
 
-
-def _library_epsilon_greedy(q_values, epsilon, rng):
-    learner = QLearner(1, len(q_values), epsilon=epsilon, seed=rng)
-    learner.q[0] = q_values
-    return learner.act(0)
-
-
-REFERENCES = {
-    "discounted_stimulus": berkeley.discounted_stimulus,
-    "stimulus_class": berkeley.stimulus_class,
-    "pearson_r": berkeley.pearson_r,
-    "pair_chi2": berkeley.pair_chi2,
-    "chimerge": lambda v, y, t: library_chimerge(v, y, t).bounds,
-    "q_update": berkeley.q_update,
-    "epsilon_greedy": _library_epsilon_greedy,
-    "blob_features": berkeley.blob_features,
-}
+# The solutions of exercises/source/ (the library's own functions are switched off
+# while a check runs: each exercise's solution is written without them).
+SOLUTIONS = solution_functions()
 
 
 def test_registry_holds_the_fixed_ids() -> None:
@@ -59,10 +48,23 @@ def test_registry_holds_the_fixed_ids() -> None:
 
 
 @pytest.mark.parametrize("exercise_id", IDS)
-def test_the_reference_passes_and_the_verdict_says_so(exercise_id, capsys) -> None:
-    assert check(exercise_id, REFERENCES[exercise_id]) is True
-    out = capsys.readouterr().out
-    assert out.startswith("✔") and EXERCISES[exercise_id].tolerance in out
+def test_the_solution_passes_and_the_verdict_says_so(exercise_id, capsys) -> None:
+    report = check(exercise_id, SOLUTIONS[exercise_id])
+    assert isinstance(report, Report) and report.passed and bool(report)
+    text = repr(report)
+    assert text.startswith(f"✔ {EXERCISES[exercise_id].name}: all ")
+    assert EXERCISES[exercise_id].tolerance in text and str(report) == text
+    assert "✔" in report._repr_html_() and "#2e7d32" in report._repr_html_()
+    assert capsys.readouterr().out == ""  # the verdict is the display, never printed
+
+
+def test_a_failing_verdict_is_false_and_shows_in_red(capsys) -> None:
+    report = check("stimulus_class", lambda s: 1)
+    assert not report and report.passed is False
+    assert repr(report).startswith("✘ stimulus_class does not match the reference")
+    html = report._repr_html_()
+    assert "#c62828" in html and "&#x27;stimulus_class&#x27;" in html  # escaped
+    assert capsys.readouterr().out == ""
 
 
 # --- equivalent forms are accepted ----------------------------------------------------
@@ -79,10 +81,11 @@ def test_lists_ints_and_numpy_scalars_are_accepted() -> None:
         EXERCISES["stimulus_class"], lambda s: np.int64(min(math.floor(10 * s), 9) + 1)
     ).passed
     assert grade(EXERCISES["pearson_r"], lambda x, y: np.array(stats.pearsonr(x, y)[0])).passed
-    assert grade(
-        EXERCISES["chimerge"], lambda v, y, t: tuple(library_chimerge(v, y, t).bounds.tolist())
-    ).passed
-    assert grade(EXERCISES["blob_features"], lambda im: list(berkeley.blob_features(im))).passed
+    chimerge, blob_features = SOLUTIONS["chimerge"], SOLUTIONS["blob_features"]
+    assert grade(EXERCISES["chimerge"], lambda v, y, t: tuple(chimerge(v, y, t))).passed
+    assert grade(EXERCISES["chimerge"], lambda v, y, t: np.array(chimerge(v, y, t))).passed
+    assert grade(EXERCISES["blob_features"], lambda im: list(blob_features(im))).passed
+    assert grade(EXERCISES["blob_features"], lambda im: tuple(blob_features(im))).passed
 
 
 def test_pair_chi2_cases_without_empty_classes_agree_with_scipy() -> None:
@@ -447,13 +450,14 @@ def test_feedback_never_shows_the_reference_code() -> None:
 # --- code that raises, hangs, returns junk or mutates its inputs ---------------------
 
 
-def test_an_exception_is_reported_with_its_type_message_line_and_case(capsys) -> None:
+def test_an_exception_is_reported_with_its_type_message_line_and_case() -> None:
     def pearson_r(x, y):
         n = len(x)
         return n / (n - n)
 
-    assert check("pearson_r", pearson_r) is False
-    out = capsys.readouterr().out
+    report = check("pearson_r", pearson_r)
+    assert not report
+    out = report.text()
     assert "✘ pearson_r raised an exception on case 1 of" in out
     assert "ZeroDivisionError: division by zero" in out
     assert "return n / (n - n)" in out
@@ -483,8 +487,8 @@ def test_an_endless_loop_fails_within_the_time_limit_and_is_stopped() -> None:
     assert not report.passed and report.failure.outcome.timed_out
     assert "did not return within 0.3 s on case 1 of 40; the check stopped it." in report.text()
     assert elapsed < 20  # a guard against a hang, not a timing requirement
-    time.sleep(0.2)
-    assert not [t for t in threading.enumerate() if t.name == "berkeley-grading-call"]
+    children = multiprocessing.active_children()
+    assert not [p for p in children if p.name == "berkeley-grading-child"]
 
 
 def test_an_answer_of_the_wrong_form_is_explained() -> None:
@@ -494,33 +498,31 @@ def test_an_answer_of_the_wrong_form_is_explained() -> None:
     assert "return the new value Q[s, a], one number" in text
 
 
-def test_the_check_gives_each_call_fresh_copies_and_keeps_its_cases_intact() -> None:
+def test_a_function_that_scribbles_on_its_inputs_passes_and_leaves_the_cases_intact() -> None:
     exercise = EXERCISES["chimerge"]
     before = [
         tuple(np.copy(a) if isinstance(a, np.ndarray) else a for a in c.args)
         for c in exercise.cases
     ]
-    seen = []
+    chimerge = SOLUTIONS["chimerge"]
 
     def vandal(values, labels, threshold):
-        seen.append(values.copy())
+        assert not np.all(values == -1.0)  # each call has its own copy of the inputs
+        answer = chimerge(values.copy(), labels.copy(), threshold)
         values[:] = -1.0  # a learner who sorts or scribbles in place
         labels[:] = 0
-        return library_chimerge(
-            seen[-1], np.asarray(exercise.inputs(len(seen))["labels"]), threshold
-        ).bounds
+        return answer
 
     assert grade(exercise, vandal).passed
     for case, old in zip(exercise.cases, before, strict=True):
         for a, b in zip(case.args, old, strict=True):
             assert np.array_equal(a, b)
-    assert all(not np.all(v == -1.0) for v in seen)
 
 
 def test_q_update_changes_only_the_table_it_is_given() -> None:
     exercise = EXERCISES["q_update"]
     tables = [np.copy(c.args[0]) for c in exercise.cases]
-    assert grade(exercise, berkeley.q_update).passed
+    assert grade(exercise, SOLUTIONS["q_update"]).passed
     for case, table in zip(exercise.cases, tables, strict=True):
         assert np.array_equal(case.args[0], table)
 

@@ -91,8 +91,13 @@ def _pair_cases() -> list[Case]:
         Case((counts[i], counts[i + 1]), f"Table 4, intervals {i + 1} and {i + 2}")
         for i in range(1, len(counts) - 1)
     ]
-    rng = np.random.default_rng(20010604)
-    for _ in range(12):
+    return cases + _random_counts(20010604, 12)
+
+
+def _random_counts(seed: int, n: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for _ in range(n):
         k = int(rng.integers(2, 11))
         a, b = rng.integers(0, 15, k), rng.integers(0, 15, k)
         empty = rng.random(k) < 0.25
@@ -102,6 +107,17 @@ def _pair_cases() -> list[Case]:
     return cases
 
 
+def _pair_hidden() -> list[Case]:
+    """Edge cases (2 points each), then another seed."""
+    edges = [
+        Case((np.array([5]), np.array([3])), "a single class", 2),
+        Case((np.array([1000, 2000, 3]), np.array([1500, 10, 700])), "large counts", 2),
+        Case((np.array([0, 0, 7, 0]), np.array([0, 4, 0, 0])), "mostly empty classes", 2),
+        Case((np.array([1, 1]), np.array([1, 1])), "two equal intervals", 2),
+    ]
+    return edges + _random_counts(20010614, 10)
+
+
 def _is_model(got: Outcome, case: Case, **switches: str) -> bool:
     return got.answered and close(chi2_model(*case.args, **switches), got.value, REL, ABS)
 
@@ -109,7 +125,7 @@ def _is_model(got: Outcome, case: Case, **switches: str) -> bool:
 def _summed_empty(case: Case, exp: float, got: Outcome) -> bool:
     if not _has_empty_class(case):
         return False
-    if isinstance(got.error, (ZeroDivisionError, FloatingPointError)):
+    if got.error is not None and got.error.is_a(ZeroDivisionError, FloatingPointError):
         return True
     return (got.answered and not math.isfinite(got.value)) or _is_model(got, case, empty="kerber")
 
@@ -152,6 +168,14 @@ PAIR_CHI2 = Exercise(
     normalise=lambda raw, case: as_number(raw, "one number, chi2"),
     agree=lambda exp, got: close(exp, got, REL, ABS),
     hints=PAIR_HINTS,
+    make_hidden=_pair_hidden,
+    own=(
+        "berkeley.chimerge.pair_chi2",
+        "berkeley.chimerge._skip_chi2",
+        "berkeley.chimerge._skip_chi2_vectorised",
+        "berkeley.grading.chimerge_cases.chi2_model",
+        "berkeley.grading.chimerge_cases._row_terms",
+    ),
     advice="eq. (2): for each interval i and class j, (A_ij - E_ij)**2 / E_ij with "
     "E_ij = R_i * C_j / N, where R_i, C_j and N count the examples of the pair only.",
 )
@@ -297,12 +321,33 @@ def _chimerge_cases() -> list[Case]:
             "a class empty in a pair",
         ),
     ]
-    rng = np.random.default_rng(20010605)
-    while len(cases) < 20:
+    return cases + _random_cases(20010605, 20 - len(cases))
+
+
+def _random_cases(seed: int, n: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases: list[Case] = []
+    while len(cases) < n:
         case = _random_case(rng)
         if case is not None:
             cases.append(case)
     return cases
+
+
+def _chimerge_hidden() -> list[Case]:
+    """Edge cases (2 points each), then another seed."""
+    alternating = (np.array([1.0, 2, 3, 4]), np.array([1, 2, 1, 2]))
+    edges = [
+        Case((*alternating, 1e9), "a huge threshold: one interval", 2),
+        Case((*alternating, 1e-3), "a tiny threshold: no merge", 2),
+        Case((np.array([2.0, 2, 2]), np.array([1, 2, 1]), 4.0), "a single distinct value", 2),
+        Case(
+            (np.array([3.0, 1, 2, 3, 1, 2]), np.array([2, 1, 1, 2, 1, 1]), 2.0),
+            "unsorted values",
+            2,
+        ),
+    ]
+    return edges + _random_cases(20010615, 8)
 
 
 def _bounds_model(case: Case, **switches: Any) -> np.ndarray:
@@ -398,6 +443,12 @@ CHIMERGE = Exercise(
     normalise=lambda raw, case: as_vector(raw, what="a list of lower bounds"),
     agree=lambda exp, got: all_close(exp, got, REL, ABS),
     hints=CHIMERGE_HINTS,
+    make_hidden=_chimerge_hidden,
+    own=(
+        "berkeley.chimerge.chimerge",
+        "berkeley.chimerge._merge",
+        "berkeley.grading.chimerge_cases.chimerge_model",
+    ),
     advice="one interval per distinct value; while the lowest chi2 of adjacent pairs is "
     "below the threshold, merge that one pair (leftmost among ties) and recompute.",
     describe=_describe_chimerge,

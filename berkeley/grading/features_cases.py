@@ -61,8 +61,13 @@ def _cases() -> list[Case]:
         Case((scene(32, 24, horizon=None, wall=0, ball=(16, 12, 20)),), "only the ball, close"),
         Case((scene(30, 20, horizon=None, wall=0, ball=None),), "no colour at all"),
     ]
-    rng = np.random.default_rng(20010607)
-    for _ in range(8):
+    return cases + _random_scenes(20010607, 8)
+
+
+def _random_scenes(seed: int, n: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for _ in range(n):
         width, height = int(rng.integers(40, 161)), int(rng.integers(30, 121))
         horizon = int(rng.integers(height // 4, height))
         ball = (
@@ -84,6 +89,21 @@ def _cases() -> list[Case]:
         )
         cases.append(Case((image,), "a random scene"))
     return cases
+
+
+def _hidden() -> list[Case]:
+    """Edge cases (2 points each), then another seed."""
+    edges = [
+        Case((scene(10, 8, horizon=None, wall=0, ball=(0, 7, 3)),), "a ball cut by the corner", 2),
+        Case((scene(12, 9, horizon=8, wall=9, ball=None),), "a wall filling the view", 2),
+        Case((scene(1, 1, horizon=0, wall=0, ball=None),), "a one-pixel image", 2),
+        Case(
+            (scene(160, 120, horizon=40, wall=10, ball=(80, 90, 50), goal=(5, 31, 30, 39)),),
+            "a large ball, close",
+            2,
+        ),
+    ]
+    return edges + _random_scenes(20010619, 6)
 
 
 def _describe(case: Case) -> str:
@@ -179,6 +199,8 @@ BLOB_FEATURES = Exercise(
     normalise=lambda raw, case: as_vector(raw, 9, "nine numbers, f1..f9"),
     agree=lambda exp, got: all_close(exp, got, 0.0, ABS),
     hints=HINTS,
+    make_hidden=_hidden,
+    own=("berkeley.features.blob_features",),
     advice="for each colour in the order red, green, white: find its pixels (all three "
     "channels equal), count them (area), and average their columns (x) and rows (y).",
     describe=_describe,

@@ -16,16 +16,22 @@ Run from the repository root::
     python -m berkeley.grading.generate                # student versions into exercises/
     python -m berkeley.grading.generate --check        # exit 1 if they are out of date
     python -m berkeley.grading.generate --solutions DIR
+
+:func:`solution_functions` runs the solution versions' code in this process and returns
+their functions (for tests and benchmarks of the checks).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import copy
+import io
 import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import nbformat
 
@@ -144,6 +150,27 @@ def stale(source_dir: Path | str = SOURCE_DIR, student_dir: Path | str = STUDENT
         if not target.exists() or target.read_text(encoding="utf-8") != wanted:
             names.append(path.name)
     return names
+
+
+def solution_functions(source_dir: Path | str = SOURCE_DIR) -> dict[str, Callable[..., Any]]:
+    """Each exercise's solution function, by exercise id, from the sources' solutions.
+
+    The code cells of each solution version (check cells left out) run in a fresh
+    namespace of this process, as a notebook would run them.
+    """
+    from . import EXERCISES
+    from .classroom import code_cells
+
+    functions = {}
+    for path in sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb")):
+        nb = version(nbformat.read(path, as_version=4), solutions=True)
+        namespace: dict[str, Any] = {"__name__": "__main__"}
+        with contextlib.redirect_stdout(io.StringIO()):  # the demonstration cells print
+            for _, source in code_cells(nb):
+                exec(compile(source, f"<solution {path.name}>", "exec"), namespace)
+        exercise_id = path.stem.split("_", 1)[1]
+        functions[exercise_id] = namespace[EXERCISES[exercise_id].name]
+    return functions
 
 
 def main(argv: Sequence[str] | None = None) -> int:

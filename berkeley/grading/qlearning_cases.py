@@ -48,8 +48,13 @@ def _update_cases() -> list[Case]:
         Case((Q.copy(), 1, 0, 0.0, 0, 1.0, 0.9, False), "alpha = 1"),
         Case((Q.copy(), 1, 1, -1.0, 1, 0.1, 0.9, False), "a step that stays in its state"),
     ]
-    rng = np.random.default_rng(20010606)
-    for k in range(16):
+    return cases + _random_transitions(20010606, 16)
+
+
+def _random_transitions(seed: int, n: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(n):
         n_states, n_actions = int(rng.integers(2, 8)), 5
         table = np.round(rng.normal(0, 2, (n_states, n_actions)), 3)
         s, s_next = (int(x) for x in rng.choice(n_states, 2, replace=False))
@@ -65,6 +70,20 @@ def _update_cases() -> list[Case]:
         )
         cases.append(Case(args, "a random transition, episode ends" if k % 4 == 0 else "random"))
     return cases
+
+
+def _update_hidden() -> list[Case]:
+    """Edge cases (2 points each), then another seed."""
+    rng = np.random.default_rng(20010616)
+    big = np.round(rng.normal(0, 3, (50, 5)), 3)
+    Q = np.array([[0.5, -1.0, 2.0], [1.0, 3.0, -2.0], [0.0, 0.0, 0.0]])
+    edges = [
+        Case((Q.copy(), 1, 2, 1.0, 0, 0.0, 0.9, False), "alpha = 0: nothing changes", 2),
+        Case((Q.copy(), 0, 1, 2.0, 1, 0.5, 0.0, False), "gamma = 0: no future", 2),
+        Case((Q.copy(), 2, 0, -1.0, 2, 0.3, 0.9, True), "the last step, in its own state", 2),
+        Case((big, 37, 4, 1.0, 12, 0.2, 0.95, False), "a 50 x 5 table", 2),
+    ]
+    return edges + _random_transitions(20010617, 10)
 
 
 def _model(case: Case, *, bootstrap: str = "max next", done: bool | None = None) -> float:
@@ -152,6 +171,12 @@ Q_UPDATE = Exercise(
     normalise=_update_normalise,
     agree=_update_agree,
     hints=UPDATE_HINTS,
+    make_hidden=_update_hidden,
+    own=(
+        "berkeley.qlearning.q_update",
+        "berkeley.qlearning._apply_update",
+        "berkeley.grading.qlearning_cases._model",
+    ),
     advice="the target is r alone when done, else r plus gamma times the best Q value of "
     "s_next; move Q[s, a] a fraction alpha of the way towards it, in Q itself, and return "
     "its new value.",
@@ -191,23 +216,31 @@ def _plausible(p: np.ndarray, counts: np.ndarray) -> bool:
 
 
 def _greedy_call(func: Any, args: tuple[Any, ...]) -> dict[str, Any]:
-    """Draw DRAWS actions from one seeded generator, and two from a fresh same-seeded one."""
+    """Draw DRAWS actions from one seeded generator, and 21 first actions of same-seeded ones.
+
+    The answers are compared in the checking process, once they are plain ints: an
+    ``int`` subclass whose ``==`` always says True proves nothing there.
+    """
     q_values, epsilon, seed = args
     rng = np.random.default_rng(seed)
     actions = [func(q_values.copy(), epsilon, rng) for _ in range(DRAWS)]
-    again = [func(q_values.copy(), epsilon, np.random.default_rng(seed)) for _ in range(20)]
-    first = [func(q_values.copy(), epsilon, np.random.default_rng(seed))]
-    return {"actions": actions, "repeatable": again == first * 20}
+    again = [func(q_values.copy(), epsilon, np.random.default_rng(seed)) for _ in range(21)]
+    return {"actions": actions, "again": again}
+
+
+def _action(raw: Any, n: int) -> int:
+    value = as_number(raw, f"an action index in 0..{n - 1}")
+    if not (value.is_integer() and 0 <= value < n):
+        raise MalformedError(f"returned {raw!r}; expected an action index in 0..{n - 1}")
+    return int(value)
 
 
 def _greedy_normalise(raw: dict[str, Any], case: Case) -> dict[str, Any]:
     n = case.args[0].size
-    for action in raw["actions"]:
-        value = as_number(action, f"an action index in 0..{n - 1}")
-        if not (value.is_integer() and 0 <= value < n):
-            raise MalformedError(f"returned {action!r}; expected an action index in 0..{n - 1}")
-    counts = np.bincount(np.asarray(raw["actions"], dtype=int), minlength=n)
-    return {"counts": counts, "repeatable": raw["repeatable"]}
+    actions = [_action(a, n) for a in raw["actions"]]
+    again = [_action(a, n) for a in raw["again"]]
+    counts = np.bincount(np.asarray(actions, dtype=int), minlength=n)
+    return {"counts": counts, "repeatable": len(set(again)) == 1}
 
 
 def _greedy_agree(p: np.ndarray, got: dict[str, Any]) -> bool:
@@ -265,6 +298,17 @@ def _greedy_cases() -> list[Case]:
     ]
 
 
+def _greedy_hidden() -> list[Case]:
+    """Other sizes and epsilons (2 points each); random Q values have no ties."""
+    rng = np.random.default_rng(20010618)
+    return [
+        Case((np.array([0.2, -0.4]), 0.2, 11), "two actions", 2),
+        Case((np.round(rng.normal(0, 1, 10), 3), 0.05, 12), "ten actions, epsilon = 0.05", 2),
+        Case((np.round(rng.normal(0, 1, 4), 3), 0.9, 13), "epsilon = 0.9", 2),
+        Case((np.round(rng.normal(5, 1, 6), 3), 0.25, 14), "six actions", 2),
+    ]
+
+
 def _describe_greedy(case: Case) -> str:
     q, eps, seed = case.args
     return (
@@ -293,6 +337,8 @@ EPSILON_GREEDY = Exercise(
     normalise=_greedy_normalise,
     agree=_greedy_agree,
     hints=GREEDY_HINTS,
+    make_hidden=_greedy_hidden,
+    own=("berkeley.qlearning.QLearner.act",),
     advice="with probability epsilon, any action uniformly at random; otherwise the action "
     "with the largest Q value; every random number from rng.",
     call=_greedy_call,

@@ -1,103 +1,66 @@
 """Run a learner's function on an exercise's cases and say, kindly, how it went.
 
-Every call of the learner's function runs in a worker thread with a time limit, on fresh
-copies of the case's inputs. The thread is a daemon, so a call that never returns cannot
-keep the kernel from exiting; on CPython the check also raises an exception inside it
-(``PyThreadState_SetAsyncExc``), which stops an endless pure-Python loop at its next
-bytecode. A loop stuck inside one long C call cannot be stopped that way: it finishes in
-the background while the notebook goes on.
+The learner's function runs in a child process (:mod:`.sandbox`) with a time limit per
+call and one for the whole check; its answers come back as plain data. Here, in the
+checking process, each answer is normalised to the exercise's form, compared with the
+library's reference, and a failing case explained. :func:`check` returns the
+:class:`Report`, which a notebook shows as the verdict and a script reads as a bool.
 """
 
 from __future__ import annotations
 
-import ctypes
 import dataclasses
-import linecache
-import sys
-import threading
-import traceback
+import html
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from .spec import Case, Exercise, Hint, MalformedError, Outcome, fresh
+from .sandbox import MEMORY_MB, FunctionLoader, Job, Limits, Sandbox
+from .spec import Case, Exercise, Hint, MalformedError, Outcome, show
 
-_GRADING_DIR = str(Path(__file__).resolve().parent)
+REFERENCE_ERROR = "ReferenceUnavailableError"
 
 
-class _TimeUp(BaseException):
-    """Raised inside a worker thread that ran past its time limit.
+def limits_for(exercise: Exercise, **changes: Any) -> Limits:
+    """The sandbox's limits for ``exercise`` (its time limit and budget), with ``changes``."""
+    return Limits(call=exercise.time_limit, budget=exercise.budget, **changes)
 
-    A ``BaseException``, so that the learner's ``except Exception`` does not swallow it.
+
+def job_for(exercise: Exercise, load: Callable[[], Any], cases: list[Case] | None = None) -> Job:
+    """The child's job for ``exercise``: ``load`` gives the function; ``cases`` default visible."""
+    cases = exercise.cases if cases is None else cases
+    blocked = exercise.own + _dotted(exercise.reference)
+    return Job(load, exercise.call, tuple(c.args for c in cases), blocked, exercise.name)
+
+
+def _dotted(func: Callable[..., Any]) -> tuple[str, ...]:
+    """``module.qualname`` of a module-level function (the exercise's reference), if it is one."""
+    qualname = getattr(func, "__qualname__", "")
+    if "<" in qualname or not getattr(func, "__module__", None):
+        return ()
+    return (f"{func.__module__}.{qualname}",)
+
+
+def settle(exercise: Exercise, case: Case, expected: Any, outcome: Outcome) -> tuple[Outcome, bool]:
+    """Normalise the child's plain answer and compare it: (outcome with ``value``, agrees).
+
+    Everything here runs on plain data; an answer the normaliser cannot read is
+    malformed, and a comparison that cannot be made is a disagreement.
     """
-
-
-def _stop(thread: threading.Thread) -> None:
-    """Ask CPython to raise :class:`_TimeUp` in ``thread`` at its next bytecode."""
-    set_async_exc = getattr(getattr(ctypes, "pythonapi", None), "PyThreadState_SetAsyncExc", None)
-    if set_async_exc is not None and thread.ident is not None:
-        set_async_exc(ctypes.c_ulong(thread.ident), ctypes.py_object(_TimeUp))
-
-
-def _where(exc: BaseException, func: Callable[..., Any]) -> str:
-    """The line of the learner's own code that the exception came from, if any."""
-    own = getattr(getattr(func, "__code__", None), "co_filename", None)
-    frames = traceback.extract_tb(exc.__traceback__)
-    mine = [f for f in frames if f.filename == own] or [
-        f for f in frames if not f.filename.startswith(_GRADING_DIR)
-    ]
-    if not mine:
-        return ""
-    frame = mine[-1]
-    line = frame.line or linecache.getline(frame.filename, frame.lineno).strip()
-    return f"line {frame.lineno} of {frame.name}: {line}" if line else f"line {frame.lineno}"
-
-
-def run_timed(target: Callable[[], Any], time_limit: float) -> tuple[str, Any]:
-    """Run ``target()`` in a daemon thread, at most ``time_limit`` seconds.
-
-    Returns ``("value", result)``, ``("error", exception)`` or ``("timeout", stopped)``
-    where ``stopped`` says whether the runaway call was stopped.
-    """
-    box: dict[str, Any] = {}
-
-    def work() -> None:
-        try:
-            box["value"] = target()
-        except _TimeUp:
-            box["stopped"] = True
-        except BaseException as exc:  # the learner's code may raise anything at all
-            box["error"] = exc
-
-    thread = threading.Thread(target=work, name="berkeley-grading-call", daemon=True)
-    thread.start()
+    if outcome.error or outcome.malformed or outcome.stopped or outcome.skipped:
+        return outcome, False
     try:
-        thread.join(time_limit)
-    except KeyboardInterrupt:  # the learner interrupted the kernel: stop the call too
-        _stop(thread)
-        raise
-    if thread.is_alive():
-        _stop(thread)
-        thread.join(0.5)
-        return "timeout", not thread.is_alive()
-    if "error" in box:
-        return "error", box["error"]
-    return "value", box.get("value")
-
-
-def attempt(exercise: Exercise, func: Callable[..., Any], case: Case) -> Outcome:
-    """What ``func`` does on ``case``: its normalised answer, its exception, or a timeout."""
-    args = fresh(case.args)
-    kind, result = run_timed(lambda: exercise.call(func, args), exercise.time_limit)
-    if kind == "timeout":
-        return Outcome(timed_out=True, where="" if result else "still running")
-    if kind == "error":
-        return Outcome(error=result, where=_where(result, func))
-    try:
-        return Outcome(value=exercise.normalise(result, case), raw=result)
+        value = exercise.normalise(outcome.plain, case)
     except MalformedError as exc:
-        return Outcome(raw=result, malformed=str(exc))
+        return dataclasses.replace(outcome, malformed=str(exc)), False
+    except Exception:
+        malformed = f"returned {show(outcome.plain)}, which the check cannot read"
+        return dataclasses.replace(outcome, malformed=malformed), False
+    outcome = dataclasses.replace(outcome, value=value)
+    try:
+        return outcome, bool(exercise.agree(expected, value))
+    except Exception:
+        return outcome, False
 
 
 @dataclass(frozen=True)
@@ -111,17 +74,26 @@ class Failure:
     hint: Hint | None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, repr=False)
 class Report:
-    """The result of a check: passed or not, and the one failure to show."""
+    """The result of a check: passed or not, the one failure to show, what was printed.
+
+    In a notebook the report shows itself as the verdict; ``bool(report)`` and
+    ``report.passed`` say whether every case passed.
+    """
 
     exercise: Exercise
     n_cases: int
     failure: Failure | None
+    printed: str = ""  # the start of what the learner's code printed
+    printed_bytes: int = 0  # how much it printed in all
 
     @property
     def passed(self) -> bool:
         return self.failure is None
+
+    def __bool__(self) -> bool:
+        return self.passed
 
     @property
     def hint_id(self) -> str | None:
@@ -134,66 +106,120 @@ class Report:
         ex = self.exercise
         if self.failure is None:
             return f"✔ {ex.name}: all {self.n_cases} cases pass ({ex.tolerance}). Well done!"
-        return _failure_text(ex, self.failure, self.n_cases)
+        text = failure_text(ex, self.failure, self.n_cases)
+        return text + printed_text(self.printed, self.printed_bytes)
+
+    def __repr__(self) -> str:
+        return self.text()
+
+    __str__ = __repr__
+
+    def _repr_html_(self) -> str:
+        return verdict_html(self.text(), self.passed)
 
 
-def _failure_text(ex: Exercise, failure: Failure, n_cases: int) -> str:
-    out = failure.outcome
-    head = f"case {failure.number} of {n_cases}"
-    if failure.case.label:
-        head += f", {failure.case.label}"
-    lines: list[str]
-    if out.timed_out:
-        stopped = (
-            "it keeps running in the background (restart the kernel if the notebook slows)"
-            if out.where
-            else "the check stopped it"
-        )
+def verdict_html(text: str, passed: bool) -> str:
+    """A verdict as a coloured block: green when passed, red otherwise."""
+    colour, background = ("#2e7d32", "#edf7ed") if passed else ("#c62828", "#fdecea")
+    head, _, rest = html.escape(text).partition("\n")
+    return (
+        f'<div style="border-left: 4px solid {colour}; background: {background}; '
+        'color: #1b1b1b; padding: 0.5em 0.9em; margin: 0.2em 0;">'
+        '<pre style="margin: 0; white-space: pre-wrap; background: transparent; '
+        f'color: inherit;"><b>{head}</b>{chr(10) + rest if rest else ""}</pre></div>'
+    )
+
+
+def printed_text(printed: str, size: int, room: int = 600) -> str:
+    """What the learner's code printed, cut short, as lines for the feedback."""
+    if not size:
+        return ""
+    shown = printed[:room].rstrip("\n")
+    lines = "\n".join("    " + line for line in shown.splitlines()[:12])
+    cut = f" (the first {len(shown)} of {size} bytes)" if size > len(shown) else ""
+    return f"\n  it printed{cut}:\n{lines}"
+
+
+def _head(failure: Failure, n_cases: int, hidden: bool = False) -> str:
+    head = f"{'hidden ' if hidden else ''}case {failure.number} of {n_cases}"
+    return f"{head}, {failure.case.label}" if failure.case.label else head
+
+
+def failure_text(ex: Exercise, failure: Failure, n_cases: int, *, hidden: bool = False) -> str:
+    """The feedback for one failing case (``hidden``: without its input and answers)."""
+    out, head = failure.outcome, _head(failure, n_cases, hidden)
+    shown = [] if hidden else [f"  input:    {ex.show_input(failure.case)}"]
+    expected = [] if hidden else [f"  expected: {ex.show_answer(failure.expected)}"]
+    advice = failure.hint.message if failure.hint else ex.advice
+    if out.skipped:
+        return f"✘ {ex.name} was not tried on {head}: {out.skipped}."
+    if out.timed_out and out.over_budget:
         lines = [
-            f"✘ {ex.name} did not return within {ex.time_limit:g} s on {head}; {stopped}.",
-            "  Is there a loop that never ends? Check that each loop moves towards its end.",
-            f"  input:    {ex.show_input(failure.case)}",
-        ]
-    elif isinstance(out.error, NotImplementedError):
-        lines = [
-            f"✘ {ex.name} is not written yet: it raises NotImplementedError.",
-            "  Replace the line `raise NotImplementedError(...)` with your code, run that "
-            "cell, then run this check again.",
+            f"✘ {ex.name} ran past the check's time budget, {ex.budget:g} s for all its "
+            f"calls, on {head}.",
+            "  A correct answer must also come in time: is there work you repeat, or a "
+            "loop over every element that NumPy could do at once?",
         ]
         return "\n".join(lines)
+    if out.timed_out:
+        lines = [
+            f"✘ {ex.name} did not return within {ex.time_limit:g} s on {head}; the check "
+            "stopped it.",
+            "  Is there a loop that never ends? Check that each loop moves towards its end.",
+            *shown,
+        ]
+        return "\n".join(lines)
+    if out.ended:
+        lines = [
+            f"✘ {ex.name} {out.ended}, on {head}.",
+            "  (It ran in a separate process: your notebook is fine.)",
+            *shown,
+        ]
+        return "\n".join(lines)
+    if out.error is not None and out.error.is_a(NotImplementedError):
+        return "\n".join(
+            [
+                f"✘ {ex.name} is not written yet: it raises NotImplementedError.",
+                "  Replace the line `raise NotImplementedError(...)` with your code, run that "
+                "cell, then run this check again.",
+            ]
+        )
+    if out.error is not None and out.error.name == REFERENCE_ERROR:
+        return "\n".join(
+            [f"✘ {ex.name} calls the library's own answer on {head}:", f"  {out.error.message}"]
+        )
+    if out.error is not None and out.error.is_a(MemoryError):
+        lines = [
+            f"✘ {ex.name} used more than {MEMORY_MB} MB of memory on {head} (MemoryError).",
+            *shown,
+        ]
     elif out.error is not None:
         lines = [
             f"✘ {ex.name} raised an exception on {head}:",
-            f"  {type(out.error).__name__}: {out.error}",
+            f"  {out.error.name}: {out.error.message}",
         ]
-        if out.where:
-            lines.append(f"  at {out.where}")
-        lines += [
-            f"  input:    {ex.show_input(failure.case)}",
-            f"  expected: {ex.show_answer(failure.expected)}",
-        ]
+        if out.error.where:
+            lines.append(f"  at {out.error.where}")
+        lines += shown + expected
     elif out.malformed:
         lines = [
             f"✘ {ex.name} gave an answer of the wrong form on {head}:",
             f"  {out.malformed}.",
-            f"  input:    {ex.show_input(failure.case)}",
-            f"  expected: {ex.show_answer(failure.expected)}",
+            *shown,
+            *expected,
         ]
     else:
-        lines = [
-            f"✘ {ex.name} does not match the reference on {head}:",
-            f"  input:    {ex.show_input(failure.case)}",
-            f"  expected: {ex.show_answer(failure.expected)}",
-            f"  got:      {ex.show_answer(out.value)}",
-            f"  (tolerance: {ex.tolerance})",
-        ]
-    advice = failure.hint.message if failure.hint else ex.advice
-    if advice and not out.timed_out:
+        lines = [f"✘ {ex.name} does not match the reference on {head}:", *shown, *expected]
+        if not hidden:
+            lines.append(f"  got:      {ex.show_answer(out.value)}")
+        lines.append(f"  (tolerance: {ex.tolerance})")
+    if advice:
         lines.append(f"  hint: {advice}")
-    lines.append(
-        f"  (to try this case yourself: `EXERCISES[{ex.id!r}].inputs({failure.number})` "
-        "gives its arguments)"
-    )
+    if not hidden:
+        lines.append(
+            f"  (to try this case yourself: `EXERCISES[{ex.id!r}].inputs({failure.number})` "
+            "gives its arguments)"
+        )
     return "\n".join(lines)
 
 
@@ -204,7 +230,7 @@ def _explains(hint: Hint, case: Case, expected: Any, outcome: Outcome) -> bool:
         return False
 
 
-def _diagnose(exercise: Exercise, failures: list[Failure]) -> Failure:
+def diagnose(exercise: Exercise, failures: list[Failure]) -> Failure:
     """The failure to show, with the hint that explains most failures (at least half).
 
     A hint that fits one failure by coincidence among many it does not fit is not shown;
@@ -222,32 +248,35 @@ def _diagnose(exercise: Exercise, failures: list[Failure]) -> Failure:
 
 
 def grade(exercise: Exercise, func: Callable[..., Any]) -> Report:
-    """Run every case and report one failure, with a hint when one explains the failures.
+    """Run every visible case in a child process; report one failure, with a hint.
 
-    A timeout or an exception ends the run: the remaining cases are not tried.
+    An exception, a timeout or an ended process ends the run: the remaining cases are
+    not tried. Wrong answers do not: the hint is chosen from all of them.
     """
     failures: list[Failure] = []
     cases = exercise.cases
-    for number, case in enumerate(cases, start=1):
-        expected = exercise.reference(*fresh(case.args))
-        outcome = attempt(exercise, func, case)
-        if outcome.answered and exercise.agree(expected, outcome.value):
-            continue
-        failures.append(Failure(number, case, expected, outcome, None))
-        if not outcome.answered and not outcome.malformed:
-            break
-    if not failures:
-        return Report(exercise, len(cases), None)
-    return Report(exercise, len(cases), _diagnose(exercise, failures))
+    sandbox = Sandbox(job_for(exercise, FunctionLoader(func)), limits_for(exercise))
+    runs = sandbox.outcomes()
+    try:
+        for index, outcome in runs:
+            number = index + 1
+            expected = exercise.expected(number)
+            outcome, agrees = settle(exercise, cases[index], expected, outcome)
+            if agrees:
+                continue
+            failures.append(Failure(number, cases[index], expected, outcome, None))
+            if not outcome.answered and not outcome.malformed:
+                break
+    finally:
+        runs.close()  # kills the child, if it is still running
+    if sandbox.load_failure is not None:  # the child did not even start its work
+        failures = [Failure(1, cases[0], exercise.expected(1), sandbox.load_failure, None)]
+    failure = diagnose(exercise, failures) if failures else None
+    return Report(exercise, len(cases), failure, sandbox.printed, sandbox.printed_bytes)
 
 
-def check(
-    exercise_id: str,
-    func: Callable[..., Any],
-    *,
-    verbose: bool = True,
-) -> bool:
-    """Check the learner's ``func`` for exercise ``exercise_id``; print a verdict.
+def check(exercise_id: str, func: Callable[..., Any]) -> Report:
+    """Check the learner's ``func`` for exercise ``exercise_id``.
 
     Parameters
     ----------
@@ -255,13 +284,13 @@ def check(
         A key of :data:`berkeley.grading.EXERCISES`, e.g. ``"pearson_r"``.
     func : callable
         The learner's function, with the exercise's signature.
-    verbose : bool
-        Print the verdict (and, on failure, one failing case and a hint).
 
     Returns
     -------
-    bool
-        True when every case agrees with the library's reference within the tolerance.
+    Report
+        Shown in a notebook as the verdict (and, on failure, one failing case and a
+        hint); ``bool(report)`` is True when every case agrees with the library's
+        reference within the tolerance.
     """
     from . import EXERCISES
 
@@ -269,7 +298,4 @@ def check(
         raise ValueError(f"exercise_id must be one of {sorted(EXERCISES)}, got {exercise_id!r}")
     if not callable(func):
         raise TypeError(f"func must be the function you wrote, got {func!r}")
-    report = grade(EXERCISES[exercise_id], func)
-    if verbose:
-        print(report.text(), file=sys.stdout, flush=True)
-    return report.passed
+    return grade(EXERCISES[exercise_id], func)

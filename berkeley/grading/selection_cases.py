@@ -30,14 +30,33 @@ def _cases() -> list[Case]:
         Case((np.array([0.0, 1, 2, 3]), np.array([3.0, 2, 1, 0])), "a perfect negative line"),
         _series_case(),
     ]
-    rng = np.random.default_rng(20010603)
-    for k in range(12):
+    return cases + _random_pairs(20010603, 12)
+
+
+def _random_pairs(seed: int, n_cases: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for k in range(n_cases):
         n = int(rng.integers(5, 80))
         x = rng.normal(rng.uniform(-5, 50), rng.uniform(0.5, 20), n)
         slope = rng.choice([-1.0, 1.0]) * rng.uniform(0.0, 3.0)
         y = slope * x + rng.normal(0, rng.uniform(1, 30), n) + rng.uniform(-100, 100)
         cases.append(Case((x, y) if k % 2 else (y, x), "random, correlated"))
     return cases
+
+
+def _hidden() -> list[Case]:
+    """Edge cases (2 points each), then another seed."""
+    rng = np.random.default_rng(20010613)
+    long_x = rng.normal(0, 1, 2000)
+    far = rng.normal(0, 1, 30)
+    edges = [
+        Case((np.array([1.0, 2.0]), np.array([3.0, 1.0])), "two points", 2),
+        Case((long_x, 0.3 * long_x + rng.normal(0, 1, 2000)), "2,000 points", 2),
+        Case((far + 1e6, 2 * far + rng.normal(0, 0.5, 30) - 1e6), "far from zero", 2),
+        Case((np.arange(10.0), np.arange(10.0) ** 2), "a curve, not a line", 2),
+    ]
+    return edges + _random_pairs(20010614, 8)
 
 
 def _cov(x: np.ndarray, y: np.ndarray, ddof: int) -> float:
@@ -112,6 +131,8 @@ PEARSON_R = Exercise(
     normalise=lambda raw, case: as_number(raw, "one number, r"),
     agree=lambda exp, got: close(exp, got, REL, ABS),
     hints=HINTS,
+    make_hidden=_hidden,
+    own=("berkeley.selection.pearson_r",),
     advice="eq. (1): the sum of (x - mean x)(y - mean y), divided by the square root of "
     "(sum of (x - mean x)**2) times (sum of (y - mean y)**2).",
 )

@@ -1,9 +1,10 @@
 """What an exercise is: its cases, its reference answer, how to compare, what to hint.
 
-An :class:`Exercise` is data, not code to read: the checks in :mod:`.runner` walk
-through its cases, call the learner's function and the library's reference on fresh
-copies of the same inputs, compare the two answers within the exercise's tolerance and,
-on a mismatch, ask each :class:`Hint` whether it recognises the mistake.
+An :class:`Exercise` is data, not code to read: the checks in :mod:`.runner` send its
+cases to the learner's function in a child process (:mod:`.sandbox`), which answers
+with plain data; the checking process computes the library's reference on the same
+inputs, compares the two answers within the exercise's tolerance and, on a mismatch,
+asks each :class:`Hint` whether it recognises the mistake.
 """
 
 from __future__ import annotations
@@ -16,8 +17,10 @@ from typing import Any
 
 import numpy as np
 
-# How long one call of the learner's function may take, in seconds.
+# How long one call of the learner's function may take, and all the calls of one check,
+# in seconds.
 DEFAULT_TIME_LIMIT = 2.0
+DEFAULT_BUDGET = 20.0
 
 
 class MalformedError(Exception):
@@ -26,31 +29,86 @@ class MalformedError(Exception):
 
 @dataclass(frozen=True)
 class Case:
-    """One input of an exercise: the positional arguments of the learner's function."""
+    """One input of an exercise: the positional arguments of the learner's function.
+
+    ``points`` is what the case is worth when a class is graded (``berkeley grade``).
+    """
 
     args: tuple[Any, ...]
     label: str = ""  # what this case is about, e.g. "an empty class"
+    points: float = 1.0
+
+
+@dataclass(frozen=True)
+class Raised:
+    """An exception the learner's code raised, as plain text (the object stays in the child).
+
+    ``kinds`` names the built-in exception classes it derives from, so that a hint can
+    ask ``raised.is_a(ZeroDivisionError)`` of a learner's own subclass too.
+    """
+
+    name: str  # its class's name, e.g. "ZeroDivisionError"
+    kinds: tuple[str, ...]
+    message: str
+    where: str = ""  # the line of the learner's code that raised
+
+    def is_a(self, *classes: type[BaseException]) -> bool:
+        """Whether it is an instance of one of the built-in exception ``classes``."""
+        return any(cls.__name__ in self.kinds for cls in classes)
+
+    def __str__(self) -> str:
+        return self.message
+
+
+@dataclass(frozen=True)
+class Opaque:
+    """An answer that is not plain data (no number, sequence or array): its type and repr."""
+
+    type_name: str
+    text: str
+
+    def __repr__(self) -> str:
+        return self.text or f"<a {self.type_name} object>"
 
 
 @dataclass(frozen=True)
 class Outcome:
     """What the learner's function did on one case.
 
-    Exactly one of ``value`` (the normalised answer), ``error`` (an exception it
-    raised), ``malformed`` (why its answer has the wrong form) or ``timed_out`` holds.
+    Exactly one holds: ``value`` (the normalised answer; ``plain`` is what the child sent
+    before normalising), ``error`` (an exception it raised), ``malformed`` (why its answer
+    has the wrong form or could not be read), ``timed_out`` (the call, or with
+    ``over_budget`` the whole check, ran past its limit), ``ended`` (how the process
+    running it ended) or ``skipped`` (why the case was not tried). ``stuck`` marks an
+    error or a malformed answer after which the process could not go on (it was still
+    turning the exception or the answer into text when its time ran out).
     """
 
     value: Any = None
-    raw: Any = None
-    error: BaseException | None = None
-    where: str = ""  # the line of the learner's code that raised; on timeout, if still running
+    plain: Any = None
+    error: Raised | None = None
     malformed: str = ""
     timed_out: bool = False
+    over_budget: bool = False
+    ended: str = ""
+    skipped: str = ""
+    stuck: bool = False
 
     @property
     def answered(self) -> bool:
         """Whether the function returned an answer of the right form."""
-        return self.error is None and not self.malformed and not self.timed_out
+        return (
+            self.error is None
+            and not self.malformed
+            and not self.timed_out
+            and not self.ended
+            and not self.skipped
+        )
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the run could not go on in the same process (a timeout, an ending, stuck)."""
+        return self.timed_out or bool(self.ended) or self.stuck
 
 
 @dataclass(frozen=True)
@@ -81,8 +139,6 @@ def show(value: Any) -> str:
             max_line_width=10**6,
         )
         text = f"array({text})".replace("\n", "")  # rows of a table on one line
-    elif isinstance(value, float):
-        text = repr(value)
     else:
         text = repr(value)
     return text if len(text) <= 700 else text[:700] + " ..."
@@ -105,7 +161,8 @@ class Exercise:
     tolerance : str
         How close an answer must be, stated once, in words.
     make_cases : callable
-        ``() -> list[Case]``: the fixed cases, then the seeded random ones.
+        ``() -> list[Case]``: the fixed cases, then the seeded random ones (the visible
+        cases: a learner's check runs these).
     reference : callable
         ``(*args) -> expected``: the library's answer, normalised.
     normalise : callable
@@ -124,6 +181,15 @@ class Exercise:
         ``answer -> str``: an expected or given answer as text.
     time_limit : float
         Seconds one call may take.
+    budget : float
+        Seconds all the calls of one check may take together.
+    make_hidden : callable or None
+        ``() -> list[Case]``: more cases for grading a class (other seeds, edge cases);
+        never shown in a notebook.
+    own : tuple of str
+        Dotted names of the library's answer to this exercise (e.g.
+        ``"berkeley.selection.pearson_r"``): switched off while the learner's function
+        runs. The functions of earlier exercises are not listed, and stay available.
     """
 
     id: str
@@ -142,6 +208,9 @@ class Exercise:
     describe: Callable[[Case], str] | None = None
     show_answer: Callable[[Any], str] = show
     time_limit: float = DEFAULT_TIME_LIMIT
+    budget: float = DEFAULT_BUDGET
+    make_hidden: Callable[[], list[Case]] | None = None
+    own: tuple[str, ...] = ()
     optional: bool = False
     _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
@@ -156,6 +225,21 @@ class Exercise:
         if "cases" not in self._cache:
             self._cache["cases"] = list(self.make_cases())
         return self._cache["cases"]
+
+    @property
+    def hidden_cases(self) -> list[Case]:
+        """The hidden cases (none when the exercise has no ``make_hidden``)."""
+        if "hidden" not in self._cache:
+            self._cache["hidden"] = list(self.make_hidden()) if self.make_hidden else []
+        return self._cache["hidden"]
+
+    def expected(self, number: int, *, hidden: bool = False) -> Any:
+        """The reference's answer to case ``number`` (1-based), computed once per process."""
+        key = (id(self._cache), hidden, number)
+        if key not in _EXPECTED:
+            case = (self.hidden_cases if hidden else self.cases)[number - 1]
+            _EXPECTED[key] = (self._cache, self.reference(*fresh(case.args)))
+        return _EXPECTED[key][1]
 
     def inputs(self, number: int) -> dict[str, Any]:
         """Fresh copies of case ``number``'s arguments (1-based, as feedback counts them)."""
@@ -172,6 +256,18 @@ class Exercise:
         return f"{self.name}({shown})"
 
 
+# The reference's answers, by (id of the exercise's case cache, hidden, case number): they
+# follow the cases, as ``dataclasses.replace`` does (it shares the cache unless given a
+# new one). The cache is kept with each answer so that its id is never reused. A child
+# process forgets them all (:func:`forget_expected`) before it runs any learner code.
+_EXPECTED: dict[tuple[int, bool, int], tuple[dict[str, Any], Any]] = {}
+
+
+def forget_expected() -> None:
+    """Drop every cached reference answer (the first thing a child process does)."""
+    _EXPECTED.clear()
+
+
 # --- helpers shared by the exercise modules -------------------------------------------
 
 
@@ -184,6 +280,8 @@ def as_number(raw: Any, what: str = "a number") -> float:
     """``raw`` as a float (Python or NumPy scalars, 0-d arrays); else :class:`MalformedError`."""
     if isinstance(raw, (bool, np.bool_)):
         raise MalformedError(f"returned {raw!r}, a bool; expected {what}")
+    if isinstance(raw, Opaque):
+        raise MalformedError(f"returned {raw!r} (a {raw.type_name}); expected {what}")
     try:
         array = np.asarray(raw, dtype=float)
     except (TypeError, ValueError):
@@ -199,7 +297,7 @@ def as_vector(
     raw: Any, length: int | None = None, what: str = "a sequence of numbers"
 ) -> np.ndarray:
     """``raw`` (list, tuple or array) as a 1-D float array; else :class:`MalformedError`."""
-    if raw is None or isinstance(raw, (str, bytes, dict, set)):
+    if raw is None or isinstance(raw, (str, bytes, dict, set, Opaque)):
         raise MalformedError(f"returned {show(raw)}; expected {what}")
     try:
         array = np.asarray(raw, dtype=float)

@@ -30,11 +30,27 @@ def _stimulus_cases() -> list[Case]:
         Case((3, 1.0), "no discount"),
         Case((12, 0.9), "a longer series"),
     ]
-    rng = np.random.default_rng(20010601)
-    for _ in range(10):
+    return cases + _random_series(20010601, 10)
+
+
+def _random_series(seed: int, n: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for _ in range(n):
         length = int(rng.integers(2, 40))
         cases.append(Case((length, round(float(rng.uniform(0.5, 0.99)), 3)), "a random series"))
     return cases
+
+
+def _stimulus_hidden() -> list[Case]:
+    """Edge cases (2 points each) and another seed's series."""
+    edges = [
+        Case((2, 0.5), "two steps", 2),
+        Case((1, 0.3), "one step, another gamma", 2),
+        Case((60,), "a long series, the default gamma", 2),
+        Case((7, 0.0), "gamma = 0: only the touch counts", 2),
+    ]
+    return edges + _random_series(20010611, 8)
 
 
 def _stimulus_call(func: Any, args: tuple[Any, ...]) -> Any:
@@ -58,7 +74,10 @@ STIMULUS_HINTS = (
         "default gamma",
         "give gamma its default: `def discounted_stimulus(length, gamma=0.9)`.",
         lambda case, exp, got: (
-            len(case.args) == 1 and isinstance(got.error, TypeError) and "gamma" in str(got.error)
+            len(case.args) == 1
+            and got.error is not None
+            and got.error.is_a(TypeError)
+            and "gamma" in got.error.message
         ),
     ),
     Hint(
@@ -93,6 +112,8 @@ DISCOUNTED_STIMULUS = Exercise(
     normalise=_stimulus_normalise,
     agree=lambda exp, got: all_close(exp, got, REL, ABS),
     hints=STIMULUS_HINTS,
+    make_hidden=_stimulus_hidden,
+    own=("berkeley.stimulus.discounted_stimulus",),
     advice="step i of `length` steps is t = length - 1 - i steps before the touch; "
     "its stimulus is gamma**t.",
 )
@@ -122,12 +143,29 @@ def _class_cases() -> list[Case]:
     fixed = [0.0, 0.05, 0.5, 0.55, 0.95, 0.9, 1.0, 0.999, 0.25, 0.45, 0.65, 0.15]
     cases = [Case((s,), "the touching step" if s == 1.0 else "") for s in fixed]
     cases += [Case((0.9**t,), f"0.9**{t}") for t in (1, 2, 3, 5, 8, 13, 21, 34)]
-    rng = np.random.default_rng(20010602)
-    while len(cases) < 40:
+    cases += _random_stimuli(20010602, 40 - len(cases))
+    return [c for c in cases if _unambiguous(c.args[0])]
+
+
+def _random_stimuli(seed: int, n: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases: list[Case] = []
+    while len(cases) < n:
         s = float(rng.uniform(0.0, 1.0))
         if _unambiguous(s):
             cases.append(Case((s,), "a random stimulus"))
-    return [c for c in cases if _unambiguous(c.args[0])]
+    return cases
+
+
+def _class_hidden() -> list[Case]:
+    """Class boundaries, tiny and near-1 stimuli (2 points each), then another seed."""
+    edges = [0.1, 0.2, 0.3, 0.7, 0.8, 1e-12, 0.9999999999, 0.0999999]
+    cases = [
+        Case((s,), "a class boundary" if s in (0.1, 0.2, 0.3, 0.7, 0.8) else "", 2) for s in edges
+    ]
+    cases += [Case((0.9**t,), f"0.9**{t}", 2) for t in (4, 6, 9, 12, 30)]
+    cases = [c for c in cases if _unambiguous(c.args[0])]
+    return cases + _random_stimuli(20010612, 12)
 
 
 def _class_normalise(raw: Any, case: Case) -> int:
@@ -178,5 +216,11 @@ STIMULUS_CLASS = Exercise(
     normalise=_class_normalise,
     agree=lambda exp, got: exp == got,
     hints=CLASS_HINTS,
+    make_hidden=_class_hidden,
+    own=(
+        "berkeley.stimulus.stimulus_class",
+        "berkeley.stimulus.stimulus_classes",
+        "berkeley.grading.stimulus_cases._exact_class",
+    ),
     advice="class k holds the stimuli in [(k-1)/10, k/10); class 10 also holds 1.0.",
 )

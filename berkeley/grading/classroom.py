@@ -1,0 +1,606 @@
+"""Grade a whole class: each student's exercise notebooks, visible and hidden cases.
+
+``berkeley grade SUBMISSION...`` takes one folder per student, named after the student,
+holding any of the exercise notebooks under their names in ``exercises/`` (e.g.
+``03_pearson_r.ipynb``). For each student and exercise:
+
+1. the notebook's code cells run in a fresh child process with the limits of
+   :mod:`.sandbox` (its check cells, ``check(...)``, are left out; so are IPython's
+   ``%`` and ``!`` lines), with the library's own answer to that exercise switched off;
+2. the exercise's function is found by name and called on the visible cases (those a
+   student's check runs) and the hidden ones (other seeds and edge cases, defined in
+   the package, never written into a notebook), in the same child, which is started
+   again (running the notebook again) after a call that timed out or ended it;
+3. each case that agrees with the reference earns its points.
+
+The result is one :class:`Grade` per student and exercise, with a status (one of
+:data:`STATUSES`), written as a CSV (:func:`write_csv`), a feedback page per student
+(:func:`write_feedback`) and, for Gradescope, its ``results.json``
+(:func:`write_gradescope`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import csv
+import dataclasses
+import html
+import json
+import linecache
+import multiprocessing
+import os
+import re
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from .runner import (
+    REFERENCE_ERROR,
+    Failure,
+    diagnose,
+    failure_text,
+    job_for,
+    limits_for,
+    printed_text,
+    settle,
+    verdict_html,
+)
+from .sandbox import START_METHOD, Sandbox, describe_exit, safe_text, type_name
+from .spec import Case, Exercise, Outcome
+
+STATUSES = ("passed", "failed", "error", "timeout", "missing")
+NOTEBOOK_TIMEOUT = 60.0  # seconds a notebook's own code may run
+CSV_COLUMNS = ("student", "exercise", "score", "max_score", "status", "message")
+_MAGIC = re.compile(r"^\s*[%!]")
+
+
+def _exercises() -> dict[str, Exercise]:
+    from . import EXERCISES
+
+    return EXERCISES
+
+
+def notebook_name(exercise_id: str) -> str:
+    """The file name of an exercise's notebook, as in ``exercises/``: ``NN_<id>.ipynb``."""
+    ids = list(_exercises())
+    if exercise_id not in ids:
+        raise ValueError(f"exercise_id must be one of {ids}, got {exercise_id!r}")
+    return f"{ids.index(exercise_id) + 1:02d}_{exercise_id}.ipynb"
+
+
+def is_check_cell(source: str) -> bool:
+    """Whether a code cell is an exercise's check, ``check("id", func)``."""
+    return source.lstrip().startswith("check(")
+
+
+def code_cells(notebook: dict[str, Any]) -> list[tuple[int, str]]:
+    """(number, source) of each code cell to run: check cells left out, magics commented.
+
+    ``number`` counts all of the notebook's cells from 1, as JupyterLab shows them.
+    """
+    cells = []
+    for number, cell in enumerate(notebook.get("cells", []), start=1):
+        if cell.get("cell_type") != "code":
+            continue
+        source = cell.get("source", "")
+        source = "".join(source) if isinstance(source, list) else str(source)
+        if is_check_cell(source):
+            continue
+        lines = ["# " + line if _MAGIC.match(line) else line for line in source.split("\n")]
+        cells.append((number, "\n".join(lines)))
+    return cells
+
+
+class NotebookLoader:
+    """The child's loader: run a notebook's code cells, return its function ``name``.
+
+    A cell that raises is noted and the next cell runs, as when a student runs every
+    cell of a notebook in turn.
+    """
+
+    def __init__(self, path: str, name: str) -> None:
+        self.path, self.name = path, name
+
+    def __call__(self) -> tuple[Callable[..., Any] | None, list[str]]:
+        path = Path(self.path)
+        notebook = json.loads(path.read_text(encoding="utf-8"))
+        os.chdir(path.parent)
+        namespace: dict[str, Any] = {"__name__": "__main__"}
+        notes = []
+        for number, source in code_cells(notebook):
+            filename = f"<{path.name}, cell {number}>"
+            linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
+            try:
+                exec(compile(source, filename, "exec"), namespace)
+            except BaseException as exc:  # the student's code may raise anything at all
+                notes.append(_cell_note(number, exc))
+        func = namespace.get(self.name)
+        return (func if callable(func) else None), notes
+
+
+def _cell_note(number: int, exc: BaseException) -> str:
+    name = type_name(exc)
+    if name == REFERENCE_ERROR:
+        return (
+            f"cell {number} calls the library's own answer, switched off while grading "
+            "(harmless in a demonstration cell)"
+        )
+    return f"cell {number} raised {name}: {safe_text(exc)}"
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """One case of a graded exercise: which, whether it passed, what the function did."""
+
+    number: int  # 1-based, among the visible or among the hidden cases
+    hidden: bool
+    case: Case
+    expected: Any
+    outcome: Outcome
+    passed: bool
+
+    @property
+    def points(self) -> float:
+        return self.case.points if self.passed else 0.0
+
+
+@dataclass(frozen=True)
+class Grade:
+    """One student's result on one exercise: a row of the CSV, and its feedback."""
+
+    student: str
+    exercise: str
+    score: float
+    max_score: float
+    status: str  # one of STATUSES
+    message: str  # one line
+    feedback: str = ""  # the longer text of the feedback page
+    visible: tuple[float, float] = (0.0, 0.0)  # (score, max) on the visible cases
+    hidden: tuple[float, float] = (0.0, 0.0)
+
+    def row(self) -> dict[str, Any]:
+        """The CSV row."""
+        return {
+            "student": self.student,
+            "exercise": self.exercise,
+            "score": _number(self.score),
+            "max_score": _number(self.max_score),
+            "status": self.status,
+            "message": self.message,
+        }
+
+
+def _number(x: float) -> int | float:
+    return int(x) if float(x).is_integer() else round(x, 3)
+
+
+def _max_score(exercise: Exercise) -> float:
+    return float(sum(c.points for c in exercise.cases + exercise.hidden_cases))
+
+
+def grade_notebook(
+    folder: Path | str,
+    exercise_id: str,
+    *,
+    notebook_timeout: float = NOTEBOOK_TIMEOUT,
+    call_timeout: float | None = None,
+) -> Grade:
+    """Grade one student's notebook for one exercise (see the module's docstring).
+
+    Parameters
+    ----------
+    folder : path
+        The student's folder; its name is the student's.
+    exercise_id : str
+        A key of :data:`berkeley.grading.EXERCISES`.
+    notebook_timeout : float
+        Seconds the notebook's own code may run.
+    call_timeout : float or None
+        Seconds one call of the function may take (None: the exercise's own limit).
+    """
+    exercise = _exercises()[exercise_id]
+    folder = Path(folder)
+    student, most = folder.name, _max_score(exercise)
+    path = folder / notebook_name(exercise_id)
+    if not path.is_file():
+        message = f"no {path.name} in the folder"
+        return Grade(student, exercise_id, 0.0, most, "missing", message, "✘ " + message)
+    if call_timeout is not None:
+        exercise = _with_time_limit(exercise, call_timeout)
+    cases = exercise.cases + exercise.hidden_cases
+    limits = limits_for(exercise, load=notebook_timeout)
+    sandbox = Sandbox(job_for(exercise, NotebookLoader(str(path), exercise.name), cases), limits)
+    results = []
+    n_visible = len(exercise.cases)
+    for index, outcome in sandbox.outcomes(keep_going=True):
+        hidden = index >= n_visible
+        number = index - n_visible + 1 if hidden else index + 1
+        expected = exercise.expected(number, hidden=hidden)
+        outcome, passed = settle(exercise, cases[index], expected, outcome)
+        results.append(CaseResult(number, hidden, cases[index], expected, outcome, passed))
+    return _grade(student, exercise, most, sandbox, results, notebook_timeout)
+
+
+def _with_time_limit(exercise: Exercise, seconds: float) -> Exercise:
+    return dataclasses.replace(exercise, time_limit=seconds)  # the same cases and answers
+
+
+def _grade(
+    student: str,
+    exercise: Exercise,
+    most: float,
+    sandbox: Sandbox,
+    results: list[CaseResult],
+    notebook_timeout: float,
+) -> Grade:
+    notes = "".join(f"\n  note: {note}" for note in sandbox.notes)
+    printed = printed_text(sandbox.printed, sandbox.printed_bytes)
+    failure = sandbox.load_failure
+    if failure is not None:
+        status = "timeout" if failure.timed_out else "error"
+        message = _load_message(failure, notebook_timeout)
+        return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + printed)
+    if not sandbox.found:  # an error, if a cell raised one; else simply missing
+        message = f"the notebook defines no function {exercise.name}"
+        raised = [note for note in sandbox.notes if note.split(" ", 3)[2] == "raised"]
+        status = "error" if raised else "missing"
+        if raised:
+            message += f" ({raised[0]})"
+        return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + notes)
+    visible = [r for r in results if not r.hidden]
+    hidden = [r for r in results if r.hidden]
+    score = sum(r.points for r in results)
+    status = _status(results)
+    message = _summary(exercise, results, score, most)
+    feedback = _feedback(exercise, visible, hidden) + notes + printed
+    return Grade(
+        student,
+        exercise.id,
+        score,
+        most,
+        status,
+        message,
+        feedback,
+        (sum(r.points for r in visible), sum(r.case.points for r in visible)),
+        (sum(r.points for r in hidden), sum(r.case.points for r in hidden)),
+    )
+
+
+def _load_message(failure: Outcome, notebook_timeout: float) -> str:
+    if failure.timed_out:
+        return f"the notebook's own code ran past {notebook_timeout:g} s"
+    if failure.error is not None:
+        return f"the notebook could not be read ({failure.error.name}: {failure.error.message})"
+    return f"the notebook's own code {failure.ended or describe_exit(None)}"
+
+
+def _status(results: list[CaseResult]) -> str:
+    failed = [r.outcome for r in results if not r.passed]
+    if not failed:
+        return "passed"
+    if any(o.timed_out or o.over_budget for o in failed):
+        return "timeout"
+    if any(o.error is not None or o.ended for o in failed):
+        return "error"
+    return "failed"
+
+
+def _what_happened(exercise: Exercise, outcome: Outcome) -> str:
+    """One short phrase for what the function did on a failing case."""
+    if outcome.skipped:
+        return f"not tried ({outcome.skipped})"
+    if outcome.over_budget:
+        return f"ran past the check's budget of {exercise.budget:g} s"
+    if outcome.timed_out:
+        return f"did not return within {exercise.time_limit:g} s"
+    if outcome.ended:
+        return outcome.ended
+    error = outcome.error
+    if error is not None and error.is_a(NotImplementedError):
+        return "not written yet (raises NotImplementedError)"
+    if error is not None and error.name == REFERENCE_ERROR:
+        return "calls the library's own answer"
+    if error is not None:
+        return f"raised {error.name}: {error.message[:120]}"
+    if outcome.malformed:
+        return f"an answer of the wrong form: {outcome.malformed[:120]}"
+    return "does not match the reference"
+
+
+def _summary(exercise: Exercise, results: list[CaseResult], score: float, most: float) -> str:
+    passed = sum(r.passed for r in results)
+    head = f"{passed} of {len(results)} cases pass ({_number(score)} of {_number(most)} points)"
+    failing = [r for r in results if not r.passed]
+    if not failing:
+        return head
+    first = failing[0]
+    which = f"{'hidden' if first.hidden else 'visible'} case {first.number}"
+    if first.case.label:
+        which += f" ({first.case.label})"
+    return f"{head}; first failure, {which}: {_what_happened(exercise, first.outcome)}"
+
+
+def _feedback(exercise: Exercise, visible: list[CaseResult], hidden: list[CaseResult]) -> str:
+    """The verdict on the visible cases (as a check shows it), then the hidden cases."""
+    failing = [r for r in visible if not r.passed]
+    if failing:
+        failures = [Failure(r.number, r.case, r.expected, r.outcome, None) for r in failing]
+        shown = diagnose(exercise, failures)
+        text = failure_text(exercise, shown, len(visible))
+        text += f"\n  ({len(visible) - len(failing)} of {len(visible)} visible cases pass.)"
+    else:
+        text = f"✔ {exercise.name}: all {len(visible)} visible cases pass ({exercise.tolerance})."
+    if hidden:
+        missed = [r for r in hidden if not r.passed]
+        text += f"\nHidden cases: {len(hidden) - len(missed)} of {len(hidden)} pass."
+        for r in missed[:8]:
+            label = f" ({r.case.label})" if r.case.label else ""
+            text += (
+                f"\n  - hidden case {r.number}{label}, {_number(r.case.points)} points: "
+                f"{_what_happened(exercise, r.outcome)}"
+            )
+        if len(missed) > 8:
+            text += f"\n  - and {len(missed) - 8} more"
+    return text
+
+
+# --------------------------------------------------------------------------------------
+# a whole class
+# --------------------------------------------------------------------------------------
+
+
+def _warm_up() -> None:
+    """Import what the notebooks import, and compute every reference answer, once.
+
+    Done in the grading process before its workers and children are forked, so none of
+    them repeats it (the children forget the answers before running student code).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import cv2  # noqa: F401
+    import matplotlib.pyplot  # noqa: F401
+
+    import berkeley.chimerge  # noqa: F401
+    import berkeley.config  # noqa: F401
+    import berkeley.paper  # noqa: F401
+    import berkeley.qlearning  # noqa: F401
+
+    for exercise in _exercises().values():
+        for hidden, cases in ((False, exercise.cases), (True, exercise.hidden_cases)):
+            for number in range(1, len(cases) + 1):
+                exercise.expected(number, hidden=hidden)
+
+
+def _grade_task(task: tuple[str, str, float, float | None]) -> Grade:
+    folder, exercise_id, notebook_timeout, call_timeout = task
+    try:
+        return grade_notebook(
+            folder, exercise_id, notebook_timeout=notebook_timeout, call_timeout=call_timeout
+        )
+    except Exception as exc:  # a fault of the grader itself: this row says so, the rest go on
+        most = _max_score(_exercises()[exercise_id])
+        message = f"the grader failed on this notebook: {type(exc).__name__}: {exc}"
+        return Grade(Path(folder).name, exercise_id, 0.0, most, "error", message, message)
+
+
+def grade_class(
+    submissions: Sequence[Path | str],
+    *,
+    exercises: Sequence[str] | None = None,
+    jobs: int = 1,
+    notebook_timeout: float = NOTEBOOK_TIMEOUT,
+    call_timeout: float | None = None,
+    progress: Callable[[Grade], None] | None = None,
+) -> list[Grade]:
+    """Grade every student folder on every exercise; one :class:`Grade` per pair.
+
+    Parameters
+    ----------
+    submissions : sequence of path
+        One folder per student, named after the student.
+    exercises : sequence of str or None
+        The exercise ids to grade (None: all of them).
+    jobs : int
+        Worker processes grading notebooks side by side.
+    notebook_timeout, call_timeout : float
+        See :func:`grade_notebook`.
+    progress : callable or None
+        Called with each grade as it is ready (in no particular order).
+
+    Returns
+    -------
+    list of Grade
+        In the order of ``submissions``, then of the exercises.
+    """
+    folders = [Path(s) for s in submissions]
+    _check_folders(folders)
+    ids = list(_exercises()) if exercises is None else list(exercises)
+    for exercise_id in ids:
+        notebook_name(exercise_id)  # validates
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise ValueError(f"jobs must be an int >= 1, got {jobs!r}")
+    if not notebook_timeout > 0:
+        raise ValueError(f"notebook_timeout must be > 0 seconds, got {notebook_timeout!r}")
+    _warm_up()
+    tasks = [(str(f), e, float(notebook_timeout), call_timeout) for f in folders for e in ids]
+    grades = list(_run_tasks(tasks, jobs, progress))
+    order = {(Path(t[0]).name, t[1]): i for i, t in enumerate(tasks)}
+    return sorted(grades, key=lambda g: order[(g.student, g.exercise)])
+
+
+def _check_folders(folders: list[Path]) -> None:
+    if not folders:
+        raise ValueError("submissions must name at least one student folder")
+    seen: set[str] = set()
+    for folder in folders:
+        if not folder.is_dir():
+            raise ValueError(f"submission {str(folder)!r} is not a folder")
+        if folder.name in seen:
+            raise ValueError(f"two submissions are named {folder.name!r}: rename one folder")
+        seen.add(folder.name)
+
+
+def _run_tasks(
+    tasks: list[tuple[str, str, float, float | None]],
+    jobs: int,
+    progress: Callable[[Grade], None] | None,
+) -> Iterable[Grade]:
+    def done(grade: Grade) -> Grade:
+        if progress is not None:
+            progress(grade)
+        return grade
+
+    if jobs == 1:
+        for task in tasks:
+            yield done(_grade_task(task))
+        return
+    context = multiprocessing.get_context(START_METHOD)
+    with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=context) as pool:
+        futures = [pool.submit(_grade_task, task) for task in tasks]
+        for future in concurrent.futures.as_completed(futures):
+            yield done(future.result())
+
+
+# --------------------------------------------------------------------------------------
+# outputs
+# --------------------------------------------------------------------------------------
+
+
+def write_csv(grades: Iterable[Grade], path: Path | str) -> Path:
+    """The grades as a CSV: ``student, exercise, score, max_score, status, message``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="", encoding="utf-8") as file:
+        writer = csv.DictWriter(file, fieldnames=CSV_COLUMNS)
+        writer.writeheader()
+        for grade in grades:
+            writer.writerow(grade.row())
+    return path
+
+
+def by_student(grades: Iterable[Grade]) -> dict[str, list[Grade]]:
+    """The grades grouped by student, in their order."""
+    groups: dict[str, list[Grade]] = {}
+    for grade in grades:
+        groups.setdefault(grade.student, []).append(grade)
+    return groups
+
+
+_PAGE_STYLE = """
+body { font-family: system-ui, sans-serif; max-width: 60em; margin: 2em auto; color: #1b1b1b; }
+table { border-collapse: collapse; margin: 1em 0; }
+th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }
+td.score { text-align: right; white-space: nowrap; }
+.passed { color: #2e7d32; } .failed, .error, .timeout, .missing { color: #c62828; }
+h2 { margin-top: 1.6em; font-size: 1.15em; }
+"""
+
+
+def feedback_page(student: str, grades: Sequence[Grade]) -> str:
+    """One student's feedback page, in HTML: a table of scores, then each verdict."""
+    ex = _exercises()
+    total, most = sum(g.score for g in grades), sum(g.max_score for g in grades)
+    rows = "".join(
+        f'<tr><td><a href="#{g.exercise}">{html.escape(ex[g.exercise].title)}</a></td>'
+        f'<td class="score">{_number(g.score)} / {_number(g.max_score)}</td>'
+        f'<td class="{g.status}">{g.status}</td><td>{html.escape(g.message)}</td></tr>'
+        for g in grades
+    )
+    sections = "".join(
+        f'<h2 id="{g.exercise}">{html.escape(ex[g.exercise].title)}: '
+        f"{_number(g.score)} of {_number(g.max_score)} points</h2>"
+        + verdict_html(g.feedback or g.message, g.status == "passed")
+        for g in grades
+    )
+    name = html.escape(student)
+    return (
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
+        f"<title>Feedback for {name}</title><style>{_PAGE_STYLE}</style></head><body>"
+        f"<h1>Feedback for {name}</h1>"
+        f"<p>{_number(total)} of {_number(most)} points over {len(grades)} exercises. Each "
+        "exercise runs your function on the cases your notebook's check runs (visible) "
+        "and on more that it does not show (hidden: other random inputs and edge cases).</p>"
+        "<table><tr><th>exercise</th><th>score</th><th>status</th><th>summary</th></tr>"
+        f"{rows}</table>{sections}</body></html>\n"
+    )
+
+
+def write_feedback(grades: Iterable[Grade], folder: Path | str) -> list[Path]:
+    """One HTML feedback page per student, ``<folder>/<student>.html``."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for student, own in by_student(grades).items():
+        path = folder / f"{student}.html"
+        path.write_text(feedback_page(student, own), encoding="utf-8")
+        written.append(path)
+    return written
+
+
+def gradescope_results(grades: Sequence[Grade], execution_time: float | None = None) -> dict:
+    """Gradescope's ``results.json`` for one student's grades.
+
+    Two tests per exercise: its visible cases (shown to the student at once) and its
+    hidden ones (``after_published``: shown once the instructor publishes the grades).
+    A missing or broken notebook is one test worth the exercise's points.
+    """
+    ex = _exercises()
+    tests = []
+    for grade in grades:
+        title = ex[grade.exercise].title
+        if grade.visible[1] == 0:  # nothing ran: the notebook is missing or broken
+            tests.append(_test(title, grade.score, grade.max_score, grade.message, "visible"))
+            continue
+        tests.append(_test(f"{title}: visible cases", *grade.visible, grade.feedback, "visible"))
+        hidden_output = f"{_number(grade.hidden[0])} of {_number(grade.hidden[1])} points"
+        tests.append(
+            _test(f"{title}: hidden cases", *grade.hidden, hidden_output, "after_published")
+        )
+    total, most = sum(g.score for g in grades), sum(g.max_score for g in grades)
+    results: dict[str, Any] = {
+        "output": f"{_number(total)} of {_number(most)} points (berkeley grade).",
+        "visibility": "visible",
+        "stdout_visibility": "hidden",
+        "tests": tests,
+    }
+    if execution_time is not None:
+        results["execution_time"] = round(execution_time)
+    return results
+
+
+def _test(name: str, score: float, most: float, output: str, visibility: str) -> dict[str, Any]:
+    return {
+        "name": name,
+        "score": _number(score),
+        "max_score": _number(most),
+        "status": "passed" if score == most else "failed",
+        "output": output,
+        "visibility": visibility,
+    }
+
+
+def write_gradescope(
+    grades: Sequence[Grade], path: Path | str, execution_time: float | None = None
+) -> Path:
+    """Write :func:`gradescope_results` of one student's grades to ``path``."""
+    students = {g.student for g in grades}
+    if len(students) != 1:
+        raise ValueError(
+            f"gradescope results are for one student at a time, got {len(students)}: "
+            "give one SUBMISSION (Gradescope grades each submission on its own)"
+        )
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(gradescope_results(grades, execution_time), indent=2) + "\n")
+    return path
+
+
+def summary_line(grades: Sequence[Grade], seconds: float) -> str:
+    """A line for the terminal: how many students, exercises and statuses, and the time."""
+    counts = {s: sum(g.status == s for g in grades) for s in STATUSES}
+    shown = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
+    students = len(by_student(grades))
+    per_student = len(grades) // max(students, 1)
+    return f"graded {students} students x {per_student} exercises in {seconds:.1f} s: {shown}"
