@@ -2,10 +2,13 @@
 
     berkeley reproduce [--actions N] [--seed S] [--out DIR] [--jobs J] [--no-cache]
     berkeley exercises [--solutions DIR]
+    berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
+                   [--gradescope results.json] [--jobs N] [--timeout S]
 
 ``reproduce`` runs the paper end to end (see :mod:`berkeley.reproduce`); ``exercises``
 regenerates the student notebooks (and the solutions, for instructors) from their
-sources (see :mod:`berkeley.grading.generate`).
+sources (see :mod:`berkeley.grading.generate`); ``grade`` grades a class's notebooks
+(see :mod:`berkeley.grading.classroom`).
 """
 
 from __future__ import annotations
@@ -61,7 +64,58 @@ def _parser() -> argparse.ArgumentParser:
 
     ex = commands.add_parser("exercises", help="regenerate student (and solution) notebooks")
     ex.add_argument("--solutions", type=Path, default=None, help="also write solutions here")
+
+    gr = commands.add_parser("grade", help="grade a class: one folder of notebooks per student")
+    gr.add_argument("submissions", nargs="+", type=Path, metavar="SUBMISSION",
+                    help="a student's folder, named after the student")  # fmt: skip
+    gr.add_argument("--out", type=Path, default=Path("grades.csv"), help="the CSV (grades.csv)")
+    gr.add_argument("--feedback", type=Path, default=Path("feedback"),
+                    help="a feedback page per student goes here (feedback/)")  # fmt: skip
+    gr.add_argument("--gradescope", type=Path, default=None, metavar="RESULTS_JSON",
+                    help="also write Gradescope's results.json (one SUBMISSION)")  # fmt: skip
+    gr.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
+    gr.add_argument("--timeout", type=_positive_float, default=60.0,
+                    help="seconds a notebook's own code may run (60)")  # fmt: skip
     return parser
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text}")
+    return value
+
+
+def _grade(args: argparse.Namespace) -> int:
+    """``berkeley grade``: grade, then write the CSV, the feedback pages, Gradescope's file."""
+    import os
+    import sys
+    import time
+
+    from berkeley.grading import classroom
+
+    if args.gradescope is not None and len(args.submissions) != 1:
+        print("berkeley grade: --gradescope takes one SUBMISSION", file=sys.stderr)
+        return 2
+    start = time.perf_counter()
+    try:
+        grades = classroom.grade_class(
+            args.submissions,
+            jobs=args.jobs or os.cpu_count() or 1,
+            notebook_timeout=args.timeout,
+            progress=lambda g: print(f"{g.student}: {g.exercise} {g.status}", file=sys.stderr),
+        )
+    except ValueError as exc:
+        print(f"berkeley grade: {exc}", file=sys.stderr)
+        return 2
+    seconds = time.perf_counter() - start
+    print(f"wrote {classroom.write_csv(grades, args.out)}")
+    pages = classroom.write_feedback(grades, args.feedback)
+    print(f"wrote {len(pages)} feedback pages into {args.feedback}")
+    if args.gradescope is not None:
+        print(f"wrote {classroom.write_gradescope(grades, args.gradescope, seconds)}")
+    print(classroom.summary_line(grades, seconds))
+    return 0
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -86,6 +140,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         from berkeley.grading.generate import main as generate
 
         return generate([] if args.solutions is None else ["--solutions", str(args.solutions)])
+    elif args.command == "grade":
+        return _grade(args)
     return 0
 
 
