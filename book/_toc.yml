@@ -25,6 +25,9 @@ parts:
       - file: exercises/06_q_update
       - file: exercises/07_epsilon_greedy
       - file: exercises/08_blob_features
+  - caption: For instructors
+    chapters:
+      - file: instructors
   - caption: Reference
     chapters:
       - file: references
