@@ -444,6 +444,13 @@ def _running(pid: int) -> bool:
     return state != "Z"  # a zombie has ended; only its exit status waits to be read
 
 
+def test_a_function_that_cannot_be_sent_is_reported(monkeypatch) -> None:
+    monkeypatch.setattr(sandbox, "START_METHOD", "spawn")
+    lock = __import__("threading").Lock()  # cloudpickle cannot send a lock
+    report = grade(EXERCISES["pearson_r"], lambda x, y: lock and 0.0)
+    assert not report.passed and "the check could not start its process" in report.text()
+
+
 def test_spawn_sends_the_function_by_value(monkeypatch) -> None:
     """The start method used where fork is not safe (macOS, Windows)."""
     monkeypatch.setattr(sandbox, "START_METHOD", "spawn")

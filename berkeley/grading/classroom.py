@@ -423,6 +423,8 @@ def grade_class(
         raise ValueError(f"jobs must be an int >= 1, got {jobs!r}")
     if not notebook_timeout > 0:
         raise ValueError(f"notebook_timeout must be > 0 seconds, got {notebook_timeout!r}")
+    if call_timeout is not None and not call_timeout > 0:
+        raise ValueError(f"call_timeout must be > 0 seconds or None, got {call_timeout!r}")
     _warm_up()
     tasks = [(str(f), e, float(notebook_timeout), call_timeout) for f in folders for e in ids]
     grades = list(_run_tasks(tasks, jobs, progress))

@@ -187,7 +187,12 @@ class Sandbox:
         n, first, restarts = len(self.job.args), 0, 0
         deadline: float | None = None
         while first < n:
-            child = _Child(self.job, self.limits, first)
+            try:
+                child = _Child(self.job, self.limits, first)
+            except Exception as exc:  # e.g. a function cloudpickle cannot send, or no fork
+                message = f"the check could not start its process: {exc}"
+                self.load_failure = Outcome(error=Raised(type(exc).__name__, (), message))
+                return
             try:
                 if not self._load(child, first == 0):
                     if first > 0:  # a restart whose loader failed this time
