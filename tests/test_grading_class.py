@@ -216,6 +216,9 @@ def test_feedback_and_gradescope_results_of_one_student(classroom: Path) -> None
         assert 0 <= test["score"] <= test["max_score"]
     assert sum(t["score"] for t in results["tests"]) == sum(g.score for g in grades)
     assert {t["visibility"] for t in results["tests"]} == {"visible", "after_published"}
+    for test in results["tests"]:  # nothing about the hidden cases before publishing
+        hidden = test["visibility"] == "after_published"
+        assert ("Hidden cases:" in test["output"]) == hidden, test
 
 
 def test_the_command_writes_csv_feedback_and_gradescope(classroom: Path, tmp_path: Path) -> None:

@@ -114,19 +114,14 @@ class NotebookLoader:
             try:
                 exec(compile(source, filename, "exec"), namespace)
             except BaseException as exc:  # the student's code may raise anything at all
-                notes.append(_cell_note(number, exc))
+                if type_name(exc) != REFERENCE_ERROR:  # a demonstration cell calls the library
+                    notes.append(_cell_note(number, exc))
         func = namespace.get(self.name)
         return (func if callable(func) else None), notes
 
 
 def _cell_note(number: int, exc: BaseException) -> str:
-    name = type_name(exc)
-    if name == REFERENCE_ERROR:
-        return (
-            f"cell {number} calls the library's own answer, switched off while grading "
-            "(harmless in a demonstration cell)"
-        )
-    return f"cell {number} raised {name}: {safe_text(exc)}"
+    return f"cell {number} raised {type_name(exc)}: {safe_text(exc)}"
 
 
 @dataclass(frozen=True)
@@ -155,9 +150,16 @@ class Grade:
     max_score: float
     status: str  # one of STATUSES
     message: str  # one line
-    feedback: str = ""  # the longer text of the feedback page
+    feedback: str = ""  # the verdict on the visible cases, for the feedback page
     visible: tuple[float, float] = (0.0, 0.0)  # (score, max) on the visible cases
     hidden: tuple[float, float] = (0.0, 0.0)
+    hidden_feedback: str = ""  # which hidden cases fail (by their label, not their input)
+
+    @property
+    def text(self) -> str:
+        """All the feedback on this exercise: the visible cases' verdict, then the hidden."""
+        parts = [self.feedback or "✘ " + self.message, self.hidden_feedback]
+        return "\n".join(p for p in parts if p)
 
     def row(self) -> dict[str, Any]:
         """The CSV row."""
@@ -241,19 +243,17 @@ def _grade(
         status = "timeout" if failure.timed_out else "error"
         message = _load_message(failure, notebook_timeout)
         return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + printed)
-    if not sandbox.found:  # an error, if a cell raised one; else simply missing
+    if not sandbox.found:
         message = f"the notebook defines no function {exercise.name}"
-        raised = [note for note in sandbox.notes if note.split(" ", 3)[2] == "raised"]
-        status = "error" if raised else "missing"
-        if raised:
-            message += f" ({raised[0]})"
+        status = "error" if sandbox.notes else "missing"  # a cell raised, or simply missing
+        if sandbox.notes:
+            message += f" ({sandbox.notes[0]})"
         return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + notes)
     visible = [r for r in results if not r.hidden]
     hidden = [r for r in results if r.hidden]
     score = sum(r.points for r in results)
     status = _status(results)
     message = _summary(exercise, results, score, most)
-    feedback = _feedback(exercise, visible, hidden) + notes + printed
     return Grade(
         student,
         exercise.id,
@@ -261,9 +261,10 @@ def _grade(
         most,
         status,
         message,
-        feedback,
+        _visible_feedback(exercise, visible) + notes + printed,
         (sum(r.points for r in visible), sum(r.case.points for r in visible)),
         (sum(r.points for r in hidden), sum(r.case.points for r in hidden)),
+        _hidden_feedback(exercise, hidden),
     )
 
 
@@ -321,8 +322,8 @@ def _summary(exercise: Exercise, results: list[CaseResult], score: float, most: 
     return f"{head}; first failure, {which}: {_what_happened(exercise, first.outcome)}"
 
 
-def _feedback(exercise: Exercise, visible: list[CaseResult], hidden: list[CaseResult]) -> str:
-    """The verdict on the visible cases (as a check shows it), then the hidden cases."""
+def _visible_feedback(exercise: Exercise, visible: list[CaseResult]) -> str:
+    """The verdict on the visible cases, as the student's check shows it."""
     failing = [r for r in visible if not r.passed]
     if failing:
         failures = [Failure(r.number, r.case, r.expected, r.outcome, None) for r in failing]
@@ -331,9 +332,14 @@ def _feedback(exercise: Exercise, visible: list[CaseResult], hidden: list[CaseRe
         text += f"\n  ({len(visible) - len(failing)} of {len(visible)} visible cases pass.)"
     else:
         text = f"✔ {exercise.name}: all {len(visible)} visible cases pass ({exercise.tolerance})."
+    return text
+
+
+def _hidden_feedback(exercise: Exercise, hidden: list[CaseResult]) -> str:
+    """How many hidden cases pass, and what each failing one is about (not its input)."""
+    missed = [r for r in hidden if not r.passed]
+    text = f"Hidden cases: {len(hidden) - len(missed)} of {len(hidden)} pass."
     if hidden:
-        missed = [r for r in hidden if not r.passed]
-        text += f"\nHidden cases: {len(hidden) - len(missed)} of {len(hidden)} pass."
         for r in missed[:8]:
             label = f" ({r.case.label})" if r.case.label else ""
             text += (
@@ -513,7 +519,7 @@ def feedback_page(student: str, grades: Sequence[Grade]) -> str:
     sections = "".join(
         f'<h2 id="{g.exercise}">{html.escape(ex[g.exercise].title)}: '
         f"{_number(g.score)} of {_number(g.max_score)} points</h2>"
-        + verdict_html(g.feedback or g.message, g.status == "passed")
+        + verdict_html(g.text, g.status == "passed")
         for g in grades
     )
     name = html.escape(student)
@@ -556,7 +562,7 @@ def gradescope_results(grades: Sequence[Grade], execution_time: float | None = N
             tests.append(_test(title, grade.score, grade.max_score, grade.message, "visible"))
             continue
         tests.append(_test(f"{title}: visible cases", *grade.visible, grade.feedback, "visible"))
-        hidden_output = f"{_number(grade.hidden[0])} of {_number(grade.hidden[1])} points"
+        hidden_output = grade.hidden_feedback
         tests.append(
             _test(f"{title}: hidden cases", *grade.hidden, hidden_output, "after_published")
         )

@@ -159,10 +159,13 @@ def _random_stimuli(seed: int, n: int) -> list[Case]:
 
 def _class_hidden() -> list[Case]:
     """Class boundaries, tiny and near-1 stimuli (2 points each), then another seed."""
-    edges = [0.1, 0.2, 0.3, 0.7, 0.8, 1e-12, 0.9999999999, 0.0999999]
-    cases = [
-        Case((s,), "a class boundary" if s in (0.1, 0.2, 0.3, 0.7, 0.8) else "", 2) for s in edges
-    ]
+    edges = {
+        **{s: "a class boundary" for s in (0.1, 0.2, 0.3, 0.7, 0.8)},
+        1e-12: "a tiny stimulus",
+        0.9999999999: "just below 1",
+        0.0999999: "just below 0.1",
+    }
+    cases = [Case((s,), label, 2) for s, label in edges.items()]
     cases += [Case((0.9**t,), f"0.9**{t}", 2) for t in (4, 6, 9, 12, 30)]
     cases = [c for c in cases if _unambiguous(c.args[0])]
     return cases + _random_stimuli(20010612, 12)
