@@ -121,12 +121,13 @@ class Report:
 def verdict_html(text: str, passed: bool) -> str:
     """A verdict as a coloured block: green when passed, red otherwise."""
     colour, background = ("#2e7d32", "#edf7ed") if passed else ("#c62828", "#fdecea")
-    head, _, rest = html.escape(text).partition("\n")
+    head, newline, rest = html.escape(text).partition("\n")
     return (
         f'<div style="border-left: 4px solid {colour}; background: {background}; '
         'color: #1b1b1b; padding: 0.5em 0.9em; margin: 0.2em 0;">'
-        '<pre style="margin: 0; white-space: pre-wrap; background: transparent; '
-        f'color: inherit;"><b>{head}</b>{chr(10) + rest if rest else ""}</pre></div>'
+        '<pre style="margin: 0; white-space: pre-wrap; word-break: normal; '
+        'overflow-wrap: anywhere; background: transparent; color: inherit;">'
+        f"<b>{head}</b>{newline}{rest}</pre></div>"
     )
 
 
