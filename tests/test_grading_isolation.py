@@ -345,7 +345,7 @@ def test_deep_recursion_under_a_raised_limit_crashes_only_the_child() -> None:
 
         return down(0)
 
-    report = timed_grade(short("pearson_r"), pearson_r)
+    report = timed_grade(short("pearson_r", time_limit=5.0, budget=8.0), pearson_r)
     assert "crashed the process (a segmentation fault" in report.text()
     assert sys.getrecursionlimit() < 10**6
 
