@@ -251,8 +251,10 @@ def test_the_command_refuses_bad_arguments(tmp_path: Path, capsys) -> None:
     args = ["grade", str(tmp_path / "a"), str(tmp_path / "b"), "--gradescope", "r.json"]
     assert cli.main(args) == 2
     assert "--gradescope takes one SUBMISSION" in capsys.readouterr().err
-    with pytest.raises(SystemExit):
-        cli.main(["grade", str(tmp_path / "a"), "--timeout", "0"])
+    for bad in ("0", "inf", "soon"):
+        with pytest.raises(SystemExit):
+            cli.main(["grade", str(tmp_path / "a"), "--timeout", bad])
+        assert "expected a number of seconds > 0" in capsys.readouterr().err
 
 
 def test_check_cells_and_magics_are_left_out() -> None:
