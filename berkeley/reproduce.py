@@ -49,7 +49,12 @@ from berkeley.reaching import (
     random_baseline,
     settings_dict,
 )
-from berkeley.selection import SelectionResult, feature_variances, select_features
+from berkeley.selection import (
+    SelectionResult,
+    blob_scales,
+    feature_variances,
+    select_features,
+)
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
 from berkeley.topdown import render_topdown
@@ -101,8 +106,14 @@ def reproduce(
         )
 
     _say(progress, "2/4 feature selection (eq. 1): Tables 2 and 3")
+    image_size = (config.camera.width_px, config.camera.height_px)
     selection = select_features(
-        data.features, data.stimulus, data.series, names=FEATURE_NAMES, ids=FEATURE_IDS
+        data.features,
+        data.stimulus,
+        data.series,
+        names=FEATURE_NAMES,
+        ids=FEATURE_IDS,
+        scale=blob_scales(data.features, image_size),
     )
     chosen = _state_feature(selection)
     fit = fidelity(data, seed=seed)

@@ -14,20 +14,27 @@ changes along a series and cannot tell the steps of a series apart. That second,
 implicit criterion is made explicit here as the **variation** of a feature:
 
 - on a full dataset: the pooled within-series standard deviation,
-  ``sqrt(sum over series of sum_j (f_j - mean of its series)^2 / n)``, in the
-  feature's own units (pixels for a position, pixels^2 for an area): how far the
+  ``sqrt(sum over series of sum_j (f_j - mean of its series)^2 / n)``: how far the
   feature typically moves within one series;
 - on summary numbers (the paper's tables give only the overall variance): the overall
   standard deviation ``sqrt(variance)``. It bounds the within-series one from above
   (total sum of squares = within + between), so a feature rejected on the tables would
   be rejected on the data too.
 
+Either is divided by a **scale** so that the criterion carries from one camera to
+another (:func:`blob_scales`): a centroid's by the image's extent along its axis
+(width for x, height for y), an area's by its own mean (a coefficient of variation;
+an area has a natural zero, a coordinate does not). Without a scale the variation is
+in the feature's own units.
+
 A feature is selected when its r passes ``r_threshold`` (signed, ``r >= r_threshold``,
 as the paper selects on positive r; or ``mode="absolute"``, ``|r| >= r_threshold``) and
-its variation is at least ``min_variation`` (default 2.0 feature units: a blob that
-moves by less than about two pixels over a series cannot order its steps). On the
-paper's numbers this keeps f3 (variation 160) and rejects f2 (1.7), with r-threshold
-0.5. The notebook ``03_selection`` shows both tables.
+its variation is at least ``min_variation`` (default 0.05: a blob whose centre moves by
+less than 5 % of the image over a series, or whose area changes by less than 5 % of its
+mean, cannot order the steps of a series). The paper does not give its image size; read
+as if its image were ours (the default camera), its Table 2 gives f2 a variation of
+``sqrt(2.9) / H`` and f3 one of ``sqrt(25600.1) / mean(f3)`` (f3's mean from Table 4's
+sample), and the notebook ``03_selection`` shows what the rule then keeps.
 
 References
 ----------
@@ -59,7 +66,7 @@ from berkeley._validate import (
 )
 
 R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
-MIN_VARIATION = 2.0  # feature units (pixels): f2's sqrt(2.9) = 1.7 falls below
+MIN_VARIATION = 0.05  # of the image's extent (a centroid) or of the mean (an area)
 MODES = ("signed", "absolute")
 
 
@@ -115,11 +122,14 @@ def feature_variances(features: ArrayLike) -> np.ndarray:
     return as_finite_2d("features", features).var(axis=0)
 
 
-def within_series_variation(features: ArrayLike, series: ArrayLike) -> np.ndarray:
+def within_series_variation(
+    features: ArrayLike, series: ArrayLike, scale: ArrayLike | None = None
+) -> np.ndarray:
     """Pooled within-series standard deviation of each column of ``features``.
 
-    ``sqrt(sum_series sum_j (f_j - mean_series)^2 / n)``, in the feature's units: how
-    much the feature moves along one series, typically.
+    ``sqrt(sum_series sum_j (f_j - mean_series)^2 / n) / scale``: how much the feature
+    moves along one series, typically, in units of ``scale`` (one per column, e.g.
+    :func:`blob_scales`; None: the feature's own units).
     """
     values = as_finite_2d("features", features)
     ids = as_1d("series", series)
@@ -128,7 +138,67 @@ def within_series_variation(features: ArrayLike, series: ArrayLike) -> np.ndarra
     sums = np.zeros((group.max() + 1, values.shape[1]))
     np.add.at(sums, group, values)
     means = sums / np.bincount(group)[:, None]
-    return np.sqrt(((values - means[group]) ** 2).mean(axis=0))
+    return np.sqrt(((values - means[group]) ** 2).mean(axis=0)) / _scale(scale, values.shape[1])
+
+
+def blob_scales(features: ArrayLike, image_size: tuple[int, int]) -> np.ndarray:
+    """What the variation of each of the nine blob features is measured against.
+
+    Parameters
+    ----------
+    features : array_like, shape (n, 9)
+        f1..f9 (:mod:`berkeley.features`) of every step.
+    image_size : (width_px, height_px)
+        The camera image's size.
+
+    Returns
+    -------
+    ndarray, shape (9,)
+        ``W, H, mean(f3), W, H, mean(f6), W, H, mean(f9)``: a centroid against the
+        image's extent on its axis, an area against its own mean.
+
+    Examples
+    --------
+    >>> blob_scales([[1, 2, 10, 0, 0, 100, 0, 0, 50], [1, 2, 30, 0, 0, 300, 0, 0, 50]], (64, 32))
+    array([ 64.,  32.,  20.,  64.,  32., 200.,  64.,  32.,  50.])
+    """
+    values = as_finite_2d("features", features)
+    if values.shape[1] != 9:
+        raise ValueError(f"features must have the 9 columns f1..f9, got {values.shape[1]}")
+    width, height = (check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
+    areas = values[:, 2::3].mean(axis=0)
+    return np.array([[width, height, a] for a in areas], dtype=float).ravel()
+
+
+def paper_scales(image_size: tuple[int, int]) -> dict[str, float]:
+    """:func:`blob_scales` for the paper's Table 2, read as if its image were ``image_size``.
+
+    The paper gives neither its image size nor its mean areas. f3's mean is estimated
+    from Table 4's sample (each interval's examples at the interval's midpoint, the
+    last at its lower bound); the means of f6 and f9 are unknown (NaN), so their
+    variation is not judged.
+    """
+    from berkeley import paper
+
+    width, height = (check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
+    bounds = paper.TABLE4.bounds
+    middles = np.append((bounds[:-1] + bounds[1:]) / 2, bounds[-1])
+    counts = paper.TABLE4.counts.sum(axis=1)
+    mean_f3 = float((middles * counts).sum() / counts.sum())
+    areas = {"f3": mean_f3, "f6": math.nan, "f9": math.nan}
+    out = {}
+    for k, f in enumerate(paper.FEATURE_IDS):
+        out[f] = areas[f] if k % 3 == 2 else float(width if k % 3 == 0 else height)
+    return out
+
+
+def _scale(scale: ArrayLike | None, k: int) -> np.ndarray:
+    if scale is None:
+        return np.ones(k)
+    out = as_1d("scale", scale).astype(float)
+    if out.shape != (k,) or not (np.isnan(out) | (out > 0)).all():
+        raise ValueError(f"scale must hold {k} numbers > 0 (or NaN: unknown), got {scale!r}")
+    return out
 
 
 @dataclass(frozen=True)
@@ -193,6 +263,8 @@ def _decide(r: float | None, variation: float, rule: tuple[float, str, float]) -
     score, shown = (r, f"r = {r:+.2f}") if mode == "signed" else (abs(r), f"|r| = {abs(r):.2f}")
     if score < r_threshold:
         return False, f"{shown} < {r_threshold:g}"
+    if math.isnan(variation):
+        return True, f"{shown} >= {r_threshold:g} (variation unknown: no scale)"
     if variation < min_variation:
         return False, (
             f"{shown} passes, but variation {variation:.3g} < {min_variation:g}: "
@@ -227,6 +299,7 @@ def select_features(
     r_threshold: float = R_THRESHOLD,
     mode: str = "signed",
     min_variation: float = MIN_VARIATION,
+    scale: ArrayLike | None = None,
 ) -> SelectionResult:
     """Select features by correlation with the stimulus (eq. 1) and by variation.
 
@@ -245,8 +318,11 @@ def select_features(
         ``|r| >= r_threshold`` (``mode="absolute"``) ...
     mode : {"signed", "absolute"}
     min_variation : float >= 0
-        ... and its pooled within-series standard deviation is at least this (feature
-        units); see the module's docstring.
+        ... and its pooled within-series standard deviation, divided by ``scale``,
+        is at least this; see the module's docstring.
+    scale : array_like, shape (k,), or None
+        What each feature's variation is measured against (:func:`blob_scales` for
+        f1..f9); None: the feature's own units.
 
     Returns
     -------
@@ -259,7 +335,7 @@ def select_features(
     check_same_length(features=values, stimulus=s, series=as_1d("series", series))
     ids, names = _ids_and_names(values.shape[1], ids, names)
     variances = feature_variances(values)
-    variation = within_series_variation(values, series)
+    variation = within_series_variation(values, series, scale)
     if np.ptp(s) == 0:
         raise ValueError(f"stimulus is constant ({s[0]!r}): Pearson r is undefined")
     rows = []
@@ -283,15 +359,17 @@ def select_from_summary(
     r_threshold: float = R_THRESHOLD,
     mode: str = "signed",
     min_variation: float = MIN_VARIATION,
+    scale: Mapping[str, float] | None = None,
 ) -> SelectionResult:
     """The same rule on summary numbers, e.g. the paper's Tables 3 (r) and 2 (variance).
 
-    The variation is ``sqrt(variance)``, an upper bound of the within-series one. ``r``
-    and ``variance`` map feature ids to numbers (``None`` for an undefined r), with the
-    same ids.
+    The variation is ``sqrt(variance) / scale``, an upper bound of the within-series
+    one. ``r``, ``variance`` and ``scale`` map feature ids to numbers (``None`` for an
+    undefined r, NaN for an unknown scale), with the same ids; no ``scale``: the
+    features' own units.
 
     >>> from berkeley.paper import TABLE2, TABLE3
-    >>> select_from_summary(TABLE3, TABLE2).selected
+    >>> select_from_summary(TABLE3, TABLE2, scale=paper_scales((64, 48))).selected
     ['f3']
     """
     rule = _rule(r_threshold, mode, min_variation)
@@ -301,11 +379,15 @@ def select_from_summary(
         )
     ids, names = _ids_and_names(len(r), list(r), names)
     rows = []
-    for i, name in zip(ids, names, strict=True):
+    if scale is not None and set(scale) != set(r):
+        raise ValueError(f"scale must have the ids of r {sorted(r)}, got {sorted(scale)}")
+    per_id = _scale(None if scale is None else [scale[i] for i in ids], len(ids))
+    for i, name, unit in zip(ids, names, per_id, strict=True):
         v = check_range(f"variance[{i!r}]", variance[i], 0)
         ri = None if r[i] is None else check_real(f"r[{i!r}]", r[i])
-        selected, reason = _decide(ri, math.sqrt(v), rule)
-        rows.append(FeatureRow(i, name, v, ri, math.sqrt(v), selected, reason))
+        variation = float(math.sqrt(v) / unit)
+        selected, reason = _decide(ri, variation, rule)
+        rows.append(FeatureRow(i, name, v, ri, variation, selected, reason))
     return SelectionResult(tuple(rows), *rule)
 
 

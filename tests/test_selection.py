@@ -13,6 +13,7 @@ from berkeley import selection
 from berkeley.paper import FEATURE_NAMES, TABLE2, TABLE3
 from berkeley.selection import (
     feature_variances,
+    paper_scales,
     pearson_r,
     select_features,
     select_from_summary,
@@ -90,22 +91,49 @@ def test_pearson_r_bad_input(x, y, match):
 # --------------------------------------------------------------------------------------
 
 
+SCALE_64x48 = paper_scales((64, 48))
+
+
+def test_paper_scales_by_hand():
+    # f3's mean from Table 4: each interval's examples at its midpoint, the last at 74
+    bounds = [0, 3, 5, 6, 9, 11, 16, 20, 23, 29, 42, 47, 59, 74]
+    middles = [(a + b) / 2 for a, b in zip(bounds, bounds[1:], strict=False)] + [74]
+    counts = [85, 393, 268, 395, 171, 310, 138, 96, 132, 142, 34, 109, 93, 15]
+    assert sum(counts) == 2381
+    mean_f3 = sum(m * c for m, c in zip(middles, counts, strict=True)) / 2381
+    assert SCALE_64x48["f3"] == pytest.approx(mean_f3)
+    assert (SCALE_64x48["f1"], SCALE_64x48["f2"]) == (64, 48)
+    assert np.isnan(SCALE_64x48["f6"]) and np.isnan(SCALE_64x48["f9"])
+
+
 def test_paper_tables_keep_f3_and_reject_f2_for_its_variation():
-    result = select_from_summary(TABLE3, TABLE2, names=FEATURE_NAMES)
+    result = select_from_summary(TABLE3, TABLE2, names=FEATURE_NAMES, scale=SCALE_64x48)
     assert result.selected == ["f3"]
     f2 = result.rows[1]
     assert f2.r == 0.62 and not f2.selected
-    assert f2.variation == pytest.approx(np.sqrt(2.9))
+    assert f2.variation == pytest.approx(np.sqrt(2.9) / 48)  # 3.5 % of the image's height
     assert "variation" in f2.reason and "almost no change" in f2.reason
     # without the variation criterion f2 would be selected: the criterion is what drops it
-    assert select_from_summary(TABLE3, TABLE2, min_variation=0).selected == ["f2", "f3"]
+    no_variation = select_from_summary(TABLE3, TABLE2, min_variation=0, scale=SCALE_64x48)
+    assert no_variation.selected == ["f2", "f3"]
+    # on an image of 32 rows the same 1.7 px are 5.3 % of the height: f2 would stay
+    assert select_from_summary(TABLE3, TABLE2, scale=paper_scales((64, 32))).selected == [
+        "f2",
+        "f3",
+    ]
 
 
 def test_absolute_mode_on_the_paper_tables():
-    # |r| >= 0.45 adds green y (-0.48, but variance 3.3: sd 1.8, too little) and white area
-    result = select_from_summary(TABLE3, TABLE2, r_threshold=0.45, mode="absolute")
+    # |r| >= 0.45 adds green y (-0.48, but sd 1.8 px: 3.8 % of 48 rows, too little) and
+    # white area (-0.47; its mean is unknown, so its variation is not judged)
+    result = select_from_summary(
+        TABLE3, TABLE2, r_threshold=0.45, mode="absolute", scale=SCALE_64x48
+    )
     assert result.selected == ["f3", "f9"]
-    assert select_from_summary(TABLE3, TABLE2, r_threshold=0.45).selected == ["f3"]
+    assert "variation unknown" in result.rows[8].reason
+    assert select_from_summary(TABLE3, TABLE2, r_threshold=0.45, scale=SCALE_64x48).selected == [
+        "f3"
+    ]
 
 
 def test_table_renders_for_notebooks():
@@ -155,17 +183,25 @@ def synthetic_series(seed=0):
 
 def test_dataset_selection_uses_within_series_variation():
     features, stimulus, series = synthetic_series()
-    result = select_features(features, stimulus, series, names=["a", "b", "c", "d"])
+    scale = [100.0] * 4  # e.g. an image 100 px wide
+    result = select_features(features, stimulus, series, names=["a", "b", "c", "d"], scale=scale)
     assert result.selected == ["f1"]
     f2 = result.rows[1]
-    assert f2.r > 0.9 and f2.variation < 1  # follows the stimulus, but barely moves
+    assert f2.r > 0.9 and f2.variation < 0.01  # follows the stimulus, but barely moves
     assert "almost no change" in f2.reason
     f4 = result.rows[3]
-    assert f4.variance > 100 and f4.variation < 1  # the overall variance would mislead
+    assert f4.variance > 100 and f4.variation < 0.01  # the overall variance would mislead
+    raw = select_features(features, stimulus, series)  # in pixels: 0.4 px counts as 40 %
+    np.testing.assert_allclose(
+        [row.variation for row in raw.rows], 100 * np.array([row.variation for row in result.rows])
+    )
     for n, row in enumerate(result.rows):
         assert row.r == pytest.approx(scipy.stats.pearsonr(features[:, n], stimulus).statistic)
     np.testing.assert_allclose([row.variance for row in result.rows], features.var(axis=0))
-    assert select_features(features, stimulus, series, min_variation=0).selected == ["f1", "f2"]
+    assert select_features(features, stimulus, series, min_variation=0, scale=scale).selected == [
+        "f1",
+        "f2",
+    ]
 
 
 def test_within_series_variation_by_hand():
