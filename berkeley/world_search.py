@@ -133,6 +133,36 @@ def pareto_front(rows: list[dict[str, Any]], keys: tuple[str, str]) -> list[dict
     return sorted(front, key=lambda row: (row[a], row[b]))
 
 
+def chosen_trial(finals: list[dict[str, Any]]) -> int:
+    """The finalist the library's default world comes from: the most targets met on its
+    worst seed, then on average, then the smaller trial number."""
+    by_trial: dict[int, list[int]] = {}
+    for row in finals:
+        by_trial.setdefault(int(row["trial"]), []).append(int(row["targets_met"]))
+    return min(by_trial, key=lambda t: (-min(by_trial[t]), -sum(by_trial[t]) / len(by_trial[t]), t))
+
+
+def is_default(p: dict[str, Any]) -> bool:
+    """Whether the point ``p`` is the library's default world and series rules (to 1e-9)."""
+    from berkeley import experiment
+
+    config, rules = world_from_params(p)
+    defaults = {
+        "wall_policy": experiment.WALL_POLICY,
+        "memory": experiment.MEMORY,
+        "after_touch": experiment.AFTER_TOUCH,
+    }
+    return rules == defaults and _close(config.to_dict(), WorldConfig().to_dict())
+
+
+def _close(a: Any, b: Any) -> bool:
+    if isinstance(a, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
+    if isinstance(a, float) or isinstance(b, float):
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+    return a == b
+
+
 def _number(text: str) -> Any:
     if text == "":
         return None
