@@ -195,19 +195,27 @@ def ranked(study: Any) -> list[Any]:
     return sorted(done, key=lambda t: sum(t.values))
 
 
+def rounded(params: dict[str, Any]) -> dict[str, Any]:
+    """A screened world's parameters to two decimals: the finals, and the default world
+    taken from them, are worlds a person can write down."""
+    return {k: round(v, 2) if isinstance(v, float) else v for k, v in params.items()}
+
+
 def final(top: int, seeds: list[int]) -> None:
-    """The ``top`` best worlds at the paper's size on ``seeds`` (appended, resumable)."""
+    """The ``top`` best worlds (rounded) at the paper's size on ``seeds`` (appended,
+    resumable: a (trial, seed) already in the file is not run again)."""
     study = _study(seed=0)
     have = set()
     if FINALS.exists():
         have = {(r["trial"], r["seed"]) for r in map(json.loads, FINALS.read_text().splitlines())}
     for trial in ranked(study)[:top]:
+        params = rounded(trial.params)
         for seed in seeds:
             if (trial.number, seed) in have:
                 continue
-            run = measure(trial.params, paper.RANDOM_ACTIONS, seed)
+            run = measure(params, paper.RANDOM_ACTIONS, seed)
             with FINALS.open("a") as out:
-                out.write(json.dumps({"trial": trial.number, "params": trial.params, **run}) + "\n")
+                out.write(json.dumps({"trial": trial.number, "params": params, **run}) + "\n")
             print(
                 f"trial {trial.number} seed {seed}: {run['targets_met']}/{run['targets']} targets"
             )
