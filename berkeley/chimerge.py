@@ -485,13 +485,9 @@ class ChiMergeResult:
 
     def to_markdown(self) -> str:
         """The intervals as a table laid out like the paper's Table 4."""
-        head = ["lower bound", *map(str, self.classes), "chi2 with next"]
-        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        for i, bound in enumerate(self.bounds):
-            chi2 = f"{self.chi2[i]:.1f}" if i < len(self.chi2) else ""
-            cells = [f"{bound:g}", *map(str, self.counts[i]), chi2]
-            lines.append("| " + " | ".join(cells) + " |")
-        return "\n".join(lines)
+        from berkeley.tables import interval_table
+
+        return interval_table(self.bounds, self.counts, self.chi2, list(map(str, self.classes)))
 
     def _repr_markdown_(self) -> str:
         return self.to_markdown()

@@ -57,6 +57,7 @@ from berkeley.selection import (
 )
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
+from berkeley.tables import markdown_table
 from berkeley.topdown import render_topdown
 
 __all__ = ["MIN_ACTIONS", "reproduce"]
@@ -330,14 +331,22 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         "",
         "## Tables 2 and 3: variance and r, ours beside the paper's",
         "",
-        "| feature | name | variance (ours, px) | variance (paper) | r (ours) | r (paper) |",
-        "|---|---|---:|---:|---:|---:|",
+        markdown_table(
+            ["feature", "name", "variance (ours, px)", "variance (paper)", "r (ours)", "r (paper)"],
+            [
+                [
+                    f,
+                    n,
+                    f"{t2[f]:.1f}",
+                    paper.TABLE2[f],
+                    "undefined" if t3[f] is None else f"{t3[f]:+.2f}",
+                    f"{paper.TABLE3[f]:+.2f}",
+                ]
+                for f, n in zip(FEATURE_IDS, FEATURE_NAMES, strict=True)
+            ],
+            align="llrrrr",
+        ),
     ]
-    for f, n in zip(FEATURE_IDS, FEATURE_NAMES, strict=True):
-        r = "undefined" if t3[f] is None else f"{t3[f]:+.2f}"
-        lines.append(
-            f"| {f} | {n} | {t2[f]:.1f} | {paper.TABLE2[f]} | {r} | {paper.TABLE3[f]:+.2f} |"
-        )
     lines += ["", "## Selection", "", selection.to_markdown(), ""]
     lines += [
         f"## Table 4: ChiMerge on {results['state_feature']} "
@@ -353,27 +362,33 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         "",
         "## Reaching the ball (Q-learning)",
         "",
-        "| state space | greedy success per seed | mean | mean actions to the ball |",
-        "|---|---|---:|---:|",
     ]
-    for name, q in results["qlearning"].items():
-        if name == "random":
-            continue
-        per_seed = ", ".join(f"{s:.0%}" for s in q["success"])
-        lines.append(f"| {name} | {per_seed} | {q['mean']:.0%} | {q['mean_actions']:.1f} |")
+    q_rows = [
+        [
+            name,
+            ", ".join(f"{s:.0%}" for s in q["success"]),
+            f"{q['mean']:.0%}",
+            f"{q['mean_actions']:.1f}",
+        ]
+        for name, q in results["qlearning"].items()
+        if name != "random"
+    ]
     walk = results["qlearning"]["random"]
-    lines.append(f"| random policy | | {walk['success']:.0%} | {walk['mean_actions']:.1f} |")
+    q_rows.append(["random policy", "", f"{walk['success']:.0%}", f"{walk['mean_actions']:.1f}"])
+    header = ["state space", "greedy success per seed", "mean", "mean actions to the ball"]
+    lines.append(markdown_table(header, q_rows, align="llrr"))
     lines += [
         "",
         "## The paper's pattern: targets",
         "",
         "Where a target is missed, notebook 06 shows why (the world sweep).",
         "",
-        "| target | met | ours |",
-        "|---|:---:|---|",
+        markdown_table(
+            ["target", "met", "ours"],
+            [[t["target"], "yes" if t["met"] else "no", t["ours"]] for t in results["targets"]],
+            align="lcl",
+        ),
     ]
-    for row in results["targets"]:
-        lines.append(f"| {row['target']} | {'yes' if row['met'] else 'no'} | {row['ours']} |")
     lines += ["", f"Elapsed: {results['elapsed_s']} s.", ""]
     return "\n".join(lines)
 

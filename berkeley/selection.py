@@ -64,6 +64,7 @@ from berkeley._validate import (
     check_same_length,
     check_seed,
 )
+from berkeley.tables import markdown_table
 
 R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
 MIN_VARIATION = 0.05  # of the image's extent (a centroid) or of the mean (an area)
@@ -203,15 +204,54 @@ def _scale(scale: ArrayLike | None, k: int) -> np.ndarray:
 
 @dataclass(frozen=True)
 class FeatureRow:
-    """One feature's line in the selection table."""
+    """One feature's line in the selection table.
+
+    Attributes
+    ----------
+    id, name : str
+        The feature's id (``"f3"``) and name (``"red area"``).
+    variance : float
+        Its variance over every step (Table 2's quantity).
+    r : float or None
+        Its Pearson r with the stimulus, eq. (1); ``None`` when undefined (constant).
+    variation : float
+        How far it moves within a series (see the module's docstring).
+    passes_r : bool
+        Whether r passes the r-threshold (signed or absolute, as the rule says).
+    selected : bool
+        Whether it passes both criteria.
+    reason : str
+        Why, in words, e.g. ``"r = +0.60 >= 0.5 and variation 0.623 >= 0.05"``.
+    """
 
     id: str
     name: str
     variance: float
-    r: float | None  # None: undefined (the feature is constant)
+    r: float | None
     variation: float
+    passes_r: bool
     selected: bool
     reason: str
+
+    @property
+    def status(self) -> str:
+        """``"selected"``, ``"low variation"`` (r passes, variation does not) or
+        ``"r too low"`` (also when r is undefined)."""
+        if self.selected:
+            return "selected"
+        return "low variation" if self.passes_r else "r too low"
+
+    def cells(self) -> list[str]:
+        """The row's cells in the selection table (:data:`TABLE_HEADER`)."""
+        r = "undefined" if self.r is None else f"{self.r:+.2f}"
+        variance = f"{self.variance:.1f}" if self.variance >= 0.1 else f"{self.variance:.3g}"
+        mark = "yes" if self.selected else "no"
+        return [self.id, self.name, variance, r, f"{self.variation:.3g}", mark, self.reason]
+
+
+# The selection table's columns and their alignment (l, r, c) for markdown_table.
+TABLE_HEADER = ("feature", "name", "variance", "r", "variation", "selected", "why")
+TABLE_ALIGN = "llrrrcl"
 
 
 @dataclass(frozen=True)
@@ -234,19 +274,7 @@ class SelectionResult:
 
     def to_markdown(self) -> str:
         """The table in Markdown: id, name, variance, r, variation, selected, why."""
-        lines = [
-            "| feature | name | variance | r | variation | selected | why |",
-            "|---|---|---:|---:|---:|:---:|---|",
-        ]
-        for row in self.rows:
-            r = "undefined" if row.r is None else f"{row.r:+.2f}"
-            mark = "yes" if row.selected else "no"
-            variance = f"{row.variance:.1f}" if row.variance >= 0.1 else f"{row.variance:.3g}"
-            lines.append(
-                f"| {row.id} | {row.name} | {variance} | {r} | "
-                f"{row.variation:.3g} | {mark} | {row.reason} |"
-            )
-        return "\n".join(lines)
+        return markdown_table(TABLE_HEADER, (row.cells() for row in self.rows), align=TABLE_ALIGN)
 
     def __str__(self) -> str:
         return self.to_markdown()
@@ -255,22 +283,33 @@ class SelectionResult:
         return self.to_markdown()
 
 
-def _decide(r: float | None, variation: float, rule: tuple[float, str, float]) -> tuple[bool, str]:
-    """``(selected, reason)`` of one feature; ``rule = (r_threshold, mode, min_variation)``."""
+def _decide(
+    r: float | None, variation: float, rule: tuple[float, str, float]
+) -> tuple[bool, bool, str]:
+    """``(passes_r, selected, reason)`` of one feature; ``rule = (r_threshold, mode,
+    min_variation)``."""
     r_threshold, mode, min_variation = rule
     if r is None:
-        return False, "constant: r undefined"
+        return False, False, "constant: r undefined"
     score, shown = (r, f"r = {r:+.2f}") if mode == "signed" else (abs(r), f"|r| = {abs(r):.2f}")
     if score < r_threshold:
-        return False, f"{shown} < {r_threshold:g}"
+        return False, False, f"{shown} < {r_threshold:g}"
     if math.isnan(variation):
-        return True, f"{shown} >= {r_threshold:g} (variation unknown: no scale)"
+        return True, True, f"{shown} >= {r_threshold:g} (variation unknown: no scale)"
     if variation < min_variation:
-        return False, (
-            f"{shown} passes, but variation {variation:.3g} < {min_variation:g}: "
-            "almost no change along a series"
+        return (
+            True,
+            False,
+            (
+                f"{shown} passes, but variation {variation:.3g} < {min_variation:g}: "
+                "almost no change along a series"
+            ),
         )
-    return True, f"{shown} >= {r_threshold:g} and variation {variation:.3g} >= {min_variation:g}"
+    return (
+        True,
+        True,
+        (f"{shown} >= {r_threshold:g} and variation {variation:.3g} >= {min_variation:g}"),
+    )
 
 
 def _rule(r_threshold: float, mode: str, min_variation: float) -> tuple[float, str, float]:
@@ -342,11 +381,9 @@ def select_features(
     for n in range(values.shape[1]):
         column = values[:, n]
         r = None if np.ptp(column) == 0 else pearson_r(column, s)  # None: undefined
-        selected, reason = _decide(r, float(variation[n]), rule)
+        decision = _decide(r, float(variation[n]), rule)
         rows.append(
-            FeatureRow(
-                ids[n], names[n], float(variances[n]), r, float(variation[n]), selected, reason
-            )
+            FeatureRow(ids[n], names[n], float(variances[n]), r, float(variation[n]), *decision)
         )
     return SelectionResult(tuple(rows), *rule)
 
@@ -386,8 +423,7 @@ def select_from_summary(
         v = check_range(f"variance[{i!r}]", variance[i], 0)
         ri = None if r[i] is None else check_real(f"r[{i!r}]", r[i])
         variation = float(math.sqrt(v) / unit)
-        selected, reason = _decide(ri, variation, rule)
-        rows.append(FeatureRow(i, name, v, ri, variation, selected, reason))
+        rows.append(FeatureRow(i, name, v, ri, variation, *_decide(ri, variation, rule)))
     return SelectionResult(tuple(rows), *rule)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -47,3 +49,62 @@ def _ball_touching(
 def ball_touching():
     """``ball_touching(config, pose, y, gap=0.0)``: where a ball touches the front at ``y``."""
     return _ball_touching
+
+
+# --- Markdown tables, read as GitHub-flavoured Markdown reads them -----------------------
+
+_DELIMITER_ROW = re.compile(r"^\|?\s*:?-+:?\s*(\|\s*:?-+:?\s*)*\|?$")
+
+
+def split_markdown_row(line: str) -> list[str]:
+    """The cells of one Markdown table row, as GFM splits it.
+
+    A ``|`` preceded by an odd number of backslashes is escaped: it belongs to the cell
+    (and loses that one backslash); any other ``|`` separates cells. One leading and one
+    trailing separator are optional.
+    """
+    text = line.strip()
+    cells, cell, backslashes, separator_last = [], "", 0, False
+    for ch in text:
+        separator_last = ch == "|" and backslashes % 2 == 0
+        if separator_last:
+            cells.append(cell)
+            cell = ""
+        elif ch == "|":
+            cell = cell[:-1] + "|"
+        else:
+            cell += ch
+        backslashes = backslashes + 1 if ch == "\\" else 0
+    if not separator_last:
+        cells.append(cell)
+    if text.startswith("|"):
+        cells = cells[1:]
+    return [c.strip() for c in cells]
+
+
+def markdown_tables(text: str) -> list[tuple[list[str], list[list[str]]]]:
+    """Every table in a Markdown text: ``(header cells, [row cells, ...])`` each.
+
+    A table is a line of cells followed by a delimiter row (``|---|:---:|``), then every
+    following line that starts with ``|``.
+    """
+    lines = text.splitlines()
+    tables = []
+    i = 0
+    while i + 1 < len(lines):
+        if "|" in lines[i] and _DELIMITER_ROW.match(lines[i + 1].strip()):
+            header = split_markdown_row(lines[i])
+            rows, i = [], i + 2
+            while i < len(lines) and lines[i].strip().startswith("|"):
+                rows.append(split_markdown_row(lines[i]))
+                i += 1
+            tables.append((header, rows))
+        else:
+            i += 1
+    return tables
+
+
+@pytest.fixture(scope="session")
+def read_markdown_tables():
+    """``read_markdown_tables(text)``: every Markdown table in ``text`` as (header, rows)."""
+    return markdown_tables

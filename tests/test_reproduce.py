@@ -136,3 +136,11 @@ def test_the_command_line_rejects_bad_arguments(
     assert exit_.value.code == 2  # argparse's usage error, not a traceback
     err = capsys.readouterr().err
     assert err.startswith("usage: berkeley reproduce") and message in err
+
+
+def test_every_table_of_the_report_is_as_wide_as_its_header(runs, read_markdown_tables) -> None:
+    out, _, _ = runs
+    tables = read_markdown_tables((out / "a" / "report.md").read_text())
+    assert len(tables) >= 5  # Tables 2 and 3, selection, Table 4, Q-learning, targets
+    for header, rows in tables:
+        assert rows and {len(row) for row in rows} == {len(header)}, header

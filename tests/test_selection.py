@@ -149,6 +149,7 @@ def test_table_renders_for_notebooks():
         "variance": 25600.1,
         "r": 0.60,
         "variation": pytest.approx(np.sqrt(25600.1)),
+        "passes_r": True,
         "selected": True,
         "reason": records[2]["reason"],
     }
