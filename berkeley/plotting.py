@@ -6,16 +6,23 @@ matplotlib ``Axes`` (or a new figure) and returns the figure, so notebooks and
 
 :func:`threshold_player` is the static book's stand-in for a slider: without a kernel a
 slider cannot redraw, so it renders one frame per threshold value into a self-contained
-HTML player (matplotlib's ``to_jshtml``).
+HTML player (matplotlib's ``to_jshtml``); :func:`frame_player` does the same for any
+sequence of frames. Both leave out the Font Awesome stylesheet that matplotlib links from
+a CDN for the player's button icons: JupyterLab and the book's theme ship Font Awesome
+themselves, and a page of the course loads nothing from another host.
 """
 
 from __future__ import annotations
 
+import importlib
+import inspect
+import re
 from collections.abc import Callable, Mapping, Sequence
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
+from matplotlib.patches import FancyBboxPatch
 
 from berkeley._validate import as_finite_1d, check_int, check_same_length
 from berkeley.stimulus import N_CLASSES
@@ -156,10 +163,182 @@ def threshold_player(
         ax.clear()
         draw(ax, values[i])
 
-    animation = FuncAnimation(fig, frame, frames=len(values), interval=interval_ms)
+    return frame_player(fig, frame, len(values), interval_ms=interval_ms)
+
+
+# The stylesheet link that matplotlib's HTML animation template starts with.
+_FONT_AWESOME_LINK = re.compile(
+    r"<link\b[^>]*href=[\"']https?://[^\"']*/font-awesome/[^\"']*[\"'][^>]*>\s*",
+    re.IGNORECASE,
+)
+
+
+def frame_player(
+    fig: plt.Figure, draw: Callable[[int], None], n_frames: int, *, interval_ms: int = 700
+) -> str:
+    """A self-contained HTML player of ``n_frames`` frames of ``fig``; closes ``fig``.
+
+    ``draw(k)`` draws frame ``k`` (``0 <= k < n_frames``) on the figure's axes. The result
+    is matplotlib's ``to_jshtml`` without its Font Awesome link to a CDN (see the module's
+    docstring): display it with ``IPython.display.HTML``.
+    """
+    if isinstance(n_frames, bool) or not isinstance(n_frames, int) or n_frames < 1:
+        plt.close(fig)
+        raise ValueError(f"n_frames must be a positive int, got {n_frames!r}")
+    animation = FuncAnimation(fig, draw, frames=n_frames, interval=interval_ms)
     html = animation.to_jshtml(default_mode="once")
     plt.close(fig)
-    return html
+    return _FONT_AWESOME_LINK.sub("", html)
+
+
+# --- Figure 1: the paper's architecture as the library's modules -------------------------
+
+# Each box: (x, y) of its centre, label, the library object that does it (its module is
+# shown, read from the code), kind ("info" rounded, "process" square, as in the paper).
+FIGURE1_BOXES: dict[str, tuple[float, float, str, str, str]] = {
+    "image": (3.2, 4.0, "camera image", "berkeley.Camera", "info"),
+    "blobs": (6.8, 4.0, "blob features\nf1..f9", "berkeley.blob_features", "info"),
+    "select": (
+        10.4,
+        4.0,
+        "feature selection\neq. (1)",
+        "berkeley.select_features",
+        "process",
+    ),
+    "chimerge": (14.0, 4.0, "ChiMerge\neq. (2)", "berkeley.ChiMerge", "process"),
+    "states": (17.6, 4.0, "states\n(intervals of f3)", "berkeley.IntervalStates", "info"),
+    "touch": (3.2, 2.0, "touch\n(16 sensors)", "berkeley.Bumper", "info"),
+    "stimulus": (
+        8.6,
+        2.0,
+        "discounted stimulus\ns_t = 0.9^t",
+        "berkeley.discounted_stimulus",
+        "process",
+    ),
+    "qlearn": (17.6, 2.0, "Q-learning\neq. (3)", "berkeley.QLearner", "process"),
+    "action": (17.6, 0.0, "action a1..a5", "berkeley.robot.action_motion", "info"),
+}
+# The world: one tall box on the left, and the objects whose modules it names.
+FIGURE1_WORLD = (
+    "world\n(field, walls,\nball, robot)",
+    ("berkeley.World", "berkeley.BallReachEnv"),
+)
+# Arrows: (from, to, label on the arrow)
+FIGURE1_ARROWS: tuple[tuple[str, str, str], ...] = (
+    ("world", "image", ""),
+    ("image", "blobs", ""),
+    ("blobs", "select", ""),
+    ("select", "chimerge", "f3"),
+    ("chimerge", "states", "bounds"),
+    ("states", "qlearn", ""),
+    ("world", "touch", ""),
+    ("touch", "stimulus", ""),
+    ("stimulus", "select", "r"),
+    ("stimulus", "chimerge", "classes"),
+    ("qlearn", "action", ""),
+    ("action", "world", ""),
+)
+_HALF_W, _HALF_H = 1.3, 0.5  # half the size of a box
+_WORLD_X, _WORLD_HALF_W = 0.0, 0.9  # the world's box spans y from -0.5 to 4.5
+
+
+def module_file(path: str) -> str:
+    """The file of the module that defines a library object: ``"berkeley.IntervalStates"``
+    gives ``"qlearning.py"`` (wherever the object lives now)."""
+    module_name, _, attribute = path.rpartition(".")
+    obj = getattr(importlib.import_module(module_name), attribute)
+    return inspect.getmodule(obj).__name__.rpartition(".")[2] + ".py"
+
+
+def figure1_modules(ax: plt.Axes | None = None) -> plt.Figure:
+    """The paper's Figure 1 (the loop of information and processing), each box naming the
+    ``berkeley`` module that does it."""
+    fig, ax = _axes(ax, figsize=(13, 4.0))
+    _box(ax, _WORLD_X, 2.0, _WORLD_HALF_W, 2.5, "process")
+    world_label, world_objects = FIGURE1_WORLD
+    world_modules = "\n".join(module_file(p) for p in world_objects)
+    _box_text(ax, _WORLD_X, 2.3, world_label, world_modules, gap=1.0)
+    for x, y, label, path, kind in FIGURE1_BOXES.values():
+        _box(ax, x, y, _HALF_W, _HALF_H, kind)
+        _box_text(ax, x, y, label, module_file(path))
+    for a, b, label in FIGURE1_ARROWS:
+        start, end = _arrow_ends(a, b)
+        arrow = {"arrowstyle": "-|>", "color": "0.25", "lw": 1.2, "shrinkA": 0, "shrinkB": 0}
+        ax.annotate("", xy=end, xytext=start, arrowprops=arrow)
+        if label:
+            middle = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2 + 0.12)
+            ax.text(
+                *middle, label, fontsize=8.5, color="C3", ha="center", va="bottom", style="italic"
+            )
+    walk = module_file("berkeley.run_experiment")
+    ax.text(
+        9.0,
+        0.1,
+        "the action drives the robot's wheels",
+        fontsize=8.5,
+        color="0.35",
+        ha="center",
+        va="bottom",
+    )
+    ax.text(
+        9.0,
+        -0.1,
+        f"(a random walk, {walk}, collects the data of eqs. 1 and 2)",
+        fontsize=8,
+        color="0.45",
+        ha="center",
+        va="top",
+    )
+    ax.set(xlim=(-1.0, 19.0), ylim=(-0.6, 4.6), aspect="equal")
+    ax.axis("off")
+    ax.set_title(
+        "The paper's Figure 1 as berkeley's modules (rounded: information, square: processing)"
+    )
+    return fig
+
+
+def _on_edge(centre: tuple[float, float], towards: tuple[float, float]) -> tuple[float, float]:
+    """Where the line from a box's centre towards a point leaves the box."""
+    dx, dy = towards[0] - centre[0], towards[1] - centre[1]
+    t = min(_HALF_W / abs(dx) if dx else np.inf, _HALF_H / abs(dy) if dy else np.inf)
+    return centre[0] + t * dx, centre[1] + t * dy
+
+
+def _arrow_ends(a: str, b: str) -> tuple[tuple[float, float], tuple[float, float]]:
+    """The two ends of the arrow from box ``a`` to box ``b``; the world's run horizontally."""
+    centre = {name: box[:2] for name, box in FIGURE1_BOXES.items()}
+    if a == "world":
+        y = centre[b][1]
+        return (_WORLD_X + _WORLD_HALF_W, y), _on_edge(centre[b], (_WORLD_X, y))
+    if b == "world":
+        y = centre[a][1]
+        return _on_edge(centre[a], (_WORLD_X, y)), (_WORLD_X + _WORLD_HALF_W, y)
+    return _on_edge(centre[a], centre[b]), _on_edge(centre[b], centre[a])
+
+
+def _box(ax: plt.Axes, x: float, y: float, half_w: float, half_h: float, kind: str) -> None:
+    style = "round,pad=0,rounding_size=0.45" if kind == "info" else "square,pad=0"
+    face = "#e8f1fb" if kind == "info" else "#fdf1e3"
+    corner = (x - half_w, y - half_h)
+    ax.add_patch(
+        FancyBboxPatch(
+            corner, 2 * half_w, 2 * half_h, boxstyle=style, facecolor=face, edgecolor="0.3", lw=1.2
+        )
+    )
+
+
+def _box_text(ax: plt.Axes, x: float, y: float, label: str, module: str, gap: float = 0.46) -> None:
+    ax.text(x, y + 0.12, label, ha="center", va="center", fontsize=9.5)
+    ax.text(
+        x,
+        y + 0.12 - gap,
+        module,
+        ha="center",
+        va="center",
+        fontsize=7,
+        color="0.4",
+        family="monospace",
+    )
 
 
 def _axes(ax: plt.Axes | None, figsize: tuple[float, float]) -> tuple[plt.Figure, plt.Axes]:

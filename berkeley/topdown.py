@@ -51,8 +51,23 @@ class _Canvas:
         return int(round(metres * self.scale * (1 << _SHIFT)))
 
 
-def _robot_outline(config: WorldConfig, pose: tuple[float, float, float]) -> np.ndarray:
-    """The robot's rectangle in world coordinates, front edge first (2 corners)."""
+def robot_outline(config: WorldConfig, pose: Sequence[float]) -> np.ndarray:
+    """The robot's rectangle in field coordinates (m), shape (4, 2), front edge first.
+
+    Corner 0 is the front right, corner 1 the front left (the bumper runs between them),
+    then the back left and the back right: a polygon to draw, e.g. with matplotlib's
+    ``Polygon(robot_outline(config, pose))``.
+
+    Parameters
+    ----------
+    config : WorldConfig
+        The world (the robot's length and width).
+    pose : (x, y, theta)
+        The robot's centre (m) and heading (rad).
+    """
+    if not isinstance(config, WorldConfig):
+        raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
+    pose = _as_floats(pose, 3, "pose")
     x, y, theta = pose
     half_l, half_w = config.robot.length / 2, config.robot.width / 2
     local = np.array([[half_l, -half_w], [half_l, half_w], [-half_l, half_w], [-half_l, -half_w]])
@@ -83,7 +98,7 @@ def _draw_wedge(image: np.ndarray, canvas: _Canvas, camera: Camera, pose: tuple)
 
 
 def _draw_robot(image: np.ndarray, canvas: _Canvas, config: WorldConfig, pose: tuple) -> None:
-    outline = _robot_outline(config, pose)
+    outline = robot_outline(config, pose)
     cv2.fillConvexPoly(image, canvas.px(outline), ROBOT, cv2.LINE_AA, _SHIFT)
     # the bumper: n sensors evenly spread along the front edge (corner 0 to corner 1)
     n = config.robot.n_sensors
