@@ -71,3 +71,61 @@ def test_relative_links_point_to_files_that_exist(path: Path) -> None:
     prose = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
     broken = [t for t in LINK.findall(prose) if not (path.parent / t).resolve().exists()]
     assert not broken, f"{_name(path)} links to missing files: {broken}"
+
+
+# --- one house style for the course notebooks ---------------------------------------------
+
+# 06 belongs to the lead and is not yet in the style (title "# 6 · ...", sections
+# "## 1 · ...", the paper's claim in bold, tables written by hand). The marks are strict:
+# once 06 follows the style the tests pass, and the mark must go.
+NOT_YET = {"06_beyond.ipynb"}
+
+
+def _course_param(path: Path):
+    marks = [pytest.mark.xfail(strict=True, reason="06 not yet in the style")]
+    return pytest.param(path, id=_name(path), marks=marks if path.name in NOT_YET else [])
+
+
+STYLED = [_course_param(p) for p in COURSE]
+DELIMITER = re.compile(r"\|\s*:?-{3,}:?\s*\|")  # the |---| line under a table's header
+
+
+def _headings(nb: dict) -> list[str]:
+    prose = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+    return [line.strip() for line in prose.splitlines() if line.startswith("#")]
+
+
+@pytest.mark.parametrize("path", STYLED)
+def test_titles_and_sections_follow_one_style(path: Path) -> None:
+    headings = _headings(_load(path))
+    assert re.fullmatch(rf"# {path.name[:2]} · \S.*", headings[0]), headings[0]
+    assert "## The paper's claim" in headings, f"{path.name}: no '## The paper's claim' heading"
+    numbers = [int(m[1]) for h in headings if (m := re.match(r"## (\d+)\. \S", h))]
+    assert numbers == list(range(1, len(numbers) + 1)) and numbers, headings
+    level2 = [h for h in headings if h.startswith("## ")]
+    assert level2[-2:] == ["## What to try", "## Exercises"], level2[-2:]
+    loose = [h for h in level2 if re.match(r"## \d", h) and not re.match(r"## \d+\. ", h)]
+    assert not loose, f"numbered sections are written '## 1. Title': {loose}"
+
+
+@pytest.mark.parametrize("path", STYLED)
+def test_tables_are_printed_through_markdown_table(path: Path) -> None:
+    # berkeley.tables.markdown_table escapes every cell; a table built by hand in a code
+    # cell would not (a '|' in a reason split its cell and emptied a column).
+    nb = _load(path)
+    code = ["".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code"]
+    by_hand = [
+        i for i, src in enumerate(code) if DELIMITER.search(src) or '"|---' in src or '"---|' in src
+    ]
+    assert not by_hand, f"{path.name}: code cells {by_hand} write a Markdown table by hand"
+
+
+@pytest.mark.parametrize("path", PUBLISHED, ids=_name)
+def test_tables_in_the_prose_are_as_wide_as_their_headers(path: Path, read_markdown_tables) -> None:
+    nb = _load(path)
+    for cell in nb["cells"]:
+        if cell["cell_type"] != "markdown":
+            continue
+        for header, rows in read_markdown_tables("".join(cell["source"])):
+            widths = {len(row) for row in rows}
+            assert widths <= {len(header)}, f"{_name(path)}: {header} has rows of {widths}"
