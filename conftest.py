@@ -26,9 +26,10 @@ os.environ.setdefault(
 # Jupyter kernels talk over localhost TCP ports that each client picks for itself; two
 # kernels started at the same moment in two xdist workers can pick the same port, and a
 # client then waits for ever on a kernel that rejects its messages. Everything that
-# starts kernels (nbmake's notebooks, the exercise runs, the book build) therefore runs
-# in one xdist group, one after another, while the other worker takes the unit tests.
-KERNEL_TESTS = {"test_book.py", "test_exercises.py"}
+# starts kernels (nbmake's notebooks, the exercise runs, the book build, JupyterLab's
+# browser test) therefore runs in one xdist group, one after another, while the other
+# worker takes the unit tests.
+KERNEL_TESTS = {"test_book.py", "test_exercises.py", "test_jupyterlab.py"}
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
