@@ -196,32 +196,32 @@ def frame_player(
 # Each box: (x, y) of its centre, label, the library object that does it (its module is
 # shown, read from the code), kind ("info" rounded, "process" square, as in the paper).
 FIGURE1_BOXES: dict[str, tuple[float, float, str, str, str]] = {
-    "image": (3.2, 4.0, "camera image", "berkeley.Camera", "info"),
-    "blobs": (6.8, 4.0, "blob features\nf1..f9", "berkeley.blob_features", "info"),
+    "image": (3.2, 4.0, "camera image", "berkeley.camera.Camera", "info"),
+    "blobs": (6.8, 4.0, "blob features\nf1..f9", "berkeley.features.blob_features", "info"),
     "select": (
         10.4,
         4.0,
         "feature selection\neq. (1)",
-        "berkeley.select_features",
+        "berkeley.selection.select_features",
         "process",
     ),
-    "chimerge": (14.0, 4.0, "ChiMerge\neq. (2)", "berkeley.ChiMerge", "process"),
-    "states": (17.6, 4.0, "states\n(intervals of f3)", "berkeley.IntervalStates", "info"),
-    "touch": (3.2, 2.0, "touch\n(16 sensors)", "berkeley.Bumper", "info"),
+    "chimerge": (14.0, 4.0, "ChiMerge\neq. (2)", "berkeley.chimerge.ChiMerge", "process"),
+    "states": (17.6, 4.0, "states\n(intervals of f3)", "berkeley.states.IntervalStates", "info"),
+    "touch": (3.2, 2.0, "touch\n(16 sensors)", "berkeley.bumper.Bumper", "info"),
     "stimulus": (
         8.6,
         2.0,
         "discounted stimulus\ns_t = 0.9^t",
-        "berkeley.discounted_stimulus",
+        "berkeley.stimulus.discounted_stimulus",
         "process",
     ),
-    "qlearn": (17.6, 2.0, "Q-learning\neq. (3)", "berkeley.QLearner", "process"),
+    "qlearn": (17.6, 2.0, "Q-learning\neq. (3)", "berkeley.qlearning.QLearner", "process"),
     "action": (17.6, 0.0, "action a1..a5", "berkeley.robot.action_motion", "info"),
 }
 # The world: one tall box on the left, and the objects whose modules it names.
 FIGURE1_WORLD = (
     "world\n(field, walls,\nball, robot)",
-    ("berkeley.World", "berkeley.BallReachEnv"),
+    ("berkeley.world.World", "berkeley.env.BallReachEnv"),
 )
 # Arrows: (from, to, label on the arrow)
 FIGURE1_ARROWS: tuple[tuple[str, str, str], ...] = (
@@ -243,8 +243,9 @@ _WORLD_X, _WORLD_HALF_W = 0.0, 0.9  # the world's box spans y from -0.5 to 4.5
 
 
 def module_file(path: str) -> str:
-    """The file of the module that defines a library object: ``"berkeley.IntervalStates"``
-    gives ``"qlearning.py"`` (wherever the object lives now)."""
+    """The file of the module that defines a library object, e.g. ``"states.py"`` for
+    ``"berkeley.states.IntervalStates"`` (the defining module, even when ``path`` goes
+    through a module that only imports the object)."""
     module_name, _, attribute = path.rpartition(".")
     obj = getattr(importlib.import_module(module_name), attribute)
     return inspect.getmodule(obj).__name__.rpartition(".")[2] + ".py"
@@ -270,7 +271,7 @@ def figure1_modules(ax: plt.Axes | None = None) -> plt.Figure:
             ax.text(
                 *middle, label, fontsize=8.5, color="C3", ha="center", va="bottom", style="italic"
             )
-    walk = module_file("berkeley.run_experiment")
+    walk = module_file("berkeley.experiment.run_experiment")
     ax.text(
         9.0,
         0.1,

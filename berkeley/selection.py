@@ -245,8 +245,9 @@ class FeatureRow:
         """The row's cells in the selection table (:data:`TABLE_HEADER`)."""
         r = "undefined" if self.r is None else f"{self.r:+.2f}"
         variance = f"{self.variance:.1f}" if self.variance >= 0.1 else f"{self.variance:.3g}"
+        variation = "unknown" if math.isnan(self.variation) else f"{self.variation:.3g}"
         mark = "yes" if self.selected else "no"
-        return [self.id, self.name, variance, r, f"{self.variation:.3g}", mark, self.reason]
+        return [self.id, self.name, variance, r, variation, mark, self.reason]
 
 
 # The selection table's columns and their alignment (l, r, c) for markdown_table.

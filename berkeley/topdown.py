@@ -65,10 +65,8 @@ def robot_outline(config: WorldConfig, pose: Sequence[float]) -> np.ndarray:
     pose : (x, y, theta)
         The robot's centre (m) and heading (rad).
     """
-    if not isinstance(config, WorldConfig):
-        raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-    pose = _as_floats(pose, 3, "pose")
-    x, y, theta = pose
+    check_instance("config", config, WorldConfig)
+    x, y, theta = as_floats("pose", pose, 3)
     half_l, half_w = config.robot.length / 2, config.robot.width / 2
     local = np.array([[half_l, -half_w], [half_l, half_w], [-half_l, half_w], [-half_l, -half_w]])
     c, s = np.cos(theta), np.sin(theta)

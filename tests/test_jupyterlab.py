@@ -6,10 +6,11 @@ two notebooks, and stops it (and its kernels) at the end. Each test opens one no
 in Debian's headless Chromium, driven by playwright, runs all its cells from the menu
 command, then moves the widgets as a student would and checks what they redraw:
 
-- 03: the r-threshold from 0.5 to 0.3 changes the features selected on the paper's
-  numbers to exactly what :func:`berkeley.selection.select_from_summary` gives at 0.3
-  (our data's selection can only grow); with ``compare = absolute`` every row of the
-  table keeps its reason in the "why" column.
+- 03: the r-threshold (0.5 -> 0.3, signed; then absolute; then 0.5 again) changes the
+  features selected on the paper's numbers, and the whole table under the figure, to
+  exactly what :func:`berkeley.selection.select_from_summary` gives for that rule (so
+  every reason, ``|r| = ...`` included, stays in its "why" cell); the selection on our
+  data can only grow as the threshold falls.
 - 04: the significance from 0.95 to 0.5 (dragged, one redraw on release) lowers the
   printed chi2 threshold to ``scipy.stats.chi2.ppf(0.5, 9)`` and gives more intervals;
   only the slider that "set by" chooses is shown; a chi2 of 60 gives fewer intervals.
@@ -44,11 +45,13 @@ import pytest
 import scipy.stats
 
 from berkeley import paper
-from berkeley.selection import TABLE_HEADER, select_from_summary
+from berkeley.config import WorldConfig
+from berkeley.selection import TABLE_HEADER, paper_scales, select_from_summary
 
 pytestmark = pytest.mark.browser
 
 REPO = Path(__file__).resolve().parents[1]
+IMAGE_SIZE = (WorldConfig().camera.width_px, WorldConfig().camera.height_px)
 NOTEBOOKS = ("03_selection.ipynb", "04_chimerge.ipynb")
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [
@@ -377,6 +380,7 @@ def test_selection_widget_in_notebook_03(browser: object, lab: Lab, tmp_path: Pa
                 names=paper.FEATURE_NAMES,
                 r_threshold=r_threshold,
                 mode=mode,
+                scale=paper_scales(IMAGE_SIZE),  # as the notebook reads Table 2
             )
             assert _selected(shown, "paper") == expected.selected, what
             assert _table_rows(box) == [row.cells() for row in expected.rows], what

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 from berkeley import paper
 from berkeley.chimerge import chimerge
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
-from berkeley.selection import select_features, select_from_summary
+from berkeley.selection import paper_scales, select_features, select_from_summary
 from berkeley.stimulus import discounted_stimulus
 from berkeley.tables import escape_cell, interval_table, markdown_table
 
@@ -162,11 +162,29 @@ def test_interval_table_names_what_is_wrong(args: tuple, message: str) -> None:
 
 
 def test_feature_row_status_follows_the_rule() -> None:
-    # Table 3 at 0.5: f3 selected; f2 passes on r (0.62) but not on variation; f1 fails r
-    result = select_from_summary(paper.TABLE3, paper.TABLE2)
+    # Table 3 at 0.5, read with an 80 x 60 px image: f3 selected; f2 passes on r (0.62)
+    # but moves sqrt(2.9) / 60 = 0.028 of the image height < 0.05; f1 fails on r
+    scale = paper_scales((80, 60))
+    result = select_from_summary(paper.TABLE3, paper.TABLE2, scale=scale)
     status = {row.id: row.status for row in result.rows}
     assert (status["f3"], status["f2"], status["f1"]) == ("selected", "low variation", "r too low")
-    # |r| >= 0.45: green y (-0.48) passes on r but moves too little (sd 1.8 < 2)
-    absolute = select_from_summary(paper.TABLE3, paper.TABLE2, r_threshold=0.45, mode="absolute")
+    assert result.rows[1].variation == pytest.approx(np.sqrt(2.9) / 60)
+    # |r| >= 0.45: green y (-0.48) passes on r, moves sqrt(3.3) / 60 = 0.030 < 0.05
+    absolute = select_from_summary(
+        paper.TABLE3, paper.TABLE2, r_threshold=0.45, mode="absolute", scale=scale
+    )
     assert absolute.rows[FEATURE_IDS.index("f5")].status == "low variation"
     assert FEATURE_NAMES[FEATURE_IDS.index("f5")] == "green y"
+
+
+def test_an_unknown_variation_is_said_so_and_does_not_reject(read_markdown_tables) -> None:
+    # read as if its image were 80 x 60 px, the paper's green and white areas have no
+    # known mean, so no scale: |r| = 0.39 and 0.47 pass at 0.3 and nothing rejects them
+    result = select_from_summary(
+        paper.TABLE3, paper.TABLE2, r_threshold=0.3, mode="absolute", scale=paper_scales((80, 60))
+    )
+    [(header, rows)] = read_markdown_tables(result.to_markdown())
+    for f in ("f6", "f9"):
+        row = rows[FEATURE_IDS.index(f)]
+        assert row[header.index("variation")] == "unknown"
+        assert row[header.index("selected")] == "yes" and "variation unknown" in row[-1]
