@@ -328,7 +328,7 @@ def drag_to_left_end(control: object) -> float:
 
 
 def assert_page_clean(page: object, problems: Problems, name: str) -> None:
-    text = page.locator("body").inner_text()
+    text = page.locator("body").text_content()  # off screen too (not drawn, still there)
     shown = [e for e in WIDGET_ERRORS if e in text]
     assert shown == [], f"{name}: the page shows {shown}"
     assert problems.items == [], f"{name}:\n" + "\n".join(problems.items)
