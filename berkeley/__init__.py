@@ -5,8 +5,12 @@ A robot that bumps into things learns, from touch alone, which visual feature ma
 (ChiMerge, eq. 2), and then learns to reach the ball on those states (Q-learning, eq. 3).
 
 The public names below are imported lazily, so ``import berkeley`` stays quick and a
-notebook that only needs ChiMerge never loads the simulator. ``ARCHITECTURE.md`` maps
-the paper's sections and equations to the modules.
+notebook that only needs ChiMerge never loads the simulator. One is bound at once:
+``berkeley.chimerge`` is the function :func:`berkeley.chimerge.chimerge`, and the module
+of the same name is reached by its path (``from berkeley.chimerge import pair_chi2``).
+Python sets a package's attribute to a submodule when the submodule is first imported;
+importing it here, before anyone else can, keeps the attribute the function.
+``ARCHITECTURE.md`` maps the paper's sections and equations to the modules.
 
 References
 ----------
@@ -25,6 +29,8 @@ from __future__ import annotations
 
 import importlib
 from typing import Any
+
+from berkeley.chimerge import chimerge as chimerge  # the function; see the docstring
 
 __version__ = "0.1.0"
 
@@ -53,7 +59,6 @@ _EXPORTS: dict[str, str] = {
     "pearson_r": "selection",
     "select_features": "selection",
     "select_from_summary": "selection",
-    "chimerge": "chimerge",
     "ChiMerge": "chimerge",
     "pair_chi2": "chimerge",
     "ChiMergeResult": "chimerge",
@@ -71,7 +76,7 @@ _EXPORTS: dict[str, str] = {
     "paper": "paper",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = sorted([*_EXPORTS, "chimerge"])
 
 
 def __getattr__(name: str) -> Any:

@@ -1,7 +1,13 @@
-"""ChiMerge, eq. (2): against the paper's Table 4, scipy, and an exact naive reference."""
+"""ChiMerge, eq. (2): against the paper's Table 4, scipy, and the exact plain reference.
+
+The reference (``berkeley/_chimerge_reference.py``) is checked against hand-computed
+cases and scipy here too; the fast engine is then checked against it, merge by merge.
+"""
 
 from __future__ import annotations
 
+import importlib
+import sys
 from fractions import Fraction
 
 import numpy as np
@@ -10,72 +16,22 @@ import scipy.stats
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from berkeley import chimerge as chimerge_module
+from berkeley import _chimerge_engine as engine
+from berkeley._chimerge_reference import chi2_exact, count_rows, reference_chimerge
 from berkeley.chimerge import ChiMerge, NotFittedError, chimerge, pair_chi2
 from berkeley.paper import CHI2_THRESHOLD, TABLE4, table4_examples
 
-# --------------------------------------------------------------------------------------
-# an independent reference: naive, O(k^2) per merge, every chi2 an exact Fraction
-# --------------------------------------------------------------------------------------
-
-
-def reference_chi2(a, b, empty="skip"):
-    """eq. (2) cell by cell in fractions, straight from the definition."""
-    Ra, Rb = sum(a), sum(b)
-    N = Ra + Rb
-    total = Fraction(0)
-    for j in range(len(a)):
-        C = a[j] + b[j]
-        for A, R in ((a[j], Ra), (b[j], Rb)):
-            E = Fraction(R * C, N)
-            if empty == "kerber" and E == 0:
-                E = Fraction(1, 10)
-            if empty == "floor":
-                E = max(E, Fraction(1, 2))
-            if E == 0:
-                continue
-            total += (A - E) ** 2 / E
-    return total
-
-
-def reference_chimerge(
-    values, labels, threshold, empty="skip", min_intervals=1, max_intervals=None
-):
-    """Rescan every pair before every merge; merge the leftmost lowest while allowed."""
-    classes = sorted(set(labels))
-    distinct = sorted(set(values))
-    rows = {v: [0] * len(classes) for v in distinct}
-    for v, y in zip(values, labels, strict=True):
-        rows[v][classes.index(y)] += 1
-    bounds, counts = list(distinct), [rows[v] for v in distinct]
-    limit = Fraction(threshold)
-    merges = []
-    while len(counts) > min_intervals:
-        chi2 = [reference_chi2(counts[i], counts[i + 1], empty) for i in range(len(counts) - 1)]
-        if not chi2:
-            break
-        low = min(chi2)
-        i = chi2.index(low)  # leftmost of the lowest
-        over = max_intervals is not None and len(counts) > max_intervals
-        if low >= limit and not over:
-            break
-        counts[i] = [x + y for x, y in zip(counts[i], counts[i + 1], strict=True)]
-        merges.append((bounds[i], bounds[i + 1], low))
-        del counts[i + 1], bounds[i + 1]
-    chi2 = [reference_chi2(counts[i], counts[i + 1], empty) for i in range(len(counts) - 1)]
-    return bounds, counts, chi2, merges
-
 
 def assert_matches_reference(values, labels, threshold, **options):
+    """The library's result equals the reference's: bounds, counts, every chi2 (as the
+    nearest float) and every merge, in order."""
     result = chimerge(values, labels, threshold, **options)
-    bounds, counts, chi2, merges = reference_chimerge(
-        list(values), list(labels), threshold, **options
-    )
-    np.testing.assert_array_equal(result.bounds, bounds)
-    np.testing.assert_array_equal(result.counts, counts)
-    assert result.chi2.tolist() == [float(c) for c in chi2]  # nearest float, exactly
+    expected = reference_chimerge(values, labels, threshold, **options)
+    np.testing.assert_array_equal(result.bounds, expected.bounds)
+    np.testing.assert_array_equal(result.counts, expected.counts)
+    assert result.chi2.tolist() == [float(c) for c in expected.chi2]  # nearest float, exactly
     got = [(m.left_bound, m.right_bound, m.chi2) for m in result.merges]
-    assert got == [(a, b, float(c)) for a, b, c in merges]
+    assert got == [(m.left_bound, m.right_bound, float(m.chi2)) for m in expected.merges]
     return result
 
 
@@ -89,6 +45,38 @@ def tie_heavy_feature(n, seed):
     flips = rng.random(n) < 0.1
     labels[flips] = rng.integers(1, 4, flips.sum())
     return values, labels
+
+
+# --------------------------------------------------------------------------------------
+# the reference itself, against facts computed by hand and by scipy
+# --------------------------------------------------------------------------------------
+
+
+def test_reference_chi2_hand_computed_and_scipy():
+    assert chi2_exact([3, 0], [0, 2]) == 5  # two pure intervals of different classes: N
+    assert chi2_exact([2, 4, 0], [1, 2, 0]) == 0  # proportional
+    assert chi2_exact([1, 1], [1, 0]) == Fraction(3, 4)
+    assert chi2_exact([1, 0, 0], [0, 1, 0], "kerber") == 2 + Fraction(2, 10)
+    a, b = [12, 5, 9, 1], [3, 8, 2, 7]
+    expected = scipy.stats.chi2_contingency(np.array([a, b]), correction=False)[0]
+    assert float(chi2_exact(a, b)) == pytest.approx(expected, rel=1e-12)
+
+
+def test_reference_merges_by_hand():
+    # pairs (1,2) and (2,3) both have chi2 2: the leftmost merges, then [1,1] and [1,0]
+    # have chi2 0.75, below 2.5 too
+    values, labels = [1.0, 2.0, 3.0], ["a", "b", "a"]
+    result = reference_chimerge(values, labels, 2.5)
+    assert [m[:2] for m in result.merges] == [(1.0, 2.0), (1.0, 3.0)]
+    assert [m.chi2 for m in result.merges] == [2, Fraction(3, 4)]
+    assert result.bounds == [1.0] and result.counts == [[2, 1]]
+    # strictly below: a pair whose chi2 equals the threshold stays apart
+    assert reference_chimerge(values, labels, 2.0).bounds == [1.0, 2.0, 3.0]
+    # max_intervals forces the first merge; 0.75 is not below 0.5, so it stops there
+    assert reference_chimerge(values, labels, 0.5, max_intervals=2).bounds == [1.0, 3.0]
+    assert reference_chimerge(values, labels, 9.0, min_intervals=2).bounds == [1.0, 3.0]
+    distinct, counts, classes = count_rows([2.0, 1.0, 2.0], [1, 2, 2], classes=[2, 1, 3])
+    assert (distinct, counts, classes) == ([1.0, 2.0], [[1, 0, 0], [1, 1, 0]], [2, 1, 3])
 
 
 # --------------------------------------------------------------------------------------
@@ -159,7 +147,7 @@ def test_pair_chi2_is_the_nearest_float_to_the_exact_value(cells):
     if sum(a) == 0 or sum(b) == 0:
         return
     for empty in ("skip", "kerber", "floor"):
-        assert pair_chi2(a, b, empty) == float(reference_chi2(a, b, empty))
+        assert pair_chi2(a, b, empty) == float(chi2_exact(a, b, empty))
 
 
 def test_pair_chi2_hand_computed():
@@ -185,31 +173,34 @@ def test_tie_heavy_continuous_feature_equals_the_exact_reference(seed):
 
 def test_fraction_keys_give_the_same_result_as_float_keys():
     values, labels = tie_heavy_feature(400, 7)
-    _, codes = chimerge_module._encode_labels(labels, None)
-    _, counts = chimerge_module.count_table(values, codes, 3)
-    P, Q = chimerge_module._initial_keys(counts, "skip")
-    run = chimerge_module._run_merger
-    floats = run(counts, P, Q, 5.99, 1, float("inf"), "skip")
-    fractions = run(counts, P, Q, 5.99, 1, float("inf"), "skip", exact_keys=True)
-    assert floats == fractions
-    assert len(floats[0]) > 300
+    _, counts = engine.count_table(values, labels - 1, 3)
+    P, Q = engine.adjacent_keys(counts, "skip")
+    floats = engine.run_heap(counts, P, Q, 5.99, 1, float("inf"), "skip")
+    fractions = engine.run_heap(counts, P, Q, 5.99, 1, float("inf"), "skip", exact_keys=True)
+    assert vars(floats) == vars(fractions)
+    assert len(floats.left) > 300
 
 
 def test_a_float_collision_falls_back_to_fraction_keys(monkeypatch):
     values, labels = tie_heavy_feature(300, 8)
     expected = chimerge(values, labels, 4.6)
-    float_key = chimerge_module._Merger.key
+    float_key, fraction_key = engine._FloatKeys.key, engine._FractionKeys.key
     modes = set()
 
     def colliding_key(self, p, q, i):
-        modes.add(self.exact_keys)
-        if not self.exact_keys and len(self.seen) > 20:
-            raise chimerge_module._CollisionError  # as if two values shared one float
+        modes.add("float")
+        if len(self.seen) > 20:
+            raise engine.CollisionError  # as if two values shared one float
         return float_key(self, p, q, i)
 
-    monkeypatch.setattr(chimerge_module._Merger, "key", colliding_key)
+    def counted_fraction_key(self, p, q, i):
+        modes.add("fraction")
+        return fraction_key(self, p, q, i)
+
+    monkeypatch.setattr(engine._FloatKeys, "key", colliding_key)
+    monkeypatch.setattr(engine._FractionKeys, "key", counted_fraction_key)
     got = chimerge(values, labels, 4.6)
-    assert modes == {False, True}  # the float run raised, the fraction run finished
+    assert modes == {"float", "fraction"}  # the float run raised, the fraction run finished
     np.testing.assert_array_equal(got.bounds, expected.bounds)
     np.testing.assert_array_equal(got.chi2, expected.chi2)
     assert list(got.merges) == list(expected.merges)
@@ -314,8 +305,8 @@ def test_count_table_without_a_sort_equals_the_sorted_one():
     rng = np.random.default_rng(4)
     whole = rng.integers(-50, 300, 5000).astype(float)  # whole numbers: bincount alone
     codes = rng.integers(0, 4, 5000)
-    bounds, counts = chimerge_module.count_table(whole, codes, 4)
-    shifted_bounds, shifted_counts = chimerge_module.count_table(whole + 0.5, codes, 4)
+    bounds, counts = engine.count_table(whole, codes, 4)
+    shifted_bounds, shifted_counts = engine.count_table(whole + 0.5, codes, 4)
     np.testing.assert_array_equal(bounds + 0.5, shifted_bounds)
     np.testing.assert_array_equal(counts, shifted_counts)
     np.testing.assert_array_equal(bounds, np.unique(whole))
@@ -453,3 +444,118 @@ def test_bad_input_names_the_argument(kwargs, error, match):
 def test_pair_chi2_bad_input(a, b, match):
     with pytest.raises(ValueError, match=match):
         pair_chi2(a, b)
+
+
+# --------------------------------------------------------------------------------------
+# the engine merges exactly as one merge at a time does (hypothesis)
+# --------------------------------------------------------------------------------------
+
+
+def _pairs_chi2(values, labels):
+    """Exact chi2 of every initial adjacent pair, by the reference."""
+    _, counts, _ = count_rows(values, labels)
+    return [chi2_exact(a, b) for a, b in zip(counts[:-1], counts[1:], strict=True)]
+
+
+random_examples = st.integers(2, 80).flatmap(
+    lambda n: st.tuples(
+        st.lists(st.floats(-1e3, 1e3, allow_nan=False), min_size=n, max_size=n),
+        st.lists(st.integers(1, 4), min_size=n, max_size=n),
+    )
+)
+
+
+@settings(max_examples=60, deadline=None)
+@given(random_examples, st.floats(0.05, 30.0))
+def test_property_random_continuous_features_equal_the_reference(examples, threshold):
+    values, labels = (np.array(v) for v in examples)
+    if len(set(labels.tolist())) < 2:
+        return
+    assert_matches_reference(values, labels, threshold)
+
+
+# Tie-heavy: a short repeating label pattern gives many pairs of exactly equal chi2,
+# reached by different sums; the leftmost must merge first every time.
+tie_heavy_examples = st.tuples(
+    st.lists(st.integers(1, 3), min_size=2, max_size=6),  # the repeated block of labels
+    st.integers(10, 120),  # examples
+    st.integers(1, 4),  # examples per distinct value
+    st.randoms(use_true_random=False),
+)
+
+
+@settings(max_examples=40, deadline=None)
+@given(tie_heavy_examples, st.sampled_from([0.5, 1.0, 2.0, 3.0, 4.6, 9.0]))
+def test_property_tie_heavy_features_equal_the_reference(example, threshold):
+    block, n, per_value, random = example
+    labels = np.tile(block, n // len(block) + 1)[:n]
+    for i in random.sample(range(n), n // 10):  # a few flips break the pattern
+        labels[i] = random.choice([1, 2, 3])
+    values = np.arange(n) // per_value * 0.5
+    if len(set(labels.tolist())) < 2:
+        return
+    assert_matches_reference(values, labels, threshold)
+
+
+@settings(max_examples=60, deadline=None)
+@given(labelled_examples, st.data())
+def test_property_threshold_equal_to_a_chi2_equals_the_reference(examples, data):
+    # Adversarial: the threshold is (the float nearest) one of the pairs' own chi2, so
+    # "strictly below" is decided on exact values at, or a rounding error from, equality.
+    values, labels = (np.array(v) for v in examples)
+    if len(set(labels.tolist())) < 2:
+        return
+    positive = sorted({c for c in _pairs_chi2(values.astype(float), labels) if c > 0})
+    if not positive:
+        return
+    exact = data.draw(st.sampled_from(positive))
+    threshold = data.draw(st.sampled_from([float(exact), np.nextafter(float(exact), 0)]))
+    options = data.draw(
+        st.sampled_from([{}, {"min_intervals": 2}, {"max_intervals": 3}, {"empty": "kerber"}])
+    )
+    assert_matches_reference(values.astype(float), labels, threshold, **options)
+
+
+def test_large_counts_beyond_int64_equal_the_reference():
+    # Each value holds thousands of examples: chi2's exact numerators and denominators
+    # leave int64 and the vectorised first pass must hand those pairs to Python ints.
+    rng = np.random.default_rng(11)
+    values = np.repeat(np.arange(40.0), rng.integers(2000, 6000, 40))
+    labels = rng.integers(1, 8, len(values))
+    result = assert_matches_reference(values, labels, 14.07)
+    assert len(result.merges) > 10
+
+
+# --------------------------------------------------------------------------------------
+# the package's name for it, and the transformer's parameters
+# --------------------------------------------------------------------------------------
+
+
+def test_berkeley_chimerge_is_the_function_and_the_module_is_reached_by_path():
+    import berkeley
+
+    importlib.import_module("berkeley.chimerge")  # importing the module again changes nothing
+    assert berkeley.chimerge is chimerge
+    module = sys.modules["berkeley.chimerge"]
+    assert module.chimerge is chimerge and module.pair_chi2 is pair_chi2
+
+
+def test_transformer_parameters_have_one_list():
+    model = ChiMerge(3.0, classes=np.array([1, 2, 3]), empty="kerber")
+    assert list(model.get_params()) == list(ChiMerge().get_params())
+    assert set(model.get_params()) == {
+        "threshold",
+        "significance",
+        "classes",
+        "min_intervals",
+        "max_intervals",
+        "empty",
+        "nan",
+    }
+    assert repr(model) == "ChiMerge(threshold=3.0, classes=array([1, 2, 3]), empty='kerber')"
+    assert repr(ChiMerge()) == "ChiMerge()"
+    clone = ChiMerge(**model.get_params())  # scikit-learn's clone does this
+    assert repr(clone) == repr(model)
+    assert model.set_params(nan="drop").nan == "drop"
+    with pytest.raises(TypeError):
+        ChiMerge(3.0, 0.9)  # everything after threshold is keyword-only
