@@ -15,6 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from berkeley._chimerge_reference import chi2_exact, count_rows
+
 from .spec import Case, Exercise, Hint, Outcome, all_close, as_number, as_vector, close
 
 REL, ABS = 1e-9, 1e-9
@@ -183,17 +185,6 @@ PAIR_CHI2 = Exercise(
 # --- ChiMerge -------------------------------------------------------------------------
 
 
-def _initial(values: np.ndarray, labels: np.ndarray) -> tuple[list[float], list[list[int]]]:
-    """One interval per distinct value: its value and its counts per class."""
-    classes = sorted(set(labels.tolist()))
-    distinct = sorted(set(values.tolist()))
-    where = {v: i for i, v in enumerate(distinct)}
-    counts = [[0] * len(classes) for _ in distinct]
-    for v, y in zip(values.tolist(), labels.tolist(), strict=True):
-        counts[where[v]][classes.index(y)] += 1
-    return distinct, counts
-
-
 def chimerge_model(
     values: Any,
     labels: Any,
@@ -207,13 +198,16 @@ def chimerge_model(
 ) -> list[list[float]] | None:
     """ChiMerge in exact arithmetic, with switches for typical mistakes.
 
+    The count table and each chi2 come from the library's plain reference
+    (``berkeley/_chimerge_reference.py``); only the mistaken merging rules are here.
+
     Returns the intervals as lists of their distinct values. ``batch`` is ``"one"``
     (merge the lowest pair, then recompute: right), ``"ties"`` (merge every pair tied at
     the lowest chi2 at once) or ``"sweep"`` (merge every pair below the threshold at
     once); tied or low pairs that share an interval merge into one. With ``vet`` it
     returns None when two different pairs come within 1e-9 of a tie at some step.
     """
-    distinct, counts = _initial(np.asarray(values), np.asarray(labels))
+    distinct, counts, _ = count_rows(np.asarray(values), np.asarray(labels))
     groups = [[v] for v in distinct]
     limit = Fraction(threshold)
 
@@ -221,7 +215,7 @@ def chimerge_model(
         return x <= limit if at_equality else x < limit
 
     while len(groups) > 1:
-        chi = [chi2_model(counts[i], counts[i + 1], empty=empty) for i in range(len(groups) - 1)]
+        chi = [chi2_exact(counts[i], counts[i + 1], empty) for i in range(len(groups) - 1)]
         low = [i for i, x in enumerate(chi) if not math.isnan(x) and below(Fraction(x))]
         if not low:
             break
