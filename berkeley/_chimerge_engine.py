@@ -37,6 +37,11 @@ from typing import Any
 
 import numpy as np
 
+try:  # the compiled loop, built by setup.py where there is a C compiler (optional)
+    from berkeley import _chimerge_kernel as kernel
+except ImportError:  # pragma: no cover - depends on the build
+    kernel = None
+
 KERBER_EXPECTED = Fraction(1, 10)  # Kerber's E_ij for a class empty in a pair
 FLOOR_EXPECTED = Fraction(1, 2)  # the "floor" option's smallest E_ij
 _EXACT_FLOAT = 2.0**53  # integers below this are exact in float64
@@ -213,7 +218,11 @@ def merge_zero_pairs(
     Returns ``(starts, left, right)``: the first initial index of each interval left, and
     the merges as initial indices of the left and right interval.
     """
-    zero = np.flatnonzero(np.asarray(P, dtype=object) == 0)[:budget]
+    try:
+        is_zero = np.array(P, dtype=np.int64) == 0
+    except OverflowError:  # a numerator past int64: compare the Python ints
+        is_zero = np.array([p == 0 for p in P], dtype=bool)
+    zero = np.flatnonzero(is_zero)[:budget]
     keep = np.ones(len(counts), dtype=bool)
     keep[zero + 1] = False
     starts = np.flatnonzero(keep)
@@ -260,7 +269,13 @@ def run_heap(
 ) -> Merges:
     """Merge the lowest pair, one at a time, until no pair may; ``P / Q`` are the
     pairs' exact chi2. With ``exact_keys`` the heap orders ``Fraction`` keys (slow);
-    by default float-bit keys, redone with fractions if two values share a float."""
+    by default float-bit keys, redone with fractions if two values share a float. The
+    compiled loop, where built, does the same for ``empty="skip"`` when every number
+    fits in 126 bits (nearly always), and gives the same merges."""
+    if kernel is not None and empty == "skip" and not exact_keys:
+        done = _run_kernel(counts, P, Q, threshold, min_intervals, max_intervals)
+        if done is not None:
+            return done
     args = (counts, P, Q, threshold, min_intervals, max_intervals, empty)
     if exact_keys:
         return _run(*args, _FractionKeys(len(counts)))
@@ -268,6 +283,54 @@ def run_heap(
         return _run(*args, _FloatKeys(len(counts)))
     except CollisionError:  # two different chi2 rounded to one float: never seen in practice
         return _run(*args, _FractionKeys(len(counts)))
+
+
+def _run_kernel(
+    counts: np.ndarray,
+    P: list[int],
+    Q: list[int],
+    threshold: float,
+    min_intervals: int,
+    max_intervals: float,
+) -> Merges | None:
+    """:func:`_run` in C (``berkeley/_chimerge_kernel.c``); None if a number is too large."""
+    tn, td = float(threshold).as_integer_ratio()
+    if tn >= 2**63 or td >= 2**63:
+        return None
+    k = len(counts)
+    try:
+        P0, Q0 = np.array(P, dtype=np.int64), np.array(Q, dtype=np.int64)
+    except OverflowError:
+        return None
+    left, right = np.empty(k - 1, dtype=np.int64), np.empty(k - 1, dtype=np.int64)
+    merged, kept = np.empty((k - 1, 4), dtype=np.uint64), np.empty((k - 1, 4), dtype=np.uint64)
+    limit = -1 if max_intervals >= k else int(max_intervals)
+    table = np.ascontiguousarray(counts, dtype=np.int64)
+    try:
+        n_merges, n_left = kernel.run(
+            table, P0, Q0, tn, td, min_intervals, limit, left, right, merged, kept
+        )
+    except OverflowError:  # a numerator or denominator past 2**126: Python ints instead
+        return None
+    done = Merges()
+    done.left, done.right = left[:n_merges].tolist(), right[:n_merges].tolist()
+    done.chi2 = _nearest_floats(merged[:n_merges])
+    halves = kept[:n_left].tolist()
+    done.remaining = [((a << 64) | b, (c << 64) | d) for a, b, c, d in halves]
+    return done
+
+
+def _nearest_floats(fractions: np.ndarray) -> list[float]:
+    """The float nearest each ``p / q``, given as rows of 64-bit halves ``(p_hi, p_lo,
+    q_hi, q_lo)``: in doubles where both are below 2**53 (then exact, and the division
+    correctly rounded), else in Python ints."""
+    p_hi, p_lo, q_hi, q_lo = fractions.T
+    small = (p_hi == 0) & (q_hi == 0) & (p_lo < 2**53) & (q_lo < 2**53)
+    out = p_lo.astype(np.float64) / np.maximum(q_lo, 1).astype(np.float64)
+    for i in np.flatnonzero(~small).tolist():
+        a, b, c, d = fractions[i].tolist()
+        out[i] = ((a << 64) | b) / ((c << 64) | d)
+    return out.tolist()
 
 
 class _FloatKeys:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import sys
+from contextlib import contextmanager
 from fractions import Fraction
 
 import numpy as np
@@ -20,6 +21,22 @@ from berkeley import _chimerge_engine as engine
 from berkeley._chimerge_reference import chi2_exact, count_rows, reference_chimerge
 from berkeley.chimerge import ChiMerge, NotFittedError, chimerge, pair_chi2
 from berkeley.paper import CHI2_THRESHOLD, TABLE4, table4_examples
+
+
+@contextmanager
+def engine_loop(compiled):
+    """Run the engine with its compiled loop (skipped where it is not built) or without."""
+    saved = engine.kernel
+    if compiled and saved is None:
+        pytest.skip("the compiled loop is not built (python setup.py build_ext --inplace)")
+    engine.kernel = saved if compiled else None
+    try:
+        yield
+    finally:
+        engine.kernel = saved
+
+
+both_loops = pytest.mark.parametrize("compiled", [False, True], ids=["python", "compiled"])
 
 
 def assert_matches_reference(values, labels, threshold, **options):
@@ -164,24 +181,29 @@ def test_pair_chi2_hand_computed():
 # --------------------------------------------------------------------------------------
 
 
+@both_loops
 @pytest.mark.parametrize("seed", range(3))
-def test_tie_heavy_continuous_feature_equals_the_exact_reference(seed):
+def test_tie_heavy_continuous_feature_equals_the_exact_reference(seed, compiled):
     values, labels = tie_heavy_feature(300, seed)
-    result = assert_matches_reference(values, labels, 4.6)
+    with engine_loop(compiled):
+        result = assert_matches_reference(values, labels, 4.6)
     assert len(result.merges) > 200
 
 
-def test_fraction_keys_give_the_same_result_as_float_keys():
+@both_loops
+def test_fraction_keys_give_the_same_result_as_float_keys(compiled):
     values, labels = tie_heavy_feature(400, 7)
     _, counts = engine.count_table(values, labels - 1, 3)
     P, Q = engine.adjacent_keys(counts, "skip")
-    floats = engine.run_heap(counts, P, Q, 5.99, 1, float("inf"), "skip")
+    with engine_loop(compiled):
+        floats = engine.run_heap(counts, P, Q, 5.99, 1, float("inf"), "skip")
     fractions = engine.run_heap(counts, P, Q, 5.99, 1, float("inf"), "skip", exact_keys=True)
     assert vars(floats) == vars(fractions)
     assert len(floats.left) > 300
 
 
 def test_a_float_collision_falls_back_to_fraction_keys(monkeypatch):
+    monkeypatch.setattr(engine, "kernel", None)  # the Python loop's float keys
     values, labels = tie_heavy_feature(300, 8)
     expected = chimerge(values, labels, 4.6)
     float_key, fraction_key = engine._FloatKeys.key, engine._FractionKeys.key
@@ -238,13 +260,15 @@ labelled_examples = st.integers(2, 60).flatmap(
 )
 
 
+@both_loops
 @settings(max_examples=60, deadline=None)
 @given(labelled_examples, st.sampled_from([0.5, 2.0, 4.6, 7.81, 50.0]))
-def test_property_equals_reference_and_invariants(examples, threshold):
+def test_property_equals_reference_and_invariants(compiled, examples, threshold):
     values, labels = (np.array(v) for v in examples)
     if len(set(labels.tolist())) < 2:
         return
-    result = assert_matches_reference(values.astype(float), labels, threshold)
+    with engine_loop(compiled):
+        result = assert_matches_reference(values.astype(float), labels, threshold)
     assert (result.chi2 >= threshold).all()  # every final pair passes the threshold
     assert result.bounds[0] == values.min() and np.all(np.diff(result.bounds) > 0)
     assert result.counts.sum() == len(values)  # the intervals cover every value
@@ -465,13 +489,15 @@ random_examples = st.integers(2, 80).flatmap(
 )
 
 
+@both_loops
 @settings(max_examples=60, deadline=None)
 @given(random_examples, st.floats(0.05, 30.0))
-def test_property_random_continuous_features_equal_the_reference(examples, threshold):
+def test_property_random_continuous_features_equal_the_reference(compiled, examples, threshold):
     values, labels = (np.array(v) for v in examples)
     if len(set(labels.tolist())) < 2:
         return
-    assert_matches_reference(values, labels, threshold)
+    with engine_loop(compiled):
+        assert_matches_reference(values, labels, threshold)
 
 
 # Tie-heavy: a short repeating label pattern gives many pairs of exactly equal chi2,
@@ -484,9 +510,10 @@ tie_heavy_examples = st.tuples(
 )
 
 
+@both_loops
 @settings(max_examples=40, deadline=None)
 @given(tie_heavy_examples, st.sampled_from([0.5, 1.0, 2.0, 3.0, 4.6, 9.0]))
-def test_property_tie_heavy_features_equal_the_reference(example, threshold):
+def test_property_tie_heavy_features_equal_the_reference(compiled, example, threshold):
     block, n, per_value, random = example
     labels = np.tile(block, n // len(block) + 1)[:n]
     for i in random.sample(range(n), n // 10):  # a few flips break the pattern
@@ -494,12 +521,14 @@ def test_property_tie_heavy_features_equal_the_reference(example, threshold):
     values = np.arange(n) // per_value * 0.5
     if len(set(labels.tolist())) < 2:
         return
-    assert_matches_reference(values, labels, threshold)
+    with engine_loop(compiled):
+        assert_matches_reference(values, labels, threshold)
 
 
+@both_loops
 @settings(max_examples=60, deadline=None)
 @given(labelled_examples, st.data())
-def test_property_threshold_equal_to_a_chi2_equals_the_reference(examples, data):
+def test_property_threshold_equal_to_a_chi2_equals_the_reference(compiled, examples, data):
     # Adversarial: the threshold is (the float nearest) one of the pairs' own chi2, so
     # "strictly below" is decided on exact values at, or a rounding error from, equality.
     values, labels = (np.array(v) for v in examples)
@@ -513,16 +542,19 @@ def test_property_threshold_equal_to_a_chi2_equals_the_reference(examples, data)
     options = data.draw(
         st.sampled_from([{}, {"min_intervals": 2}, {"max_intervals": 3}, {"empty": "kerber"}])
     )
-    assert_matches_reference(values.astype(float), labels, threshold, **options)
+    with engine_loop(compiled):
+        assert_matches_reference(values.astype(float), labels, threshold, **options)
 
 
-def test_large_counts_beyond_int64_equal_the_reference():
+@both_loops
+def test_large_counts_beyond_int64_equal_the_reference(compiled):
     # Each value holds thousands of examples: chi2's exact numerators and denominators
     # leave int64 and the vectorised first pass must hand those pairs to Python ints.
     rng = np.random.default_rng(11)
     values = np.repeat(np.arange(40.0), rng.integers(2000, 6000, 40))
     labels = rng.integers(1, 8, len(values))
-    result = assert_matches_reference(values, labels, 14.07)
+    with engine_loop(compiled):
+        result = assert_matches_reference(values, labels, 14.07)
     assert len(result.merges) > 10
 
 
@@ -559,3 +591,21 @@ def test_transformer_parameters_have_one_list():
     assert model.set_params(nan="drop").nan == "drop"
     with pytest.raises(TypeError):
         ChiMerge(3.0, 0.9)  # everything after threshold is keyword-only
+
+
+def test_the_compiled_loop_hands_numbers_too_large_back_to_python():
+    if engine.kernel is None:
+        pytest.skip("the compiled loop is not built (python setup.py build_ext --inplace)")
+    rng = np.random.default_rng(5)
+    small = rng.integers(0, 20, (300, 4))
+    small[:, 0] += 1  # no empty interval
+    P, Q = engine.adjacent_keys(small, "skip")
+    assert engine._run_kernel(small, P, Q, 7.81, 1, float("inf")) is not None  # it runs
+    huge = small * 2**40  # products of three counts pass 2**126
+    P, Q = engine.adjacent_keys(huge, "skip")
+    assert engine._run_kernel(huge, P, Q, 7.81, 1, float("inf")) is None
+    compiled = engine.merge(huge, 7.81, 1, float("inf"), "skip")
+    with engine_loop(False):
+        python = engine.merge(huge, 7.81, 1, float("inf"), "skip")
+    for got, expected in zip([*compiled[0], *compiled[1:]], [*python[0], *python[1:]], strict=True):
+        np.testing.assert_array_equal(got, expected)
