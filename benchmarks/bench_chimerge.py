@@ -1,4 +1,4 @@
-"""How fast, and how exact, ``berkeley.chimerge`` is, side by side with toad's ChiMerge.
+"""How fast ``berkeley.chimerge`` is, as ratios to peers measured in the same run.
 
 Cases (10 classes, threshold chi2.ppf(0.95, 9) = 16.919, the paper's):
 
@@ -8,35 +8,43 @@ Cases (10 classes, threshold chi2.ppf(0.95, 9) = 16.919, the paper's):
 The label of an example is its value's decile blurred by Gaussian noise (sd 2 classes),
 so the classes change gradually along the feature as the stimulus does along f3.
 
-For each case it prints the best time of a few runs of ``berkeley.chimerge``, of
-``toad.merge.ChiMerge(..., balance=False)`` (toad's default ``balance=True`` multiplies
-chi2 by the pair size, which is not eq. (2)) when toad imports, else of a naive O(k^2)
-float version, and whether each gives the same splits as an exact reference: a heap
-of ``fractions.Fraction`` chi2 computed cell by cell from the definition, written here
-independently of the library. Targets: <= 80 ms at 1e6 x 200 values, <= 0.3 s at 1e5
-continuous, identical splits to the exact reference.
+Peers, each timed in this run (best of a few runs; the machine may be shared, so the
+load average is printed too):
 
-toad is not a dependency: ``pip install toad pandas scikit-learn`` to compare with it.
+- ``python loop``: the library with its compiled loop switched off, that is the
+  one-at-a-time Python heap (the engine before the compiled loop, plus small changes);
+- ``reference``: the plain reference ``berkeley/_chimerge_reference.py`` (exact
+  ``Fraction`` chi2 cell by cell), also the judge of "same": every merge, in order, and
+  every chi2 must equal the reference's for ``berkeley`` and the Python loop; for toad,
+  the split points;
+- ``toad``: ``toad.merge.ChiMerge(..., balance=False)`` where toad imports (its default
+  ``balance=True`` multiplies chi2 by the pair size, which is not eq. (2)). toad is not a
+  dependency: ``pip install toad pandas scikit-learn``.
 
-Run: ``python benchmarks/bench_chimerge.py [--quick]`` (``--quick``: n <= 1e5, no exact
-reference beyond n = 1e4).
+Targets: <= 0.3 s at 1e5 continuous, identical merges to the reference.
+
+Run: ``python benchmarks/bench_chimerge.py [--quick]`` (``--quick``: n <= 1e5 and the
+reference only at n = 1e4, where it takes seconds, not minutes).
 """
 
 from __future__ import annotations
 
-import heapq
+import os
 import sys
 import time
-from fractions import Fraction
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import scipy.stats
 
-from berkeley.chimerge import chimerge
+from berkeley import _chimerge_engine as engine
+from berkeley._chimerge_reference import reference_chimerge
+from berkeley.chimerge import ChiMergeResult, chimerge
 
 N_CLASSES = 10
 THRESHOLD = float(scipy.stats.chi2.ppf(0.95, N_CLASSES - 1))
-REPEATS = 5
+REPEATS = 5  # berkeley; the slower peers run fewer times (see main)
 
 
 def make_feature(kind: str, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -52,75 +60,8 @@ def make_feature(kind: str, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarr
     return values, labels
 
 
-def exact_reference(values: np.ndarray, labels: np.ndarray, threshold: float) -> np.ndarray:
-    """Split points of ChiMerge with exact Fraction chi2, leftmost-lowest pair first."""
-    distinct, inverse = np.unique(values, return_inverse=True)
-    classes = np.unique(labels, return_inverse=True)[1]
-    table = np.zeros((len(distinct), classes.max() + 1), dtype=np.int64)
-    np.add.at(table, (inverse, classes), 1)
-    rows = [r.tolist() for r in table]
-
-    def chi2(a: list[int], b: list[int]) -> Fraction:
-        Ra, Rb = sum(a), sum(b)
-        total = Fraction(0)
-        for Aa, Ab in zip(a, b, strict=True):
-            C = Aa + Ab
-            if C:
-                for A, R in ((Aa, Ra), (Ab, Rb)):
-                    E = Fraction(R * C, Ra + Rb)
-                    total += (A - E) ** 2 / E
-        return total
-
-    nxt = list(range(1, len(rows))) + [None]
-    prv = [None, *range(len(rows) - 1)]
-    alive = [True] * len(rows)
-    current = [chi2(rows[i], rows[i + 1]) for i in range(len(rows) - 1)] + [None]
-    heap = [(c, i) for i, c in enumerate(current[:-1])]
-    heapq.heapify(heap)
-    limit = Fraction(threshold)
-    while heap:
-        c, i = heapq.heappop(heap)
-        if not alive[i] or nxt[i] is None or current[i] != c:
-            continue
-        if c >= limit:
-            break
-        j = nxt[i]
-        rows[i] = [x + y for x, y in zip(rows[i], rows[j], strict=True)]
-        alive[j], nxt[i] = False, nxt[j]
-        if nxt[j] is not None:
-            prv[nxt[j]] = i
-        for s in (prv[i], i):
-            if s is not None and nxt[s] is not None:
-                current[s] = chi2(rows[s], rows[nxt[s]])
-                heapq.heappush(heap, (current[s], s))
-    return distinct[[i for i in range(1, len(rows)) if alive[i]]]
-
-
-def naive_float(values: np.ndarray, labels: np.ndarray, threshold: float) -> np.ndarray:
-    """Split points of a plain O(k^2) ChiMerge in floats (when toad is not installed)."""
-    distinct, inverse = np.unique(values, return_inverse=True)
-    classes = np.unique(labels, return_inverse=True)[1]
-    table = np.zeros((len(distinct), classes.max() + 1))
-    np.add.at(table, (inverse, classes), 1)
-    bounds = list(distinct)
-    while len(table) > 1:
-        a, b = table[:-1], table[1:]
-        R_a, R_b = a.sum(1, keepdims=True), b.sum(1, keepdims=True)
-        C, N = a + b, R_a + R_b
-        with np.errstate(divide="ignore", invalid="ignore"):
-            terms = np.nan_to_num((a - R_a * C / N) ** 2 / (R_a * C / N)) + np.nan_to_num(
-                (b - R_b * C / N) ** 2 / (R_b * C / N)
-            )
-        chi2 = terms.sum(1)
-        i = int(np.argmin(chi2))
-        if chi2[i] >= threshold:
-            break
-        table = np.vstack([table[:i], table[i : i + 2].sum(0, keepdims=True), table[i + 2 :]])
-        del bounds[i + 1]
-    return np.array(bounds[1:])
-
-
-def best_time(function, repeats: int) -> tuple[float, object]:
+def best_time(function: Callable[[], Any], repeats: int) -> tuple[float, Any]:
+    """The shortest of ``repeats`` runs (seconds) and the last result."""
     best, out = float("inf"), None
     for _ in range(repeats):
         start = time.perf_counter()
@@ -129,17 +70,32 @@ def best_time(function, repeats: int) -> tuple[float, object]:
     return best, out
 
 
-def other_implementation():
-    """``(name, function(values, labels) -> split points)``: toad, or the naive version."""
+def python_loop(values: np.ndarray, labels: np.ndarray) -> ChiMergeResult:
+    """``chimerge`` with the compiled loop switched off."""
+    saved, engine.kernel = engine.kernel, None
+    try:
+        return chimerge(values, labels, THRESHOLD)
+    finally:
+        engine.kernel = saved
+
+
+def toad_splits() -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
+    """toad's ChiMerge as ``f(values, labels) -> split points``, or None without toad."""
     try:
         from toad.merge import ChiMerge as ToadChiMerge
     except ImportError:
-        return "naive O(k^2)", lambda x, y: naive_float(x, y, THRESHOLD)
+        return None
+    return lambda x, y: np.asarray(ToadChiMerge(x, y, min_threshold=THRESHOLD, balance=False))
 
-    def run(x, y):
-        return np.asarray(ToadChiMerge(x, y, min_threshold=THRESHOLD, balance=False))
 
-    return "toad (balance=False)", run
+def same_as_reference(result: ChiMergeResult, expected: Any) -> bool:
+    """Bounds, final chi2 and every merge (bounds and chi2, in order) equal."""
+    merges = [(m.left_bound, m.right_bound, m.chi2) for m in result.merges]
+    return (
+        result.bounds.tolist() == expected.bounds
+        and result.chi2.tolist() == [float(c) for c in expected.chi2]
+        and merges == [(m.left_bound, m.right_bound, float(m.chi2)) for m in expected.merges]
+    )
 
 
 def main(quick: bool) -> None:
@@ -147,29 +103,43 @@ def main(quick: bool) -> None:
     cases += [("continuous", 10**4), ("continuous", 10**5)]
     if quick:
         cases = [c for c in cases if c[1] <= 10**5]
-    name, other = other_implementation()
-    print(f"threshold {THRESHOLD:.3f}, best of {REPEATS} (others: of 1-3)")
-    print(
-        f"{'case':<22}{'k':>8}{'merges':>8}{'berkeley':>11}{name:>24}"
-        f"{'same as exact':>15}{'other same':>12}"
-    )
+    toad = toad_splits()
+    compiled = "compiled loop" if engine.kernel is not None else "no compiled loop (Python)"
+    print(f"threshold {THRESHOLD:.3f}; berkeley: {compiled}; best of {REPEATS} for berkeley")
+    print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+    head = f"{'case':<18}{'k':>7}{'merges':>8}{'berkeley':>10}{'python loop':>18}"
+    head += f"{'reference':>20}{'toad':>18}  same (berkeley, python, toad)"
+    print(head)
     for kind, n in cases:
         values, labels = make_feature(kind, n)
         ours_s, result = best_time(lambda v=values, y=labels: chimerge(v, y, THRESHOLD), REPEATS)
-        slow = kind == "continuous" and n >= 10**5
-        other_s, other_splits = best_time(lambda v=values, y=labels: other(v, y), 1 if slow else 3)
+        python_s, python_result = best_time(lambda v=values, y=labels: python_loop(v, y), 3)
+        line = f"{kind + f' n={n:.0e}':<18}{len(result.merges.initial_bounds):>7}"
+        line += f"{len(result.merges):>8}{ours_s * 1e3:>8.1f}ms"
+        line += f"{python_s * 1e3:>9.1f}ms ({python_s / ours_s:>4.1f}x)"
         if quick and n > 10**4 and kind == "continuous":
-            same, other_same = "skipped", "skipped"
+            line += f"{'skipped':>20}"
+            same = ["-", "-"]
+            expected = None
         else:
-            exact = exact_reference(values, labels, THRESHOLD)
-            same = str(np.array_equal(result.bounds[1:], exact))
-            other_same = str(np.array_equal(other_splits, exact))
-        label = f"{kind} n={n:.0e}"
-        k = len(result.merges.initial_bounds)
-        print(
-            f"{label:<22}{k:>8}{len(result.merges):>8}{ours_s * 1e3:>9.1f}ms"
-            f"{other_s * 1e3:>22.1f}ms{same:>15}{other_same:>12}"
-        )
+            ref_s, expected = best_time(
+                lambda v=values, y=labels: reference_chimerge(v, y, THRESHOLD), 1
+            )
+            line += f"{ref_s:>9.2f}s ({ref_s / ours_s:>6.0f}x)"
+            same = [str(same_as_reference(r, expected)) for r in (result, python_result)]
+        if toad is None:
+            line += f"{'not installed':>18}"
+            same.append("-")
+        else:
+            slow = kind == "continuous" and n >= 10**5
+            toad_s, splits = best_time(lambda v=values, y=labels: toad(v, y), 1 if slow else 3)
+            line += f"{toad_s * 1e3:>7.0f}ms ({toad_s / ours_s:>5.1f}x)"
+            if expected is None:
+                same.append("-")
+            else:
+                same.append(str(np.array_equal(splits, expected.bounds[1:])))
+        print(f"{line}  {', '.join(same)}")
+    print(f"load average at end: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":

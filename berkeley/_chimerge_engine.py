@@ -143,20 +143,25 @@ def _skip_chi2_vectorised(
     return N * (whole * L + fractional) - N * Q, Q, done
 
 
-def adjacent_keys(counts: np.ndarray, empty: str) -> tuple[list[int], list[int]]:
-    """Exact chi2 ``P[i] / Q[i]`` of every adjacent pair ``(i, i + 1)`` of ``counts``."""
+def pair_keys(A: np.ndarray, B: np.ndarray, empty: str) -> tuple[list[int], list[int]]:
+    """Exact chi2 ``P[i] / Q[i]`` of the pairs of rows ``A[i]``, ``B[i]``."""
     if empty == "skip":
-        P, Q, done = _skip_chi2_vectorised(counts[:-1], counts[1:])
+        P, Q, done = _skip_chi2_vectorised(A, B)
         P, Q = P.tolist(), Q.tolist()
         todo = np.flatnonzero(~done).tolist()
     else:
-        P, Q = [0] * (len(counts) - 1), [1] * (len(counts) - 1)
-        todo = range(len(counts) - 1)
-    pair = pair_function(empty, counts.shape[1])
+        P, Q = [0] * len(A), [1] * len(A)
+        todo = range(len(A))
+    pair = pair_function(empty, A.shape[1])
     for i in todo:
-        a, b = as_row(counts[i]), as_row(counts[i + 1])
+        a, b = as_row(A[i]), as_row(B[i])
         P[i], Q[i] = pair(a, sum(a.values()), b, sum(b.values()))
     return P, Q
+
+
+def adjacent_keys(counts: np.ndarray, empty: str) -> tuple[list[int], list[int]]:
+    """Exact chi2 ``P[i] / Q[i]`` of every adjacent pair ``(i, i + 1)`` of ``counts``."""
+    return pair_keys(counts[:-1], counts[1:], empty)
 
 
 def adjacent_chi2(counts: np.ndarray, empty: str) -> np.ndarray:
@@ -456,6 +461,24 @@ def _run(
 # --------------------------------------------------------------------------------------
 
 
+def _keys_after_merging(
+    k: int, starts: np.ndarray, merged: np.ndarray, P: list[int], Q: list[int]
+) -> tuple[list[int], list[int]]:
+    """The exact chi2 of adjacent pairs once the ``k`` rows are merged into the intervals
+    ``merged`` that begin at ``starts``: a pair of two unmerged rows keeps its ``P``, ``Q``."""
+    sizes = np.diff(np.append(starts, k))
+    if len(starts) < 2:
+        return [], []
+    kept = (sizes[:-1] == 1) & (sizes[1:] == 1)
+    P_new = [P[i] for i in starts[:-1].tolist()]  # right where kept, overwritten elsewhere
+    Q_new = [Q[i] for i in starts[:-1].tolist()]
+    redo = np.flatnonzero(~kept)
+    P_redo, Q_redo = pair_keys(merged[redo], merged[redo + 1], "skip")
+    for g, p, q in zip(redo.tolist(), P_redo, Q_redo, strict=True):
+        P_new[g], Q_new[g] = p, q
+    return P_new, Q_new
+
+
 def merge(
     counts: np.ndarray, threshold: float, min_intervals: int, max_intervals: float, empty: str
 ) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
@@ -475,7 +498,7 @@ def merge(
         starts, zero_left, zero_right = merge_zero_pairs(counts, P, k - min_intervals)
         if len(zero_left):
             counts = np.add.reduceat(counts, starts, axis=0)
-            P, Q = adjacent_keys(counts, empty) if len(counts) > 1 else ([], [])
+            P, Q = _keys_after_merging(k, starts, counts, P, Q)
     done = run_heap(counts, P, Q, threshold, min_intervals, max_intervals, empty)
     n_zero = len(zero_left)
     left_all = np.concatenate([zero_left, starts[np.asarray(done.left, dtype=np.int64)]])
