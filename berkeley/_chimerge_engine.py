@@ -16,14 +16,18 @@ the same merges fast. It computes exactly what the reference computes:
   intervals. A heap item is one int: the bits of the float nearest the chi2 (they order
   like the floats, for floats >= 0) above the position. Should two different exact
   values ever round to one float, the run is redone with ``Fraction`` keys.
+- **The compiled loop** (optional, ``_chimerge_kernel.c``, built by ``setup.py``) is the
+  same heap in C with exact integer fractions; it hands back to the Python loop when a
+  number passes 2**126. About four times quicker on a continuous feature.
 - **Count table.** One sort and one ``bincount`` (for whole numbers in a short range,
   the ``bincount`` alone).
 
-Why one merge at a time: the issue's idea of merging several low pairs at once, when no
-chi2 they change could come first, was measured on the continuous benchmark: even with
-perfect foresight such batches average 3.1 merges, because a third of all merges take a
-pair whose chi2 the merge before had just lowered. ``benchmarks/bench_chimerge.py``
-gives the figures.
+Why the loop takes one merge at a time: the idea of merging several low pairs at once,
+when no chi2 they change could come first, was measured on the benchmark's continuous
+feature (1e5 values, 77k merges after the zero pass). Even with perfect foresight such
+batches average 3.1 merges, because a third of all merges take a pair whose chi2 the
+merge just before had lowered. The merges do form a shallow dependency graph (58
+levels), so a speculative parallel scheme could exist; the compiled loop was simpler.
 """
 
 from __future__ import annotations
