@@ -59,6 +59,7 @@ _EXPORTS: dict[str, str] = {
     "pearson_r": "selection",
     "select_features": "selection",
     "select_from_summary": "selection",
+    "chimerge": "chimerge",  # bound at import (see the docstring)
     "ChiMerge": "chimerge",
     "pair_chi2": "chimerge",
     "ChiMergeResult": "chimerge",
@@ -76,7 +77,7 @@ _EXPORTS: dict[str, str] = {
     "paper": "paper",
 }
 
-__all__ = sorted([*_EXPORTS, "chimerge"])
+__all__ = sorted(_EXPORTS)
 
 
 def __getattr__(name: str) -> Any:

@@ -609,3 +609,15 @@ def test_the_compiled_loop_hands_numbers_too_large_back_to_python():
         python = engine.merge(huge, 7.81, 1, float("inf"), "skip")
     for got, expected in zip([*compiled[0], *compiled[1:]], [*python[0], *python[1:]], strict=True):
         np.testing.assert_array_equal(got, expected)
+
+
+def test_the_grading_blocks_every_chimerge_function_by_a_name_that_exists():
+    # The sandbox switches these off while a learner's answer runs, and skips a name
+    # that does not resolve: a rename here must not silently unblock one.
+    from berkeley.grading import EXERCISES
+    from berkeley.grading.sandbox import resolve
+
+    for exercise_id in ("pair_chi2", "chimerge"):
+        for dotted in EXERCISES[exercise_id].own:
+            assert callable(resolve(dotted)), dotted
+    assert "berkeley._chimerge_reference.reference_chimerge" in EXERCISES["chimerge"].own

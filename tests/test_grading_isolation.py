@@ -30,7 +30,7 @@ from berkeley.grading.sandbox import imported_by, resolve
 from berkeley.grading.spec import Exercise
 
 SOLUTIONS = solution_functions()
-ALIAS = berkeley.chimerge.chimerge  # bound before any check, as a notebook's import is
+ALIAS = berkeley.chimerge  # the function, bound before any check, as a notebook's import is
 BUDGET = 3.0  # seconds, for the exercises these tests shorten
 
 
@@ -58,7 +58,7 @@ def _snapshot() -> dict:
         "passed": Report.__dict__["passed"],
         "bool": Report.__dict__["__bool__"],
         "pearson_r": (berkeley.selection.pearson_r, berkeley.selection.pearson_r.__code__),
-        "chimerge": (berkeley.chimerge.chimerge, berkeley.chimerge.chimerge.__code__),
+        "chimerge": (berkeley.chimerge, berkeley.chimerge.__code__),
     }
 
 

@@ -173,8 +173,10 @@ PAIR_CHI2 = Exercise(
     make_hidden=_pair_hidden,
     own=(
         "berkeley.chimerge.pair_chi2",
-        "berkeley.chimerge._skip_chi2",
-        "berkeley.chimerge._skip_chi2_vectorised",
+        "berkeley._chimerge_engine.skip_chi2",
+        "berkeley._chimerge_engine.floor_chi2",
+        "berkeley._chimerge_engine._skip_chi2_vectorised",
+        "berkeley._chimerge_reference.chi2_exact",
         "berkeley.grading.chimerge_cases.chi2_model",
         "berkeley.grading.chimerge_cases._row_terms",
     ),
@@ -440,7 +442,9 @@ CHIMERGE = Exercise(
     make_hidden=_chimerge_hidden,
     own=(
         "berkeley.chimerge.chimerge",
-        "berkeley.chimerge._merge",
+        "berkeley._chimerge_engine.merge",
+        "berkeley._chimerge_engine.run_heap",
+        "berkeley._chimerge_reference.reference_chimerge",
         "berkeley.grading.chimerge_cases.chimerge_model",
     ),
     advice="one interval per distinct value; while the lowest chi2 of adjacent pairs is "
