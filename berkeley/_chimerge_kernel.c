@@ -20,10 +20,13 @@ typedef unsigned __int128 u128;
 static const i128 LIMIT = (i128)1 << 126;
 
 typedef struct {
+    double x;        /* p / q to within 4 units in the last place: a quick first look */
+    int32_t pos;     /* the pair: its left interval */
+    int32_t version; /* stale unless equal to version[pos] */
     i128 p, q;       /* the pair's chi2, p / q, with 0 <= p and 0 < q < 2**126 */
-    int64_t pos;     /* the pair: its left interval */
-    int64_t version; /* stale unless equal to version[pos] */
 } Item;
+
+#define CLEARLY_BELOW(a, b) ((a) < (b) * (1.0 - 1e-15)) /* 1e-15 > twice the error of x */
 
 /* a * b as 256 bits (hi, lo), for a, b < 2**128. */
 static void mul256(u128 a, u128 b, u128 *hi, u128 *lo) {
@@ -50,7 +53,9 @@ static int compare_products(i128 a, i128 b, i128 c, i128 d) {
 }
 
 static int before(const Item *x, const Item *y) {
-    int s = compare_products(x->p, y->q, y->p, x->q);
+    if (CLEARLY_BELOW(x->x, y->x)) return 1;
+    if (CLEARLY_BELOW(y->x, x->x)) return 0;
+    int s = compare_products(x->p, y->q, y->p, x->q); /* close: decide exactly */
     return s != 0 ? s < 0 : x->pos < y->pos;
 }
 
@@ -65,17 +70,18 @@ static void sift_up(Item *h, int64_t i) {
     h[i] = it;
 }
 
+/* Put h[i] in its place below i, the way Python's heapq does: the hole goes down to a
+ * leaf along the smaller children (one comparison a level), then the item rises. */
 static void sift_down(Item *h, int64_t n, int64_t i) {
     Item it = h[i];
-    for (;;) {
-        int64_t c = 2 * i + 1;
-        if (c >= n) break;
+    int64_t c;
+    while ((c = 2 * i + 1) < n) {
         if (c + 1 < n && before(&h[c + 1], &h[c])) c++;
-        if (!before(&h[c], &it)) break;
         h[i] = h[c];
         i = c;
     }
     h[i] = it;
+    sift_up(h, i);
 }
 
 static i128 gcd128(i128 a, i128 b) {
@@ -224,6 +230,10 @@ static PyObject *run(PyObject *self, PyObject *args) {
         goto done;
     }
     int64_t k = buf[0].view.shape[0], c = buf[0].view.shape[1];
+    if (k >= INT32_MAX / 4) { /* positions and versions are kept in 32 bits */
+        PyErr_SetString(PyExc_OverflowError, "too many intervals for the compiled loop");
+        goto done;
+    }
     int64_t *P0 = get(o[1], &buf[1], 0, k - 1), *Q0 = get(o[2], &buf[2], 0, k - 1);
     int64_t *left = get(o[3], &buf[3], 1, k - 1), *right = get(o[4], &buf[4], 1, k - 1);
     uint64_t *merged = (uint64_t *)get(o[5], &buf[5], 1, 4 * (k - 1));
@@ -252,7 +262,8 @@ static PyObject *run(PyObject *self, PyObject *args) {
 #define PUSH(i)                                                           \
     do {                                                                  \
         if (!unbounded || BELOW(cp[i], cq[i])) {                          \
-            heap[hn] = (Item){cp[i], cq[i], (i), version[i]};             \
+            heap[hn] = (Item){(double)cp[i] / (double)cq[i], (int32_t)(i),  \
+                              (int32_t)version[i], cp[i], cq[i]};            \
             sift_up(heap, hn++);                                          \
         }                                                                 \
     } while (0)
