@@ -407,27 +407,25 @@ def _run(
         rows[i][j] = m
     R = counts.sum(axis=1).tolist()
     pair, key, position = pair_function(empty, counts.shape[1]), keys.key, keys.position
-    tn, td = float(threshold).as_integer_ratio()
+    tn, td = float(threshold).as_integer_ratio()  # chi2 = p / q is below it: p * td < tn * q
     unbounded = max_intervals >= k  # then merging stops at the threshold
-
-    def below(p: int, q: int) -> bool:
-        return p * td < tn * q  # exact: chi2 < threshold
-
     nxt, prv = list(range(1, k + 1)), list(range(-1, k - 1))
     nxt[-1] = -1
     pq = list(zip(P, Q, strict=True)) + [None]
     item: list[Any] = keys.bulk(P, Q) + [None]
-    heap = [item[i] for i in range(k - 1) if not unbounded or below(P[i], Q[i])]
+    heap = [item[i] for i in range(k - 1) if not unbounded or P[i] * td < tn * Q[i]]
     heapq.heapify(heap)
+    pop, push = heapq.heappop, heapq.heappush
     done = Merges()
+    left, right, chi2 = done.left, done.right, done.chi2
     n = k
     while heap and n > min_intervals:
-        top = heapq.heappop(heap)
+        top = pop(heap)
         i = position(top)
         if top != item[i]:
             continue  # stale: the pair changed since this item was pushed
         p, q = pq[i]
-        if n <= max_intervals and not below(p, q):
+        if n <= max_intervals and p * td >= tn * q:
             break
         j = nxt[i]
         a, b = rows[i], rows[j]
@@ -440,9 +438,9 @@ def _run(
         if t != -1:
             prv[t] = i
         n -= 1
-        done.left.append(i)
-        done.right.append(j)
-        done.chi2.append(p / q)
+        left.append(i)
+        right.append(j)
+        chi2.append(p / q)
         for s, u in ((prv[i], i), (i, t)):  # the pairs on both sides of the merge
             if s == -1:
                 continue
@@ -451,8 +449,8 @@ def _run(
                 continue
             pq[s] = p, q = pair(rows[s], R[s], rows[u], R[u])
             item[s] = key(p, q, s)
-            if not unbounded or below(p, q):
-                heapq.heappush(heap, item[s])
+            if not unbounded or p * td < tn * q:
+                push(heap, item[s])
     i = 0
     while nxt[i] != -1:
         done.remaining.append(pq[i])
