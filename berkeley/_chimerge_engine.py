@@ -137,12 +137,14 @@ def _skip_chi2_vectorised(
     Ra, Rb = A.sum(axis=1), B.sum(axis=1)
     N = Ra + Rb
     both = (A > 0) & (B > 0)
-    L = np.where(both, A + B, 0).sum(axis=1)  # the one shared class's C_j, or 0
+    A_shared, B_shared = np.where(both, A, 0), np.where(both, B, 0)
+    a_shared, b_shared = A_shared.sum(axis=1), B_shared.sum(axis=1)
+    L = a_shared + b_shared  # the one shared class's C_j, or 0
     L[L == 0] = 1
     # T * L <= 2 Ra Rb L: then P and Q are below 2**53, exact as floats.
     done = (both.sum(axis=1) <= 1) & (2.0 * N * Ra * Rb * L < _EXACT_FLOAT)
-    whole = np.where(A == 0, B, 0).sum(axis=1) * Ra + np.where(B == 0, A, 0).sum(axis=1) * Rb
-    fractional = np.where(both, A * A * Rb[:, None] + B * B * Ra[:, None], 0).sum(axis=1)
+    whole = (Rb - b_shared) * Ra + (Ra - a_shared) * Rb  # the classes in one row only
+    fractional = (A_shared * A_shared).sum(axis=1) * Rb + (B_shared * B_shared).sum(axis=1) * Ra
     Q = L * Ra * Rb
     return N * (whole * L + fractional) - N * Q, Q, done
 
