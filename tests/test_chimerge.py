@@ -621,3 +621,18 @@ def test_the_grading_blocks_every_chimerge_function_by_a_name_that_exists():
         for dotted in EXERCISES[exercise_id].own:
             assert callable(resolve(dotted)), dotted
     assert "berkeley._chimerge_reference.reference_chimerge" in EXERCISES["chimerge"].own
+
+
+@both_loops
+def test_chi2_that_differ_past_the_last_float_digit_are_still_ordered_exactly(compiled):
+    # Adversarial: six pairs whose chi2 differ by 2**-60 of their value, so that their
+    # nearest floats are equal (the Python loop must redo it with fractions) and the
+    # compiled loop's quick look in doubles cannot tell them apart. One merge only.
+    counts = np.array([[3, 1], [1, 2], [2, 2], [1, 4], [5, 1], [2, 3], [1, 1]])
+    offsets = [5, 2, 7, 2, 9, 4]  # the lowest, 2, twice: the leftmost (pair 1) merges
+    P = [2**60 + d for d in offsets]
+    Q = [2**60] * len(offsets)
+    with engine_loop(compiled):
+        done = engine.run_heap(counts, P, Q, 100.0, len(counts) - 1, float("inf"), "skip")
+    assert (done.left, done.right) == ([1], [2])
+    assert done.chi2 == [1.0]  # the float nearest 1 + 2**-59
