@@ -44,7 +44,7 @@ from berkeley.chimerge import ChiMergeResult, chimerge
 
 N_CLASSES = 10
 THRESHOLD = float(scipy.stats.chi2.ppf(0.95, N_CLASSES - 1))
-REPEATS = 5  # berkeley; the slower peers run fewer times (see main)
+REPEATS = 7  # berkeley; the slower peers run fewer times (see main)
 
 
 def make_feature(kind: str, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
@@ -60,14 +60,17 @@ def make_feature(kind: str, n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarr
     return values, labels
 
 
-def best_time(function: Callable[[], Any], repeats: int) -> tuple[float, Any]:
-    """The shortest of ``repeats`` runs (seconds) and the last result."""
-    best, out = float("inf"), None
+def timed(function: Callable[[], Any], repeats: int) -> tuple[float, float, Any]:
+    """The shortest wall time and the shortest CPU time of ``repeats`` runs (seconds),
+    and the result. This process's CPU time suffers less from a shared machine."""
+    wall = cpu = float("inf")
+    result = None
     for _ in range(repeats):
-        start = time.perf_counter()
-        out = function()
-        best = min(best, time.perf_counter() - start)
-    return best, out
+        start, start_cpu = time.perf_counter(), time.process_time()
+        result = function()
+        wall = min(wall, time.perf_counter() - start)
+        cpu = min(cpu, time.process_time() - start_cpu)
+    return wall, cpu, result
 
 
 def python_loop(values: np.ndarray, labels: np.ndarray) -> ChiMergeResult:
@@ -106,23 +109,26 @@ def main(quick: bool) -> None:
     toad = toad_splits()
     compiled = "compiled loop" if engine.kernel is not None else "no compiled loop (Python)"
     print(f"threshold {THRESHOLD:.3f}; berkeley: {compiled}; best of {REPEATS} for berkeley")
+    print("times are wall clock; berkeley's CPU time in brackets; ratios are peer / berkeley")
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    head = f"{'case':<18}{'k':>7}{'merges':>8}{'berkeley':>10}{'python loop':>18}"
+    head = f"{'case':<18}{'k':>7}{'merges':>8}{'berkeley (cpu)':>19}{'python loop':>18}"
     head += f"{'reference':>20}{'toad':>18}  same (berkeley, python, toad)"
     print(head)
     for kind, n in cases:
         values, labels = make_feature(kind, n)
-        ours_s, result = best_time(lambda v=values, y=labels: chimerge(v, y, THRESHOLD), REPEATS)
-        python_s, python_result = best_time(lambda v=values, y=labels: python_loop(v, y), 3)
+        ours_s, ours_cpu, result = timed(
+            lambda v=values, y=labels: chimerge(v, y, THRESHOLD), REPEATS
+        )
+        python_s, _, python_result = timed(lambda v=values, y=labels: python_loop(v, y), 3)
         line = f"{kind + f' n={n:.0e}':<18}{len(result.merges.initial_bounds):>7}"
-        line += f"{len(result.merges):>8}{ours_s * 1e3:>8.1f}ms"
+        line += f"{len(result.merges):>8}{ours_s * 1e3:>8.1f}ms ({ours_cpu * 1e3:>5.1f}ms)"
         line += f"{python_s * 1e3:>9.1f}ms ({python_s / ours_s:>4.1f}x)"
         if quick and n > 10**4 and kind == "continuous":
             line += f"{'skipped':>20}"
             same = ["-", "-"]
             expected = None
         else:
-            ref_s, expected = best_time(
+            ref_s, _, expected = timed(
                 lambda v=values, y=labels: reference_chimerge(v, y, THRESHOLD), 1
             )
             line += f"{ref_s:>9.2f}s ({ref_s / ours_s:>6.0f}x)"
@@ -132,7 +138,7 @@ def main(quick: bool) -> None:
             same.append("-")
         else:
             slow = kind == "continuous" and n >= 10**5
-            toad_s, splits = best_time(lambda v=values, y=labels: toad(v, y), 1 if slow else 3)
+            toad_s, _, splits = timed(lambda v=values, y=labels: toad(v, y), 1 if slow else 3)
             line += f"{toad_s * 1e3:>7.0f}ms ({toad_s / ours_s:>5.1f}x)"
             if expected is None:
                 same.append("-")
