@@ -9,7 +9,9 @@ notebook that only needs ChiMerge never loads the simulator. One is bound at onc
 ``berkeley.chimerge`` is the function :func:`berkeley.chimerge.chimerge`, and the module
 of the same name is reached by its path (``from berkeley.chimerge import pair_chi2``).
 Python sets a package's attribute to a submodule when the submodule is first imported;
-importing it here, before anyone else can, keeps the attribute the function.
+importing it here, before anyone else can, keeps the attribute the function. (So
+``import berkeley.chimerge as m`` binds the function too; ``importlib.import_module``
+gives the module.)
 ``ARCHITECTURE.md`` maps the paper's sections and equations to the modules.
 
 References

@@ -444,6 +444,8 @@ CHIMERGE = Exercise(
         "berkeley.chimerge.chimerge",
         "berkeley._chimerge_engine.merge",
         "berkeley._chimerge_engine.run_heap",
+        "berkeley._chimerge_engine._run",
+        "berkeley._chimerge_engine._run_kernel",
         "berkeley._chimerge_reference.reference_chimerge",
         "berkeley.grading.chimerge_cases.chimerge_model",
     ),
