@@ -28,7 +28,7 @@ def engine_loop(compiled):
     """Run the engine with its compiled loop (skipped where it is not built) or without."""
     saved = engine.kernel
     if compiled and saved is None:
-        pytest.skip("the compiled loop is not built (python setup.py build_ext --inplace)")
+        pytest.skip("the compiled loop is not built (python scripts/build_chimerge_kernel.py)")
     engine.kernel = saved if compiled else None
     try:
         yield
@@ -595,7 +595,7 @@ def test_transformer_parameters_have_one_list():
 
 def test_the_compiled_loop_hands_numbers_too_large_back_to_python():
     if engine.kernel is None:
-        pytest.skip("the compiled loop is not built (python setup.py build_ext --inplace)")
+        pytest.skip("the compiled loop is not built (python scripts/build_chimerge_kernel.py)")
     rng = np.random.default_rng(5)
     small = rng.integers(0, 20, (300, 4))
     small[:, 0] += 1  # no empty interval
