@@ -16,9 +16,10 @@ the same merges fast. It computes exactly what the reference computes:
   intervals. A heap item is one int: the bits of the float nearest the chi2 (they order
   like the floats, for floats >= 0) above the position. Should two different exact
   values ever round to one float, the run is redone with ``Fraction`` keys.
-- **The compiled loop** (optional, ``_chimerge_kernel.c``, built by ``scripts/build_chimerge_kernel.py``) is the
-  same heap in C with exact integer fractions; it hands back to the Python loop when a
-  number passes 2**126. About four times quicker on a continuous feature.
+- **The compiled loop** (optional, ``_chimerge_kernel.c``, built by
+  ``scripts/build_chimerge_kernel.py``) is the same heap in C with exact integer
+  fractions; it hands back to the Python loop when a number passes 2**126. About
+  four times quicker on a continuous feature.
 - **Count table.** One sort and one ``bincount`` (for whole numbers in a short range,
   the ``bincount`` alone).
 
