@@ -19,11 +19,12 @@ with the principal point at the image centre, ``c_x = (W - 1) / 2``, ``c_y = (H 
 (pixel centres sit at integer coordinates, the top-left pixel's centre at ``(0, 0)``),
 and focal length ``f = (W / 2) / tan(hfov / 2)`` pixels (:attr:`CameraConfig.focal_px`).
 
-Defaults (``CameraConfig()``): 160 x 120 pixels, horizontal field of view 90 deg, so
-``f = 80`` px, vertical field of view ``2 atan(60 / 80) = 73.7`` deg, principal point
-``(79.5, 59.5)``. The camera is 0.20 m high and 0.15 m ahead of the centre (the robot's
-front edge), tilted 15 deg down: the horizon lies on row ``c_y - f tan(tilt) = 38.1``,
-and the nearest ground it sees is ``0.20 / tan(15 + 36.9 deg) = 0.16`` m ahead of it.
+An example, :data:`berkeley.config.PINHOLE_CAMERA` (the library's first default; the
+default is now the panorama of :mod:`berkeley.panorama`): 80 x 60 pixels, horizontal
+field of view 90 deg, so ``f = 40`` px, vertical field of view ``2 atan(30 / 40) =
+73.7`` deg, principal point ``(39.5, 29.5)``. The camera is 0.35 m high and 0.15 m
+ahead of the centre (the robot's front edge), tilted 30 deg down: the horizon lies on
+row ``c_y - f tan(30 deg) = 6.4``.
 
 How it draws
 ------------
@@ -134,8 +135,8 @@ class Camera:
 
     Examples
     --------
-    >>> from berkeley.config import WorldConfig
-    >>> camera = Camera(WorldConfig())
+    >>> from berkeley.config import PINHOLE_CAMERA, WorldConfig
+    >>> camera = Camera(WorldConfig(camera=PINHOLE_CAMERA))
     >>> camera.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape
     (60, 80, 3)
     """
@@ -143,6 +144,11 @@ class Camera:
     def __init__(self, config: WorldConfig) -> None:
         if not isinstance(config, WorldConfig):
             raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
+        if config.camera.model != "pinhole":
+            raise ValueError(
+                f"config.camera.model must be 'pinhole' for Camera, got "
+                f"{config.camera.model!r}: make_camera(config) builds the camera it names"
+            )
         cam, field = config.camera, config.field
         if cam.height >= field.wall_height:
             raise ValueError(

@@ -77,9 +77,11 @@ def _checked(part: Any, prefix: str, checks: dict[str, Check]) -> None:
 class FieldConfig:
     """The field: green ground inside four white walls, two goals on the short walls."""
 
-    length: float = 3.0  # x extent, m
-    width: float = 2.4  # y extent, m
-    wall_height: float = 0.4  # m
+    # Defaults: the world search's choice (scripts/search_world.py, its tables in
+    # berkeley/data/world_search.csv and world_finals.csv, shown in notebook 06).
+    length: float = 3.7  # x extent, m
+    width: float = 3.663  # y extent, m
+    wall_height: float = 0.58  # m
     goal_width: float = 0.8  # m, drawn on the walls at x = 0 and x = length
     goal_height: float = 0.25  # m
     goals: bool = True  # draw the goals (they are never a feature)
@@ -105,8 +107,9 @@ class BallConfig:
     friction: float = 0.5  # Coulomb friction with robot and walls
     elasticity: float = 0.3
     damping: float = 0.6  # fraction of the ball's speed lost per second of rolling
-    wall_margin: float = 0.6  # m: a new ball is at least this far from every wall
-    robot_clearance: float = 0.5  # m: and at least this far from the robot's centre
+    # placement of a new ball: the world search's choice (notebook 06)
+    wall_margin: float = 0.86  # m: a new ball is at least this far from every wall
+    robot_clearance: float = 0.6691  # m: and at least this far from the robot's centre
 
     def __post_init__(self) -> None:
         sizes = ("radius", "mass", "wall_margin", "robot_clearance")
@@ -158,29 +161,32 @@ class RobotConfig:
 
 @dataclass(frozen=True)
 class CameraConfig:
-    """A forward pinhole camera on the robot, rendered with OpenCV (:mod:`berkeley.camera`).
+    """The robot's camera: a 360-degree panorama (:mod:`berkeley.panorama`, the default)
+    or a forward pinhole (:mod:`berkeley.camera`), rendered in the same colours.
 
-    Square pixels, principal point at the image centre ``((W - 1) / 2, (H - 1) / 2)``,
-    no roll. The camera must sit below the walls' top (checked by ``Camera``). Height and
-    tilt decide where the horizon and the ball fall in the image, hence which features
-    correlate with touch.
+    ``model="panoramic"``: every column an azimuth around the robot (the heading in the
+    middle), every row an elevation, ``vfov_deg`` high, its middle row ``tilt_deg``
+    below the horizontal. ``model="pinhole"``: square pixels, principal point at the
+    image centre ``((W - 1) / 2, (H - 1) / 2)``, no roll, ``hfov_deg`` wide, its axis
+    pitched ``tilt_deg`` down. Either sits ``forward`` ahead of the robot's centre,
+    ``height`` above the ground, below the walls' top (checked by the camera). Height
+    and tilt decide where the horizon and the ball fall in the image, hence which
+    features correlate with touch. :func:`berkeley.camera.make_camera` builds the one
+    ``model`` names.
     """
 
-    # Defaults chosen by the world sweep (scripts/sweep_world.py, its table in
-    # berkeley/data/world_sweep.csv, shown in notebook 06): of the worlds tried, a camera
-    # just below the wall top, pitched 30 deg down, earns most of the paper's pattern:
-    # five of Table 3's six strong signs, f3 the highest r, 17-19 intervals in Table 4.
-    width_px: int = 80  # a coarse image, like the paper's era; also 2x faster than 160
-    height_px: int = 60
-    hfov_deg: float = 90.0  # horizontal field of view; square pixels fix the vertical
-    height: float = 0.35  # m above the ground (the walls are 0.4 m)
-    tilt_deg: float = 30.0  # downward pitch of the optical axis
-    forward: float = 0.15  # m ahead of the robot's centre (its front edge)
-    # "pinhole": a forward camera (berkeley.camera); "panoramic": 360 degrees around the
-    # robot, unwrapped into one image (berkeley.panorama). hfov_deg is the pinhole's;
-    # vfov_deg the panorama's vertical field of view (the pinhole's follows from hfov).
-    model: str = "pinhole"
-    vfov_deg: float = 90.0
+    # Defaults: the world search's choice (scripts/search_world.py; notebook 06). Of the
+    # 199 worlds screened, this panorama left the most of the paper's fingerprints in
+    # the data (the search's trial 189). PINHOLE_CAMERA below is the best pinhole of
+    # the earlier sweep.
+    width_px: int = 64
+    height_px: int = 48
+    hfov_deg: float = 90.0  # the pinhole's horizontal field of view
+    height: float = 0.1972  # m above the ground: just above the ball's top (0.22 m)
+    tilt_deg: float = 1.63  # the middle row's (pinhole: the axis's) downward pitch
+    forward: float = 0.14  # m ahead of the robot's centre (its front edge is at 0.15)
+    model: str = "panoramic"  # or "pinhole"
+    vfov_deg: float = 116.24  # the panorama's vertical field of view
 
     def __post_init__(self) -> None:
         _checked(
@@ -332,3 +338,10 @@ _PARTS = {
 }
 
 DEFAULT = WorldConfig()
+
+# The forward pinhole camera of the library's first version (the best pinhole of its
+# world sweep): 80 x 60 px, 90 deg wide, 0.35 m high, pitched 30 deg down.
+PINHOLE_CAMERA = CameraConfig(
+    model="pinhole", width_px=80, height_px=60, hfov_deg=90.0, height=0.35, tilt_deg=30.0,
+    forward=0.15,
+)  # fmt: skip

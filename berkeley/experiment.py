@@ -7,13 +7,20 @@ since the last event; it ends
 - with a **ball touch** (any bumper sensor on the ball during the action): a touch-ended
   series, kept. Its last action is a_0 and gets stimulus s_0 = 1, the one before s_1 = 0.9,
   and so on (section 3.1). The ball is then put at a new random place (the robot stays
-  where it is) and the next series begins;
+  where it is; ``after_touch="leave"`` leaves the ball where the push sent it) and the
+  next series begins;
 - with a **wall touch**: the robot's wall reflex backs it off and turns it (see
-  :mod:`berkeley.world`). With ``wall_policy="discard"`` (the default) the series is
-  dropped: it ended in a stimulus that says "heavy, does not give way" (Table 1), not
-  "ball", so its frames say nothing about the distance to the ball. With
-  ``wall_policy="keep"`` the series simply goes on after the reflex until the ball is
-  touched (notebook 06 compares the two).
+  :mod:`berkeley.world`). With ``wall_policy="keep"`` (the default) the series simply
+  goes on after the reflex until the ball is touched. With ``wall_policy="discard"`` it
+  is dropped: it ended in a stimulus that says "heavy, does not give way" (Table 1),
+  not "ball".
+
+The robot remembers only its last ``memory`` frames (default 40): at a touch those get
+their stimulus and older steps are forgotten (:func:`remember`). The paper's Table 4
+holds 39 % of class-1 rows (t >= 22), so its series reached well past 22 steps; with a
+memory of 40 frames and series that go on past walls, our class shares come within a
+TVD of 0.06-0.08 of the paper's. These defaults are the world search's choice
+(:mod:`berkeley.world_search`, notebook 06).
 
 Row j of the dataset is the frame seen *before* action j of a touch-ended series, so the
 row with ``steps_before_touch == 0`` is the last view before the touch.
@@ -60,8 +67,8 @@ WALL_POLICIES = ("discard", "keep")
 AFTER_TOUCH_CHOICES = ("respawn", "leave")
 # The default series rules (the paper leaves them open; chosen by the world search,
 # scripts/search_world.py, shown in notebook 06):
-WALL_POLICY = "discard"
-MEMORY: int | None = None
+WALL_POLICY = "keep"
+MEMORY: int | None = 40
 AFTER_TOUCH = "respawn"
 # The modules whose code shapes a dataset: their source is part of the cache key. A module
 # listed here that does not exist (yet) is left out.

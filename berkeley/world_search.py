@@ -20,7 +20,7 @@ import math
 from importlib import resources
 from typing import Any
 
-from berkeley.config import BallConfig, CameraConfig, FieldConfig, WorldConfig
+from berkeley.config import BallConfig, CameraConfig, FieldConfig, RobotConfig, WorldConfig
 
 # name -> ("float", low, high) | ("choice", options); "camera" parameters depend on the
 # model, so the panoramic and the pinhole camera each have their own.
@@ -87,7 +87,7 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
             hfov_deg=float(p["hfov_deg"]), tilt_deg=float(p["tilt_deg"]), height=height
         )
     margin = min(float(p["ball_wall_margin"]), 0.4 * field.width)
-    low, high = _clearance_range(WorldConfig(field=field), margin)
+    low, high = _clearance_range(field, margin)
     clearance = low + float(p["clearance_share"]) * (high - low)
     ball = BallConfig(wall_margin=margin, robot_clearance=clearance)
     config = WorldConfig(field=field, ball=ball, camera=camera)
@@ -99,10 +99,10 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
     return config, rules
 
 
-def _clearance_range(base: WorldConfig, margin: float) -> tuple[float, float]:
+def _clearance_range(field: FieldConfig, margin: float) -> tuple[float, float]:
     """The ball's valid clearances from the robot (``WorldConfig`` checks the same)."""
-    robot, field = base.robot, base.field
-    low = math.hypot(robot.length, robot.width) / 2 + base.ball.radius
+    robot = RobotConfig()
+    low = math.hypot(robot.length, robot.width) / 2 + BallConfig.radius
     free = math.hypot(field.length - 2 * margin, field.width - 2 * margin) / 2
     return low, max(low, 0.98 * free)
 
@@ -143,7 +143,8 @@ def chosen_trial(finals: list[dict[str, Any]]) -> int:
 
 
 def is_default(p: dict[str, Any]) -> bool:
-    """Whether the point ``p`` is the library's default world and series rules (to 1e-9)."""
+    """Whether the point ``p`` is the library's default world and series rules, to the
+    four decimals the defaults are written with in :mod:`berkeley.config`."""
     from berkeley import experiment
 
     config, rules = world_from_params(p)
@@ -159,7 +160,7 @@ def _close(a: Any, b: Any) -> bool:
     if isinstance(a, dict):
         return a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
     if isinstance(a, float) or isinstance(b, float):
-        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+        return math.isclose(a, b, rel_tol=0, abs_tol=5e-5)
     return a == b
 
 

@@ -19,9 +19,11 @@ from berkeley.config import (
     BACKGROUND,
     BLUE,
     GREEN,
+    PINHOLE_CAMERA,
     RED,
     WHITE,
     YELLOW,
+    BallConfig,
     CameraConfig,
     FieldConfig,
     WorldConfig,
@@ -31,8 +33,14 @@ from berkeley.topdown import render_topdown
 
 # The camera these tests' hand-computed numbers were worked out for; the shipped default
 # (berkeley.config) is checked against the ray caster below as well.
-TEST_CAMERA = CameraConfig(width_px=160, height_px=120, height=0.20, tilt_deg=15.0)
-CFG = WorldConfig().replace(camera=TEST_CAMERA)
+TEST_CAMERA = CameraConfig(
+    model="pinhole", width_px=160, height_px=120, height=0.20, tilt_deg=15.0, forward=0.15
+)
+CFG = WorldConfig(
+    field=FieldConfig(length=3.0, width=2.4, wall_height=0.4),
+    ball=BallConfig(wall_margin=0.6, robot_clearance=0.5),
+    camera=TEST_CAMERA,
+)  # the field of the library's first version, 3.0 x 2.4 m with 0.4 m walls
 
 
 def _camera(**changes: float) -> CameraConfig:
@@ -268,7 +276,7 @@ def test_render_agrees_with_a_ray_caster_in_hard_cases(pose, ball_xy):
 
 
 OTHER_CAMERAS = [
-    CameraConfig(),  # the shipped default
+    PINHOLE_CAMERA,  # the pinhole of the first version
     _camera(tilt_deg=40.0, hfov_deg=120.0),
     _camera(width_px=64, height_px=64, hfov_deg=60.0, height=0.35, tilt_deg=-5.0, forward=0.0),
 ]

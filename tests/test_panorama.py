@@ -10,7 +10,18 @@ import numpy as np
 import pytest
 
 from berkeley.camera import Camera, make_camera
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, CameraConfig, WorldConfig
+from berkeley.config import (
+    BACKGROUND,
+    BLUE,
+    GREEN,
+    RED,
+    WHITE,
+    YELLOW,
+    BallConfig,
+    CameraConfig,
+    FieldConfig,
+    WorldConfig,
+)
 from berkeley.features import blob_features
 from berkeley.panorama import PanoramicCamera
 
@@ -18,7 +29,11 @@ PANORAMA = CameraConfig(
     model="panoramic", width_px=64, height_px=32, vfov_deg=90.0, tilt_deg=0.0, height=0.15,
     forward=0.1,
 )  # fmt: skip
-CFG = WorldConfig(camera=PANORAMA)  # field 3.0 x 2.4 m, walls 0.4 m
+CFG = WorldConfig(
+    field=FieldConfig(length=3.0, width=2.4, wall_height=0.4),
+    ball=BallConfig(wall_margin=0.6, robot_clearance=0.5),
+    camera=PANORAMA,
+)  # field 3.0 x 2.4 m, walls 0.4 m
 CAM = PanoramicCamera(CFG)
 ROW_DEG = 90.0 / 32  # each row spans 2.8125 degrees
 COL_RAD = 2 * math.pi / 64
@@ -30,7 +45,11 @@ def colour_at(image: np.ndarray, v: int, u: int) -> tuple[int, int, int]:
 
 def test_make_camera_picks_the_model() -> None:
     assert isinstance(make_camera(CFG), PanoramicCamera)
-    assert isinstance(make_camera(WorldConfig()), Camera)
+    assert isinstance(make_camera(WorldConfig()), PanoramicCamera)  # the default
+    pinhole = WorldConfig(camera=dataclasses.replace(PANORAMA, model="pinhole"))
+    assert isinstance(make_camera(pinhole), Camera)
+    with pytest.raises(ValueError, match="make_camera"):
+        Camera(CFG)
     with pytest.raises(TypeError, match="config must be a WorldConfig"):
         make_camera("panoramic")
 
