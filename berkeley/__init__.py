@@ -13,6 +13,13 @@ importing it here, before anyone else can, keeps the attribute the function. (So
 ``import berkeley.chimerge as m`` binds the function too; ``importlib.import_module``
 gives the module.)
 ``ARCHITECTURE.md`` maps the paper's sections and equations to the modules.
+``import berkeley`` also registers the task with Gymnasium, as ``import ale_py`` or
+``import minigrid`` do::
+
+    import gymnasium
+    import berkeley
+
+    env = gymnasium.make("berkeley/BallReach-v0")  # berkeley.env is imported only now
 
 References
 ----------
@@ -35,6 +42,9 @@ from typing import Any
 from berkeley.chimerge import chimerge as chimerge  # the function; see the docstring
 
 __version__ = "0.1.0"
+
+ENV_ID = "berkeley/BallReach-v0"  # the task's Gymnasium id (berkeley.env.BallReachEnv)
+MAX_EPISODE_STEPS = 100  # the registration's time limit (gymnasium.wrappers.TimeLimit)
 
 # public name -> module that defines it
 _EXPORTS: dict[str, str] = {
@@ -80,6 +90,26 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = sorted(_EXPORTS)
+
+
+def _register_env() -> None:
+    """Register ``berkeley/BallReach-v0`` by its entry point, once.
+
+    The entry point is a string, so Gymnasium imports :mod:`berkeley.env` (and with it
+    pymunk and OpenCV) only when an environment is made. A second call (a reloaded
+    package, say) leaves the registry alone: Gymnasium warns when an id is overridden.
+    """
+    import gymnasium
+
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(
+            id=ENV_ID,
+            entry_point="berkeley.env:BallReachEnv",
+            max_episode_steps=MAX_EPISODE_STEPS,
+        )
+
+
+_register_env()
 
 
 def __getattr__(name: str) -> Any:

@@ -1,14 +1,23 @@
 """The paper's task as a Gymnasium environment: reach the ball (sections 4 and 4.2).
 
-Importing this module registers it as ``berkeley/BallReach-v0``::
+``import berkeley`` registers it as ``berkeley/BallReach-v0`` (by an entry point, so this
+module and the simulator load only when an environment is made), with Gymnasium's time
+limit of ``berkeley.MAX_EPISODE_STEPS`` = 100 steps::
 
     import gymnasium
-    import berkeley.env  # noqa: F401  (registers the id)
+    import berkeley  # noqa: F401  (registers the id)
 
-    env = gymnasium.make("berkeley/BallReach-v0", max_steps=200)
+    env = gymnasium.make("berkeley/BallReach-v0", max_episode_steps=200)
 
 Q-learning (eq. 3, :mod:`berkeley.qlearning`) sees the world through this interface; a
 discretised observation is a wrapper (``IntervalStates``), not another environment.
+
+One stepping path
+-----------------
+The environment and the paper's experiment (:func:`berkeley.experiment.run_life`) move
+the robot the same way: :meth:`berkeley.world.World.step` for an action, then
+:func:`look` for what the camera sees. An episode's observations are therefore the very
+frames the experiment records (here as float32).
 """
 
 from __future__ import annotations
@@ -19,16 +28,40 @@ from typing import Any
 import cv2
 import gymnasium
 import numpy as np
-from gymnasium import spaces
+from gymnasium import logger, spaces
 
-from berkeley.camera import make_camera
+from berkeley import ENV_ID, MAX_EPISODE_STEPS
+from berkeley.camera import Camera, make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import blob_features
+from berkeley.panorama import PanoramicCamera
 from berkeley.topdown import render_topdown
 from berkeley.world import StepResult, World
 
-ENV_ID = "berkeley/BallReach-v0"
+__all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATIONS", "BallReachEnv", "look"]
+
 OBSERVATIONS = ("features", "image")
+
+
+def look(world: World, camera: Camera | PanoramicCamera) -> np.ndarray:
+    """What the robot sees now: the nine blob features f1..f9 of its camera image.
+
+    The one way from the world's state to an observation, shared by
+    :class:`BallReachEnv` and the experiment's random walk.
+
+    Parameters
+    ----------
+    world : World
+        The robot's pose and the ball's position are read from it.
+    camera : Camera
+        The robot's camera in the same world.
+
+    Returns
+    -------
+    ndarray, shape (9,), dtype float64
+        :func:`berkeley.features.blob_features` of ``camera.render(pose, ball_xy)``.
+    """
+    return blob_features(camera.render(world.pose, world.ball_xy))
 
 
 class BallReachEnv(gymnasium.Env[np.ndarray, int]):
@@ -51,9 +84,12 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
     1.0 when a bumper sensor touches the ball during the step, else 0.0.
 
     ## Episode end
-    ``terminated`` on a ball touch; ``truncated`` after ``max_steps`` steps. A wall touch
-    does not end the episode: the robot's wall reflex backs it off and turns it
-    (:mod:`berkeley.world`).
+    ``terminated`` on a ball touch. A wall touch does not end the episode: the robot's
+    wall reflex backs it off and turns it (:mod:`berkeley.world`). ``truncated`` after
+    ``max_steps`` steps if given; ``gymnasium.make`` adds Gymnasium's own time limit
+    (``TimeLimit``, ``max_episode_steps``, 100 unless ``make`` is told otherwise), so
+    through ``make`` there is no need for ``max_steps``. A ``step()`` after
+    ``terminated`` warns, as Gymnasium's own environments do: call ``reset()``.
 
     ## Starting state
     Robot and ball at random valid places (:meth:`berkeley.world.World.reset`), drawn,
@@ -66,31 +102,39 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
     ``touched_ball``, ``touched_wall``, ``ball_gave_way``, ``reflex``, ``action``).
 
     ## Rendering
-    ``render_mode="rgb_array"``: the robot's camera image, RGB. ``render_mode="topdown"``:
-    the field from above with robot, ball and the episode's trajectory (Figures 2, 5).
+    ``render_mode="rgb_array"``: ``render()`` returns the field from above, RGB uint8
+    (:func:`berkeley.topdown.render_topdown`: robot, ball, the floor the camera sees and
+    the episode's path, Figures 2 and 5), the frames ``gymnasium.wrappers.RecordVideo``
+    records. ``render_mode="human"``: the same view in a matplotlib window, redrawn after
+    every ``reset()`` and ``step()``; without an interactive matplotlib backend (no
+    display) it warns once and shows nothing. The camera image itself is the
+    observation ``observation="image"``.
 
     Parameters
     ----------
     config : the world; the default ``WorldConfig()`` if None.
-    max_steps : the step limit (``truncated``), an int >= 1.
+    max_steps : a step limit of the environment's own (``truncated``), an int >= 1, or
+        None (the default) for none.
     observation : ``"features"`` or ``"image"``.
-    render_mode : None, ``"rgb_array"`` or ``"topdown"``.
+    render_mode : None, ``"human"`` or ``"rgb_array"``.
     """
 
-    metadata = {"render_modes": ["rgb_array", "topdown"], "render_fps": 2.5}  # 1 / 0.4 s
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 2.5}  # 1 / 0.4 s
 
     def __init__(
         self,
         config: WorldConfig | None = None,
-        max_steps: int = 100,
+        max_steps: int | None = None,
         observation: str = "features",
         render_mode: str | None = None,
     ) -> None:
         config = WorldConfig() if config is None else config
         if not isinstance(config, WorldConfig):
             raise TypeError(f"config must be a WorldConfig or None, got {type(config).__name__}")
-        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
-            raise ValueError(f"max_steps must be an int >= 1, got {max_steps!r}")
+        if max_steps is not None and (
+            isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
+        ):
+            raise ValueError(f"max_steps must be None or an int >= 1, got {max_steps!r}")
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -106,55 +150,128 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         self.camera = make_camera(config)
         self.action_space = spaces.Discrete(len(ACTIONS))
         self.observation_space = _observation_space(config, observation)
-        self._frame: np.ndarray | None = None  # the last camera image, BGR
+        self._started = False  # reset() has run
+        self._terminated = False  # the episode ended with a touch
+        self._warned_terminated = False  # step() after terminated warned (once an episode)
         self._steps = 0
         self._trajectory: list[tuple[float, float, float]] = []
+        self._window: _Window | None = None  # render_mode="human"
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
         self.world.reset(self.np_random)
+        self._started = True
+        self._terminated = self._warned_terminated = False
         self._steps = 0
         self._trajectory = [self.world.pose]
-        return self._observe(), self._where()
+        observation = self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return observation, self._where()
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._frame is None:
+        if not self._started:
             raise RuntimeError("call reset() before step()")
+        if self._terminated and not self._warned_terminated:
+            logger.warn(
+                "step() was called after this episode terminated (the ball was touched): "
+                "call reset() to start a new one; further steps are outside the task."
+            )
+            self._warned_terminated = True
         result = self.world.step(action)  # checks the action
         self._steps += 1
         self._trajectory.append(self.world.pose)
         terminated = result.touched_ball
-        truncated = self._steps >= self.max_steps and not terminated
+        self._terminated |= terminated
+        truncated = self.max_steps is not None and self._steps >= self.max_steps and not terminated
         reward = 1.0 if terminated else 0.0
-        return self._observe(), reward, terminated, truncated, self._info(result)
+        observation = self._observe()
+        if self.render_mode == "human":
+            self.render()
+        return observation, reward, terminated, truncated, self._info(result)
 
     def render(self) -> np.ndarray | None:
+        """The field from above (``"rgb_array"``), or show it (``"human"``); see the class."""
+        if self.render_mode is None:
+            logger.warn(
+                "render() was called without a render mode: make the environment with "
+                'render_mode="rgb_array" (a top-down RGB frame) or "human" (a window).'
+            )
+            return None
+        path = np.array(self._trajectory or [self.world.pose])[:, :2]  # the centres
+        frame = render_topdown(self.config, self.world.pose, self.world.ball_xy, path)
         if self.render_mode == "rgb_array":
-            return cv2.cvtColor(self._camera_frame(), cv2.COLOR_BGR2RGB)
-        if self.render_mode == "topdown":
-            path = np.array(self._trajectory or [self.world.pose])[:, :2]  # centres
-            return render_topdown(self.config, self.world.pose, self.world.ball_xy, path)
+            return frame
+        if self._window is None:
+            self._window = _Window(self.metadata["render_fps"])
+        self._window.show(frame)
         return None
 
-    # ------------------------------------------------------------------ helpers
-    def _camera_frame(self) -> np.ndarray:
-        if self._frame is None:
-            self._frame = self.camera.render(self.world.pose, self.world.ball_xy)
-        return self._frame
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+        super().close()
 
+    # ------------------------------------------------------------------ helpers
     def _observe(self) -> np.ndarray:
-        self._frame = self.camera.render(self.world.pose, self.world.ball_xy)
         if self.observation == "image":
-            return cv2.cvtColor(self._frame, cv2.COLOR_BGR2RGB)
-        return blob_features(self._frame).astype(np.float32)
+            image = self.camera.render(self.world.pose, self.world.ball_xy)
+            return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+        return look(self.world, self.camera).astype(np.float32)
 
     def _where(self) -> dict[str, Any]:
         return {"pose": self.world.pose, "ball_xy": self.world.ball_xy}
 
     def _info(self, result: StepResult) -> dict[str, Any]:
         return {f.name: getattr(result, f.name) for f in fields(result)} | self._where()
+
+
+class _Window:
+    """A matplotlib window showing the frames of ``render_mode="human"``.
+
+    It opens only with an interactive matplotlib backend (one that can draw on a
+    display); with any other (Agg on a headless machine, a notebook's inline backend) it
+    warns once and shows nothing.
+    """
+
+    def __init__(self, fps: float) -> None:
+        import matplotlib
+        from matplotlib.backends import BackendFilter, backend_registry
+
+        backend = matplotlib.get_backend().lower()  # resolves the default: agg if headless
+        self._pause = 1.0 / fps
+        self._image: Any = None
+        self.can_show = backend in backend_registry.list_builtin(BackendFilter.INTERACTIVE)
+        if not self.can_show:
+            logger.warn(
+                f'render_mode="human" needs an interactive matplotlib backend (a display); '
+                f"the backend is {backend!r}, so nothing is shown. Use "
+                f'render_mode="rgb_array" and show or record the frames instead.'
+            )
+
+    def show(self, frame: np.ndarray) -> None:
+        if not self.can_show:
+            return
+        import matplotlib.pyplot as plt
+
+        if self._image is None or not plt.fignum_exists(self._image.figure.number):
+            figure, axes = plt.subplots(num="berkeley/BallReach-v0")
+            axes.set_axis_off()
+            self._image = axes.imshow(frame)
+            figure.tight_layout()
+        else:
+            self._image.set_data(frame)
+        plt.pause(self._pause)  # draws, and lets the window's event loop run
+
+    def close(self) -> None:
+        if self._image is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._image.figure)
+            self._image = None
 
 
 def _observation_space(config: WorldConfig, observation: str) -> spaces.Box:
@@ -164,7 +281,3 @@ def _observation_space(config: WorldConfig, observation: str) -> spaces.Box:
         return spaces.Box(0, 255, (height, width, 3), dtype=np.uint8)
     high = np.array([width - 1, height - 1, width * height] * 3, dtype=np.float32)
     return spaces.Box(np.zeros_like(high), high, dtype=np.float32)
-
-
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="berkeley.env:BallReachEnv")

@@ -3,46 +3,85 @@
 Independent facts used: Gymnasium's own env checker; the env's observation must equal the
 camera image (or its blob features) at the world's pose; a ball placed just ahead is
 touched by driving straight (the bumper tests show why); a ball behind a pivoting robot
-is not; seeded resets repeat exactly.
+is not; seeded resets repeat exactly; the top-down frame's pixel arithmetic (150 px per
+metre, 0.1 m of surround, rows flipped) puts the ball and the robot on known pixels.
 """
 
 from __future__ import annotations
 
 import importlib
+import subprocess
+import sys
 import warnings
 
 import gymnasium
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import berkeley.env
-from berkeley.env import ENV_ID, BallReachEnv
+import berkeley
+from berkeley.env import ENV_ID, BallReachEnv, _Window
 from berkeley.features import blob_features
 from berkeley.topdown import ROBOT, render_topdown
 
 A1, A3 = 0, 2
+NO_DISPLAY = "interactive matplotlib backend"  # what human mode says on a headless machine
 
 
 @pytest.mark.parametrize(
     ("observation", "render_mode"),
-    [("features", None), ("image", None), ("features", "rgb_array"), ("features", "topdown")],
+    [("features", None), ("image", None), ("features", "rgb_array"), ("image", "human")],
 )
 def test_gymnasium_env_checker_passes(observation: str, render_mode: str | None) -> None:
     # through make, so the env has a spec and the checker tries the other render modes too
     env = gymnasium.make(ENV_ID, observation=observation, render_mode=render_mode).unwrapped
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the checker's warnings are failures too
+        # ... except human mode's own note that this headless machine has no display
+        warnings.filterwarnings("ignore", message=f".*{NO_DISPLAY}")
         check_env(env, skip_render_check=render_mode is None)
 
 
+def test_import_berkeley_registers_the_env_without_loading_the_simulator() -> None:
+    # a fresh interpreter: nothing of this test session is imported yet
+    script = (
+        "import sys, gymnasium, berkeley\n"
+        "loaded = [m for m in ('berkeley.env', 'berkeley.world', 'pymunk', 'cv2') "
+        "if m in sys.modules]\n"
+        "assert not loaded, loaded\n"
+        "env = gymnasium.make('berkeley/BallReach-v0')\n"
+        "assert 'pymunk' in sys.modules\n"
+        "env.reset(seed=0)\n"
+        "print(type(env.unwrapped).__name__, env.spec.max_episode_steps)\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=120
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["BallReachEnv", "100"]
+
+
 def test_make_by_id_and_registration_is_idempotent() -> None:
-    importlib.reload(berkeley.env)  # registers again: must not raise or warn
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        importlib.reload(berkeley)  # registers again: must not raise or warn
+    assert gymnasium.spec(ENV_ID).max_episode_steps == berkeley.MAX_EPISODE_STEPS == 100
     env = gymnasium.make(ENV_ID, max_steps=7)
     obs, info = env.reset(seed=1)
     assert env.observation_space.contains(obs)
     assert set(info) == {"pose", "ball_xy"}
     assert env.unwrapped.max_steps == 7
+
+
+def test_make_adds_gymnasiums_time_limit(centre_pose) -> None:
+    env = gymnasium.make(ENV_ID, max_episode_steps=3)
+    env.reset(seed=0)
+    x, y, theta = centre_pose
+    env.unwrapped.world.place(centre_pose, (x - 0.8 * np.cos(theta), y - 0.8 * np.sin(theta)))
+    flags = [env.step(A1)[2:4] for _ in range(3)]  # pivots on the spot: never reaches it
+    assert flags == [(False, False), (False, False), (False, True)]
+    assert BallReachEnv().max_steps is None  # built directly: no limit of its own
 
 
 def test_features_observation_is_the_cameras_blob_features() -> None:
@@ -55,41 +94,85 @@ def test_features_observation_is_the_cameras_blob_features() -> None:
     np.testing.assert_allclose(obs, blob_features(image), rtol=1e-6)
 
 
-def test_image_observation_and_render_are_the_camera_in_rgb() -> None:
-    env = BallReachEnv(observation="image", render_mode="rgb_array")
+def test_image_observation_is_the_camera_in_rgb() -> None:
+    env = BallReachEnv(observation="image")
     obs, info = env.reset(seed=4)
     bgr = env.camera.render(info["pose"], info["ball_xy"])
     np.testing.assert_array_equal(obs, bgr[..., ::-1])
-    np.testing.assert_array_equal(env.render(), bgr[..., ::-1])
     assert obs.shape == (env.config.camera.height_px, env.config.camera.width_px, 3)
 
 
-def test_topdown_render_is_the_field_with_the_episodes_path() -> None:
-    env = BallReachEnv(render_mode="topdown")
-    _, info = env.reset(seed=0)
-    poses = [info["pose"]]
-    for _ in range(3):
-        *_, info = env.step(A3)
-        poses.append(info["pose"])
-    frame = env.render()
-    path = np.array(poses)[:, :2]  # the robot's centres, reset included
-    expected = render_topdown(env.config, info["pose"], info["ball_xy"], path)
-    np.testing.assert_array_equal(frame, expected)
-    scale, margin = 150, 0.1  # render_topdown's default pixels per metre, its surround
-
-    def pixel(x: float, y: float) -> tuple[int, ...]:
-        row = frame.shape[0] - 1 - round((y + margin) * scale)
-        return tuple(int(c) for c in frame[row, round((x + margin) * scale)])
-
-    assert pixel(*info["ball_xy"]) == (255, 0, 0)  # the ball, red in RGB
-    x, y, theta = info["pose"]  # a point inside the robot, behind its centre
-    assert pixel(x - 0.05 * np.cos(theta), y - 0.05 * np.sin(theta)) == ROBOT[::-1]
+def _pixel(frame: np.ndarray, xy: tuple[float, float]) -> tuple[int, ...]:
+    """The RGB pixel of a top-down frame under field point ``xy``, by hand: 150 px per
+    metre, 0.1 m of surround, world y up (image rows flipped)."""
+    column = round((xy[0] + 0.1) * 150)
+    row = round(frame.shape[0] - 1 - (xy[1] + 0.1) * 150)
+    return tuple(int(c) for c in frame[row, column])
 
 
-def test_render_without_a_mode_returns_none() -> None:
+def test_rgb_array_frames_show_the_robot_and_the_ball_where_they_are() -> None:
+    env = BallReachEnv(render_mode="rgb_array")
+    _, start = env.reset(seed=0)
+    frames = [env.render()]
+    for action in (A3, A3, A1, A3):  # no touch, no reflex for this seed
+        assert not any(env.step(action)[2:4])
+        frames.append(env.render())
+    assert frames[0].dtype == np.uint8 and frames[0].shape == (390, 480, 3)  # 3.2 x 2.6 m
+    pose, ball = env.world.pose, env.world.ball_xy
+    path = np.array(env._trajectory)[:, :2]  # the robot's centres, reset included
+    np.testing.assert_array_equal(frames[-1], render_topdown(env.config, pose, ball, path))
+    red, robot = (255, 0, 0), ROBOT[::-1]  # RGB
+    assert _pixel(frames[-1], ball) == red
+    assert _pixel(frames[-1], pose[:2]) == robot
+    # the robot moved 0.6 m: where it started, the first frame shows it, the last does not
+    assert _pixel(frames[0], start["pose"][:2]) == robot != _pixel(frames[-1], start["pose"][:2])
+    # and the ball is nowhere else: every red pixel lies within its radius (+1 px of edge)
+    rows, columns = np.nonzero((frames[-1] == red).all(axis=2))
+    x = columns / 150 - 0.1
+    y = (frames[-1].shape[0] - 1 - rows) / 150 - 0.1
+    assert np.hypot(x - ball[0], y - ball[1]).max() <= env.config.ball.radius + 1 / 150
+
+
+def test_render_without_a_mode_warns_and_returns_none() -> None:
     env = BallReachEnv()
     env.reset(seed=0)
-    assert env.render() is None
+    with pytest.warns(UserWarning, match="render_mode"):
+        assert env.render() is None
+
+
+def test_human_mode_without_a_display_warns_once_and_shows_nothing() -> None:
+    assert plt.get_backend().lower() == "agg"  # the test machine is headless
+    env = BallReachEnv(render_mode="human")
+    with pytest.warns(UserWarning, match=NO_DISPLAY):
+        env.reset(seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # once is enough
+        _, _, _, _, _ = env.step(A3)
+        assert env.render() is None
+    assert plt.get_fignums() == []
+    env.close()
+
+
+def test_human_mode_shows_the_rgb_array_frame(monkeypatch) -> None:
+    # as with a display: pretend the backend is interactive, and do not wait in pause()
+    monkeypatch.setattr(_Window, "__init__", lambda self, fps: _fake_window(self))
+    paused = []
+    monkeypatch.setattr(plt, "pause", paused.append)
+    human, frames = BallReachEnv(render_mode="human"), BallReachEnv(render_mode="rgb_array")
+    human.reset(seed=6)
+    frames.reset(seed=6)
+    for action in (A3, A1):
+        human.step(action)
+        frames.step(action)
+    shown = human._window._image.get_array()
+    np.testing.assert_array_equal(shown, frames.render())
+    assert len(paused) == 3  # reset and two steps each drew the window
+    human.close()
+    assert plt.get_fignums() == []
+
+
+def _fake_window(window: _Window) -> None:
+    window._pause, window._image, window.can_show = 0.0, None, True
 
 
 def test_touching_the_ball_rewards_and_terminates(centre_pose, ball_touching) -> None:
@@ -101,6 +184,21 @@ def test_touching_the_ball_rewards_and_terminates(centre_pose, ball_touching) ->
     assert info["touched_ball"] and info["ball_sensors"][7:9].any()
     assert info["ball_sensors"].shape == (16,)
     assert info["pose"] == env.world.pose and info["ball_xy"] == env.world.ball_xy
+
+
+def test_step_after_terminated_warns_once_an_episode(centre_pose, ball_touching) -> None:
+    env = BallReachEnv()
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        env.world.place(centre_pose, ball_touching(env.config, centre_pose, 0.0))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            assert env.step(A3)[2]  # terminated, no warning yet
+        with pytest.warns(UserWarning, match=r"after this episode terminated.*reset\(\)"):
+            env.step(A1)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            env.step(A1)  # warned once already
 
 
 def test_truncated_at_max_steps_without_a_touch(centre_pose) -> None:
@@ -137,7 +235,8 @@ def test_same_seed_same_episode() -> None:
         ({"max_steps": 0}, "max_steps"),
         ({"max_steps": 2.5}, "max_steps"),
         ({"observation": "pixels"}, "observation"),
-        ({"render_mode": "human"}, "render_mode"),
+        ({"max_steps": True}, "max_steps"),
+        ({"render_mode": "topdown"}, "render_mode"),
     ],
 )
 def test_bad_arguments_are_named(kwargs: dict, name: str) -> None:
