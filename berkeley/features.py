@@ -35,12 +35,16 @@ artefacts or a little sensor noise do not break it, while every blend of two sce
 colours (an antialiased edge) falls in no class at all. The colours are checked at
 import: each must sit at least :data:`TOLERANCE` levels inside its quarter.
 
-Speed: one ``cv2.cvtColor`` (BGR to BGRA, so a pixel is one 32-bit word), one masked
-comparison for all three colours, and one ``cv2.moments`` per colour; exact, since every
-moment of a 0/1 image is a sum of integers. The comparison replaces three
-``cv2.inRange`` calls, which cost more than the moments on a 3-channel image. Tried and
-dropped: a matrix product for the sums (its float temporaries cost more than they save
-once the image is no longer in cache) and stacking many images into one call.
+Speed: one ``cv2.cvtColor`` (BGR to BGRA, so a pixel is one 32-bit word) and one
+masked comparison give the three colours' 0/1 masks at once, stacked as (3, H, W). One
+``cv2.reduce`` over that stack counts each colour's pixels in every row (all three
+colours in one pass), and one per colour counts them in every column; the area is the
+total of a colour's counts and the centroid their mean index. Every sum is of integers,
+so the result is exact: the same numbers as ``cv2.moments`` (m00, m10 / m00, m01 / m00)
+of each mask, at about half the cost of three such calls. The comparison replaces
+three ``cv2.inRange`` calls, which cost more on a 3-channel image. Tried and dropped: a
+float matrix product for the sums (its temporaries cost more than they save) and
+stacking many images into one call.
 """
 
 from __future__ import annotations
@@ -155,15 +159,20 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     """
     image = _check_image(image_bgr)
     height, width, _ = image.shape
-    features = np.empty(9)
-    for k, mask in enumerate(_masks(image)):
-        m = cv2.moments(mask)  # of a 0 / 1 image: m00 = count, m10 = sum x, m01 = sum y
-        area = m["m00"]
-        if area > 0:
-            features[3 * k : 3 * k + 3] = m["m10"] / area, m["m01"] / area, area
-        else:  # absent colour: the image centre, area 0
-            features[3 * k : 3 * k + 3] = (width - 1) / 2, (height - 1) / 2, 0.0
-    return features
+    stack = _masks(image).reshape(3 * height, width)  # colour k's rows: k H .. k H + H - 1
+    # pixels per row of each colour: one sum along every row of the stack
+    per_row = cv2.reduce(stack, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(3, height)
+    # pixels per column of each colour: the same along the rows of the transposed stack
+    flipped = cv2.transpose(stack).reshape(3 * width, height)  # row w 3 + k: column w, colour k
+    per_column = cv2.reduce(flipped, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(width, 3)
+    areas = per_row.sum(axis=1).tolist()  # exact integers, like every sum here
+    sums_y = (per_row @ np.arange(height)).tolist()
+    sums_x = (np.arange(width) @ per_column).tolist()
+    centre = ((width - 1) / 2, (height - 1) / 2)  # the placeholder of an absent colour
+    features = []
+    for area, sum_x, sum_y in zip(areas, sums_x, sums_y, strict=True):
+        features += (sum_x / area, sum_y / area, area) if area else (*centre, 0)
+    return np.array(features, dtype=float)
 
 
 def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from berkeley.camera import Camera
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
+from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, CameraConfig, WorldConfig
 from berkeley.features import (
     FEATURE_IDS,
     FEATURE_NAMES,
@@ -121,13 +121,35 @@ def test_any_rectangle_matches_numpy_index_means(h, w, top, left, colour):
     np.testing.assert_allclose(got, [cols.mean(), rows.mean(), rows.size], rtol=1e-12)
 
 
+def _moments_of_masks(image: np.ndarray) -> list[float]:
+    """f1..f9 the way they were computed before the one-pass sums: one ``cv2.moments``
+    per colour mask (the masks from ``colour_masks``, so only the sums are compared)."""
+    out = []
+    for mask in colour_masks(image).values():
+        m = cv2.moments(mask.astype(np.uint8))
+        centre = [(image.shape[1] - 1) / 2, (image.shape[0] - 1) / 2]
+        out += [m["m10"] / m["m00"], m["m01"] / m["m00"], m["m00"]] if m["m00"] else [*centre, 0.0]
+    return out
+
+
+def _random_scenes(n: int, seed: int) -> list[tuple[tuple[float, float, float], tuple]]:
+    rng = np.random.default_rng(seed)
+    scenes = []
+    for _ in range(n):
+        pose = (rng.uniform(0.3, 2.7), rng.uniform(0.3, 2.1), rng.uniform(-np.pi, np.pi))
+        if rng.random() < 0.5:  # half the balls near the robot: often cut by the image edge
+            ball = (pose[0] + rng.uniform(-0.6, 0.6), pose[1] + rng.uniform(-0.6, 0.6))
+        else:
+            ball = (rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.2))
+        scenes.append((pose, tuple(np.clip(ball, 0.11, 2.29))))
+    return scenes
+
+
 def test_rendered_images_agree_with_inrange_and_moments():
     # the classic OpenCV recipe, on exact colours, as an independent implementation
     camera = Camera(WorldConfig())
-    rng = np.random.default_rng(5)
-    for _ in range(10):
-        pose = (rng.uniform(0.3, 2.7), rng.uniform(0.3, 2.1), rng.uniform(-np.pi, np.pi))
-        image = camera.render(pose, (rng.uniform(0.2, 2.8), rng.uniform(0.2, 2.2)))
+    for pose, ball in _random_scenes(10, seed=5):
+        image = camera.render(pose, ball)
         expected = []
         for colour in (RED, GREEN, WHITE):
             m = cv2.moments(cv2.inRange(image, colour, colour), binaryImage=True)
@@ -135,6 +157,25 @@ def test_rendered_images_agree_with_inrange_and_moments():
             centre = [(image.shape[1] - 1) / 2, (image.shape[0] - 1) / 2]
             expected += [m["m10"] / area, m["m01"] / area, area] if area else [*centre, 0.0]
         np.testing.assert_allclose(blob_features(image), expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("size", [(80, 60), (160, 120), (33, 17)])
+def test_one_pass_sums_equal_the_moments_of_each_mask_exactly(size):
+    # many rendered frames (ball in view, cut by the border, out of view), clean and
+    # noisy: not one bit may differ from three cv2.moments calls
+    width, height = size
+    config = WorldConfig().replace(camera=CameraConfig(width_px=width, height_px=height))
+    camera = Camera(config)
+    rng = np.random.default_rng(11)
+    visible = 0
+    for pose, ball in _random_scenes(300, seed=width):
+        image = camera.render(pose, ball)
+        np.testing.assert_array_equal(blob_features(image), _moments_of_masks(image))
+        noise = rng.integers(-40, 41, size=image.shape)  # beyond the tolerance: mixed cells
+        noisy = np.clip(image.astype(int) + noise, 0, 255).astype(np.uint8)
+        np.testing.assert_array_equal(blob_features(noisy), _moments_of_masks(noisy))
+        visible += blob_features(image)[2] > 0
+    assert 50 < visible < 290  # both kinds of frame were there
 
 
 def test_non_contiguous_views_are_accepted():
