@@ -15,9 +15,10 @@ discretised observation is a wrapper (``IntervalStates``), not another environme
 One stepping path
 -----------------
 The environment and the paper's experiment (:func:`berkeley.experiment.run_life`) move
-the robot the same way: :meth:`berkeley.world.World.step` for an action, then
-:func:`look` for what the camera sees. An episode's observations are therefore the very
-frames the experiment records (here as float32).
+the robot the same way, :meth:`berkeley.world.World.step` for an action, and see the
+same way, :func:`look` at the pose and ball position, so an episode's observations are
+the very features the experiment records (here as float32). The environment looks
+after every step; the experiment looks only at the frames of the series it keeps.
 """
 
 from __future__ import annotations
@@ -43,25 +44,30 @@ __all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATIONS", "BallReachEnv", "look"
 OBSERVATIONS = ("features", "image")
 
 
-def look(world: World, camera: Camera | PanoramicCamera) -> np.ndarray:
-    """What the robot sees now: the nine blob features f1..f9 of its camera image.
+def look(
+    camera: Camera | PanoramicCamera, pose: tuple[float, float, float], ball_xy: tuple[float, float]
+) -> np.ndarray:
+    """What the robot sees: the nine blob features f1..f9 of its camera image.
 
     The one way from the world's state to an observation, shared by
-    :class:`BallReachEnv` and the experiment's random walk.
+    :class:`BallReachEnv` and the experiment's random walk. The image, and so the
+    features, depend on the robot's pose and the ball's place alone.
 
     Parameters
     ----------
-    world : World
-        The robot's pose and the ball's position are read from it.
-    camera : Camera
-        The robot's camera in the same world.
+    camera : Camera or PanoramicCamera
+        The robot's camera (:func:`berkeley.camera.make_camera`).
+    pose : (x, y, theta)
+        The robot's pose, e.g. :attr:`berkeley.world.World.pose`.
+    ball_xy : (x, y)
+        The ball's centre, e.g. :attr:`berkeley.world.World.ball_xy`.
 
     Returns
     -------
     ndarray, shape (9,), dtype float64
         :func:`berkeley.features.blob_features` of ``camera.render(pose, ball_xy)``.
     """
-    return blob_features(camera.render(world.pose, world.ball_xy))
+    return blob_features(camera.render(pose, ball_xy))
 
 
 class BallReachEnv(gymnasium.Env[np.ndarray, int]):
@@ -220,7 +226,7 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         if self.observation == "image":
             image = self.camera.render(self.world.pose, self.world.ball_xy)
             return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-        return look(self.world, self.camera).astype(np.float32)
+        return look(self.camera, self.world.pose, self.world.ball_xy).astype(np.float32)
 
     def _where(self) -> dict[str, Any]:
         return {"pose": self.world.pose, "ball_xy": self.world.ball_xy}

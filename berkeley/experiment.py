@@ -51,7 +51,8 @@ from berkeley._validate import (
 )
 from berkeley.camera import make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import FEATURE_IDS, FEATURE_NAMES, blob_features
+from berkeley.env import look
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
 from berkeley.world import World
 
@@ -367,6 +368,14 @@ def run_life(
 ) -> dict:
     """One world's random walk: ``n_actions`` actions, touch-ended series kept.
 
+    It steps the world as :class:`berkeley.env.BallReachEnv` does
+    (:meth:`berkeley.world.World.step`) and sees what the environment sees
+    (:func:`berkeley.env.look`). Before each action it notes the robot's pose and the
+    ball's place; the features of those frames are worked out when a series is kept,
+    at its touch. The image is a function of pose and ball alone, so these are the
+    features the robot saw before each action, and the frames of the series thrown away
+    at a wall (most of them) are never drawn.
+
     Parameters
     ----------
     n_actions : int >= 0
@@ -396,13 +405,13 @@ def run_life(
     current = _new_series()
     n_wall = 0
     for action in rng.integers(len(ACTIONS), size=n_actions):
-        pose, ball = world.pose, world.ball_xy
-        current["features"].append(blob_features(camera.render(pose, ball)))
         current["actions"].append(int(action))
-        current["poses"].append(pose)
-        current["balls"].append(ball)
+        current["poses"].append(world.pose)
+        current["balls"].append(world.ball_xy)
         result = world.step(int(action))
         if result.touched_ball:
+            frames = zip(current["poses"], current["balls"], strict=True)
+            current["features"] = [look(camera, pose, ball) for pose, ball in frames]
             current["sensors"] = result.ball_sensors.copy()
             kept.append(current)
             if after_touch == "respawn":

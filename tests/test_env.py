@@ -21,9 +21,13 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import berkeley
+from berkeley.camera import make_camera
+from berkeley.config import WorldConfig
 from berkeley.env import ENV_ID, BallReachEnv, _Window
+from berkeley.experiment import run_life
 from berkeley.features import blob_features
 from berkeley.topdown import ROBOT, render_topdown
+from berkeley.world import World
 
 A1, A3 = 0, 2
 NO_DISPLAY = "interactive matplotlib backend"  # what human mode says on a headless machine
@@ -260,3 +264,54 @@ def test_bad_action(bad: object) -> None:
 def test_step_before_reset() -> None:
     with pytest.raises(RuntimeError, match="reset"):
         BallReachEnv().step(A3)
+
+
+# ------------------------------------------------------------------ one stepping path
+def _eager_life(n_actions: int, seed: int, wall_policy: str) -> dict:
+    """The experiment's random walk as it was first written: look before every action."""
+    rng = np.random.default_rng(seed)
+    config = WorldConfig()
+    world, camera = World(config), make_camera(config)
+    world.reset(rng)
+    kept, current, n_wall = [], {"features": [], "actions": []}, 0
+    for action in rng.integers(5, size=n_actions):
+        current["features"].append(blob_features(camera.render(world.pose, world.ball_xy)))
+        current["actions"].append(int(action))
+        result = world.step(int(action))
+        if result.touched_ball:
+            kept.append(current)
+            world.respawn_ball()
+            current = {"features": [], "actions": []}
+        elif result.touched_wall:
+            n_wall += 1
+            if wall_policy == "discard":
+                current = {"features": [], "actions": []}
+    return {"series": kept, "n_wall": n_wall}
+
+
+@pytest.mark.parametrize("wall_policy", ["discard", "keep"])
+def test_the_experiment_looking_only_at_kept_series_sees_what_looking_always_sees(wall_policy):
+    lazy = run_life(800, 21, WorldConfig(), wall_policy)
+    eager = _eager_life(800, 21, wall_policy)
+    assert lazy["n_wall"] == eager["n_wall"] > 0
+    assert len(lazy["series"]) == len(eager["series"]) > 3
+    for ours, theirs in zip(lazy["series"], eager["series"], strict=True):
+        assert ours["actions"] == theirs["actions"]
+        np.testing.assert_array_equal(ours["features"], theirs["features"])
+
+
+def test_an_episode_observes_the_features_the_experiment_records() -> None:
+    # the same generator drives both: the env's reset draws the start as run_life's does
+    seed = 4
+    life = run_life(300, seed, WorldConfig(), wall_policy="keep")
+    first = life["series"][0]  # with "keep", the walk from the start to the first touch
+    env = BallReachEnv()
+    env.np_random = np.random.default_rng(seed)
+    obs, _ = env.reset()
+    actions = env.np_random.integers(5, size=300)  # drawn after the start, as run_life does
+    seen = [obs]
+    for action in actions[: len(first["actions"])]:
+        obs, _, terminated, _, _ = env.step(int(action))
+        seen.append(obs)
+    assert terminated and list(actions[: len(first["actions"])]) == first["actions"]
+    np.testing.assert_array_equal(seen[:-1], np.asarray(first["features"], dtype=np.float32))
