@@ -75,8 +75,8 @@ import pymunk
 
 from berkeley._validate import as_floats
 from berkeley.bumper import Bumper, Pose, Touch, to_robot_frame
-from berkeley.config import DEFAULT, WorldConfig
-from berkeley.robot import Motion, action_motion, reflex_motions
+from berkeley.config import ACTIONS, DEFAULT, WorldConfig
+from berkeley.robot import Motion, action_motion, check_action, reflex_motions
 
 # The touched ball "gave way" (Table 1) when it moved further than this during the step,
 # or was left moving this far per substep (a touch in the step's last substep has set it
@@ -136,6 +136,8 @@ class World:
         self._rng: np.random.Generator | None = None
         self._touches: list[Touch] = []
         self._max_dt = config.robot.action_duration / config.physics.substeps
+        # the five actions' motions, worked out once (they never change)
+        self._motions = tuple(action_motion(a, config.robot) for a in range(len(ACTIONS)))
         self._space = self._build_space()
         self._robot_body = self._add_robot()
         self._ball_body = self._add_ball()
@@ -335,26 +337,27 @@ class World:
         ValueError
             If ``action`` is not an int in 0..4.
         """
-        motion = action_motion(action, self.config.robot)
+        action = check_action(action)
         self._touches = []
         ball_before = self.ball_xy
-        self._run(motion)
+        self._run(self._motions[action])
         reflex = any(touch.kind == "wall" for touch in self._touches)
         if reflex:
             for part in reflex_motions(self.config.robot, self._need_rng()):
                 self._run(part)
         ball_sensors, wall_sensors = self._sensor_masks()
+        touched_ball = any(touch.kind == "ball" for touch in self._touches)
         moved = max(
             math.dist(ball_before, self.ball_xy),
             abs(self._ball_body.velocity) * self._max_dt,
         )
         return StepResult(
-            action=int(action),
+            action=action,
             ball_sensors=ball_sensors,
             wall_sensors=wall_sensors,
-            touched_ball=bool(ball_sensors.any()),
-            touched_wall=bool(wall_sensors.any()),
-            ball_gave_way=bool(ball_sensors.any() and moved > GIVE_WAY),
+            touched_ball=touched_ball,
+            touched_wall=reflex,  # a wall touch is what sets off the reflex
+            ball_gave_way=touched_ball and moved > GIVE_WAY,
             reflex=reflex,
         )
 
@@ -412,10 +415,10 @@ class World:
 
     def _sensor_masks(self) -> tuple[np.ndarray, np.ndarray]:
         n = self.bumper.n_sensors
-        masks = {"ball": np.zeros(n, dtype=bool), "wall": np.zeros(n, dtype=bool)}
+        ball, wall = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
         for touch in self._touches:
-            masks[touch.kind][touch.first : touch.last + 1] = True
-        return masks["ball"], masks["wall"]
+            (ball if touch.kind == "ball" else wall)[touch.first : touch.last + 1] = True
+        return ball, wall
 
 
 def motor_force(config: WorldConfig) -> tuple[float, float]:
