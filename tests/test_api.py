@@ -102,7 +102,7 @@ BAD: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ("BallReachEnv config", lambda: BallReachEnv(config={}), TypeError, "config"),
     ("BallReachEnv max_steps", lambda: BallReachEnv(max_steps=0), ValueError, "max_steps"),
     ("BallReachEnv observation", lambda: BallReachEnv(observation="x"), ValueError, "observation"),
-    ("BallReachEnv render_mode", lambda: BallReachEnv(render_mode="human"), ValueError, "render"),
+    ("BallReachEnv render_mode", lambda: BallReachEnv(render_mode="topdown"), ValueError, "render"),
     ("BallReachEnv.step", lambda: _started_env().step(5), ValueError, "action"),
     # the stimulus and eq. (1)
     ("discounted_stimulus length", lambda: discounted_stimulus(0), ValueError, "length"),
