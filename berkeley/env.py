@@ -245,12 +245,11 @@ class _Window:
 
     def __init__(self, fps: float) -> None:
         import matplotlib
-        from matplotlib.backends import BackendFilter, backend_registry
 
         backend = matplotlib.get_backend().lower()  # resolves the default: agg if headless
         self._pause = 1.0 / fps
         self._image: Any = None
-        self.can_show = backend in backend_registry.list_builtin(BackendFilter.INTERACTIVE)
+        self.can_show = backend in _interactive_backends()
         if not self.can_show:
             logger.warn(
                 f'render_mode="human" needs an interactive matplotlib backend (a display); '
@@ -278,6 +277,17 @@ class _Window:
 
             plt.close(self._image.figure)
             self._image = None
+
+
+def _interactive_backends() -> list[str]:
+    """matplotlib's built-in backends that draw in a window (lower case)."""
+    try:
+        from matplotlib.backends import BackendFilter, backend_registry
+    except ImportError:  # matplotlib < 3.9 has no registry yet
+        from matplotlib import rcsetup
+
+        return [name.lower() for name in rcsetup.interactive_bk]
+    return backend_registry.list_builtin(BackendFilter.INTERACTIVE)
 
 
 def _observation_space(config: WorldConfig, observation: str) -> spaces.Box:
