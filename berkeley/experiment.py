@@ -358,20 +358,23 @@ def _run_lives(
     seeds = np.random.SeedSequence(seed).spawn(LIVES)
     jobs = n_jobs or min(LIVES, os.cpu_count() or 1)
     tasks = (
-        delayed(run_life)(int(k), s, config, options["wall_policy"], options["after_touch"])
+        delayed(run_life)(
+            int(k), s, config, options["wall_policy"], options["after_touch"], options["memory"]
+        )
         for k, s in zip(shares, seeds, strict=True)
     )
     results = Parallel(n_jobs=jobs, return_as="generator")(tasks)
     lives = list(tqdm(results, total=LIVES, desc="lives", disable=not progress))
-    return _pool(lives, n_actions, config.robot.n_sensors, options["memory"])
+    return _pool(lives, n_actions, config.robot.n_sensors)
 
 
 def run_life(
     n_actions: int,
     seed: np.random.SeedSequence | int,
     config: WorldConfig,
-    wall_policy: str = "discard",
-    after_touch: str = "respawn",
+    wall_policy: str = WALL_POLICY,
+    after_touch: str = AFTER_TOUCH,
+    memory: int | None = MEMORY,
 ) -> dict:
     """One world's random walk: ``n_actions`` actions, touch-ended series kept.
 
@@ -379,9 +382,9 @@ def run_life(
     (:meth:`berkeley.world.World.step`) and sees what the environment sees
     (:func:`berkeley.env.look`). Before each action it notes the robot's pose and the
     ball's place; the features of those frames are worked out when a series is kept,
-    at its touch. The image is a function of pose and ball alone, so these are the
-    features the robot saw before each action, and the frames of the series thrown away
-    at a wall (most of them) are never drawn.
+    at its touch, for the frames the robot still remembers (:func:`remember`). The
+    image is a function of pose and ball alone, so these are the features the robot
+    saw before each action, and frames that are thrown away are never drawn.
 
     Parameters
     ----------
@@ -395,6 +398,8 @@ def run_life(
         See :func:`run_experiment`.
     after_touch : {"respawn", "leave"}
         See :func:`run_experiment`.
+    memory : int >= 1 or None
+        See :func:`run_experiment`.
 
     Returns
     -------
@@ -406,6 +411,7 @@ def run_life(
     rng = np.random.default_rng(check_seed("seed", seed, generator=True))
     wall_policy = check_choice("wall_policy", wall_policy, WALL_POLICIES)
     after_touch = check_choice("after_touch", after_touch, AFTER_TOUCH_CHOICES)
+    memory = None if memory is None else check_int("memory", memory, minimum=1)
     world, camera = World(config), make_camera(config)
     world.reset(rng)
     kept: list[dict[str, Any]] = []
@@ -416,7 +422,10 @@ def run_life(
         current["poses"].append(world.pose)
         current["balls"].append(world.ball_xy)
         result = world.step(int(action))
+        if memory is not None and len(current["actions"]) >= 2 * memory:
+            current = remember(current, memory)  # forget as it goes: bounded memory
         if result.touched_ball:
+            current = remember(current, memory)
             frames = zip(current["poses"], current["balls"], strict=True)
             current["features"] = [look(camera, pose, ball) for pose, ball in frames]
             current["sensors"] = result.ball_sensors.copy()
@@ -448,9 +457,9 @@ def remember(series: dict[str, Any], memory: int | None) -> dict[str, Any]:
     return {k: (v[-memory:] if isinstance(v, list) else v) for k, v in series.items()}
 
 
-def _pool(lives: list[dict], n_actions: int, n_sensors: int, memory: int | None) -> Dataset:
+def _pool(lives: list[dict], n_actions: int, n_sensors: int) -> Dataset:
     """Stack the lives' series into one dataset with stimulus and classes (section 3.1)."""
-    series = [remember(s, memory) for life in lives for s in life["series"]]
+    series = [s for life in lives for s in life["series"]]
     lengths = np.array([len(s["actions"]) for s in series], dtype=int)
     # t counts down to 0 at the touch within each series
     steps = np.concatenate([np.arange(n - 1, -1, -1) for n in lengths]) if len(series) else []
