@@ -381,7 +381,7 @@ def _report(results: dict, selection: SelectionResult, table4: ChiMergeResult) -
         "",
         "## The paper's pattern: targets",
         "",
-        "Where a target is missed, notebook 06 shows why (the world sweep).",
+        "Where a target is missed, notebook 06 shows why (the world search and the mechanisms).",
         "",
         markdown_table(
             ["target", "met", "ours"],

@@ -83,8 +83,14 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
             forward=float(p["forward"]),
         )
     else:
-        camera = CameraConfig(
-            hfov_deg=float(p["hfov_deg"]), tilt_deg=float(p["tilt_deg"]), height=height
+        camera = CameraConfig(  # the pinhole of the library's first version, re-aimed
+            model="pinhole",
+            width_px=80,
+            height_px=60,
+            forward=0.15,
+            hfov_deg=float(p["hfov_deg"]),
+            tilt_deg=float(p["tilt_deg"]),
+            height=height,
         )
     margin = min(float(p["ball_wall_margin"]), 0.4 * field.width)
     low, high = _clearance_range(field, margin)

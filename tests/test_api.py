@@ -18,12 +18,13 @@ import pytest
 import berkeley
 from berkeley import plotting
 from berkeley.bumper import Bumper
-from berkeley.camera import Camera
+from berkeley.camera import Camera, make_camera
 from berkeley.chimerge import ChiMerge, chimerge, pair_chi2
-from berkeley.config import RobotConfig, WorldConfig
+from berkeley.config import PINHOLE_CAMERA, RobotConfig, WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.experiment import run_experiment
 from berkeley.features import blob_features, colour_masks, feature_table
+from berkeley.panorama import PanoramicCamera
 from berkeley.qlearning import LearningCurve, QLearner, evaluate, q_update, random_policy, train
 from berkeley.reaching import ReachSettings, learn_to_reach
 from berkeley.reproduce import reproduce
@@ -34,6 +35,7 @@ from berkeley.topdown import render_topdown
 from berkeley.world import World
 
 CFG = WorldConfig()
+PIN = WorldConfig(camera=PINHOLE_CAMERA)
 POSE, BALL = (1.0, 1.2, 0.0), (2.0, 1.2)
 IMAGE = np.zeros((8, 8, 3), np.uint8)
 
@@ -78,8 +80,21 @@ BAD: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ("Bumper robot", lambda: Bumper(None), TypeError, "robot must be a RobotConfig"),
     ("Bumper.sensor_at", lambda: Bumper(RobotConfig()).sensor_at(math.nan), ValueError, "y must"),
     ("Camera config", lambda: Camera(CFG.camera), TypeError, "config must be a WorldConfig"),
-    ("Camera.render pose", lambda: Camera(CFG).render((1.0, 1.0), BALL), ValueError, "pose"),
-    ("Camera.render ball", lambda: Camera(CFG).render(POSE, (math.inf, 1)), ValueError, "ball_xy"),
+    ("Camera.render pose", lambda: Camera(PIN).render((1.0, 1.0), BALL), ValueError, "pose"),
+    ("Camera.render ball", lambda: Camera(PIN).render(POSE, (math.inf, 1)), ValueError, "ball_xy"),
+    ("Camera model", lambda: Camera(CFG), ValueError, "make_camera"),
+    (
+        "PanoramicCamera.render pose",
+        lambda: PanoramicCamera(CFG).render((1.0,), BALL),
+        ValueError,
+        "pose",
+    ),
+    (
+        "make_camera config",
+        lambda: make_camera(CFG.camera),
+        TypeError,
+        "config must be a WorldConfig",
+    ),
     ("render_topdown config", lambda: render_topdown(None, POSE, BALL), TypeError, "config"),
     ("render_topdown pose", lambda: render_topdown(CFG, "abc", BALL), ValueError, "pose"),
     (

@@ -100,7 +100,7 @@ def test_a_value_out_of_range_says_what_is_allowed(make, message: str) -> None:
 
 
 def test_numpy_numbers_are_the_numbers_they_stand_for() -> None:
-    camera = CameraConfig(width_px=np.int64(80), height_px=np.int32(60), hfov_deg=np.float32(90))
+    camera = CameraConfig(width_px=np.int64(64), height_px=np.int32(48), hfov_deg=np.float32(90))
     assert camera == CameraConfig()
     assert type(camera.width_px) is int and type(camera.hfov_deg) is float
     robot = RobotConfig(n_sensors=np.int64(16))
@@ -112,8 +112,8 @@ def test_numpy_numbers_are_the_numbers_they_stand_for() -> None:
 def test_equal_worlds_have_equal_keys_whatever_number_type_spelled_them() -> None:
     plain = WorldConfig()
     spelled = WorldConfig(
-        field=FieldConfig(length=3, width=np.float64(2.4)),
-        camera=CameraConfig(width_px=np.int64(80), hfov_deg=90),
+        field=FieldConfig(length=np.float64(3.7), width=np.float64(3.663)),
+        camera=CameraConfig(width_px=np.int64(64), height_px=np.int16(48), hfov_deg=90),
     )
     assert json.dumps(spelled.to_dict(), sort_keys=True) == json.dumps(
         plain.to_dict(), sort_keys=True

@@ -121,7 +121,7 @@ def test_rgb_array_frames_show_the_robot_and_the_ball_where_they_are() -> None:
     for action in (A3, A3, A1, A3):  # no touch, no reflex for this seed
         assert not any(env.step(action)[2:4])
         frames.append(env.render())
-    assert frames[0].dtype == np.uint8 and frames[0].shape == (390, 480, 3)  # 3.2 x 2.6 m
+    assert frames[0].dtype == np.uint8 and frames[0].shape == (579, 585, 3)  # 3.86 x 3.9 m
     pose, ball = env.world.pose, env.world.ball_xy
     path = np.array(env._trajectory)[:, :2]  # the robot's centres, reset included
     np.testing.assert_array_equal(frames[-1], render_topdown(env.config, pose, ball, path))
@@ -146,6 +146,7 @@ def test_render_without_a_mode_warns_and_returns_none() -> None:
 
 def test_human_mode_without_a_display_warns_once_and_shows_nothing() -> None:
     assert plt.get_backend().lower() == "agg"  # the test machine is headless
+    plt.close("all")  # figures other tests in this process left open are not the env's
     env = BallReachEnv(render_mode="human")
     with pytest.warns(UserWarning, match=NO_DISPLAY):
         env.reset(seed=0)
@@ -162,6 +163,7 @@ def test_human_mode_shows_the_rgb_array_frame(monkeypatch) -> None:
     monkeypatch.setattr(_Window, "__init__", lambda self, fps: _fake_window(self))
     paused = []
     monkeypatch.setattr(plt, "pause", paused.append)
+    plt.close("all")  # figures other tests in this process left open are not the env's
     human, frames = BallReachEnv(render_mode="human"), BallReachEnv(render_mode="rgb_array")
     human.reset(seed=6)
     frames.reset(seed=6)
@@ -291,7 +293,7 @@ def _eager_life(n_actions: int, seed: int, wall_policy: str) -> dict:
 
 @pytest.mark.parametrize("wall_policy", ["discard", "keep"])
 def test_the_experiment_looking_only_at_kept_series_sees_what_looking_always_sees(wall_policy):
-    lazy = run_life(800, 21, WorldConfig(), wall_policy)
+    lazy = run_life(800, 21, WorldConfig(), wall_policy, memory=None)
     eager = _eager_life(800, 21, wall_policy)
     assert lazy["n_wall"] == eager["n_wall"] > 0
     assert len(lazy["series"]) == len(eager["series"]) > 3
@@ -303,7 +305,7 @@ def test_the_experiment_looking_only_at_kept_series_sees_what_looking_always_see
 def test_an_episode_observes_the_features_the_experiment_records() -> None:
     # the same generator drives both: the env's reset draws the start as run_life's does
     seed = 4
-    life = run_life(300, seed, WorldConfig(), wall_policy="keep")
+    life = run_life(300, seed, WorldConfig(), wall_policy="keep", memory=None)
     first = life["series"][0]  # with "keep", the walk from the start to the first touch
     env = BallReachEnv()
     env.np_random = np.random.default_rng(seed)

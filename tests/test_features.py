@@ -6,14 +6,25 @@ their centroids and areas are worked out by hand (or by numpy's own index arithm
 
 from __future__ import annotations
 
+import dataclasses
+
 import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from berkeley.camera import Camera
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, CameraConfig, WorldConfig
+from berkeley.camera import make_camera
+from berkeley.config import (
+    BACKGROUND,
+    BLUE,
+    GREEN,
+    PINHOLE_CAMERA,
+    RED,
+    WHITE,
+    YELLOW,
+    WorldConfig,
+)
 from berkeley.features import (
     FEATURE_IDS,
     FEATURE_NAMES,
@@ -147,7 +158,7 @@ def _random_scenes(n: int, seed: int) -> list[tuple[tuple[float, float, float], 
 
 def test_rendered_images_agree_with_inrange_and_moments():
     # the classic OpenCV recipe, on exact colours, as an independent implementation
-    camera = Camera(WorldConfig())
+    camera = make_camera(WorldConfig())
     for pose, ball in _random_scenes(10, seed=5):
         image = camera.render(pose, ball)
         expected = []
@@ -164,8 +175,9 @@ def test_one_pass_sums_equal_the_moments_of_each_mask_exactly(size):
     # many rendered frames (ball in view, cut by the border, out of view), clean and
     # noisy: not one bit may differ from three cv2.moments calls
     width, height = size
-    config = WorldConfig().replace(camera=CameraConfig(width_px=width, height_px=height))
-    camera = Camera(config)
+    # the pinhole, so that some frames lose the ball (the panorama almost never does)
+    pinhole = dataclasses.replace(PINHOLE_CAMERA, width_px=width, height_px=height)
+    camera = make_camera(WorldConfig().replace(camera=pinhole))
     rng = np.random.default_rng(11)
     visible = 0
     for pose, ball in _random_scenes(300, seed=width):
@@ -179,7 +191,7 @@ def test_one_pass_sums_equal_the_moments_of_each_mask_exactly(size):
 
 
 def test_non_contiguous_views_are_accepted():
-    image = Camera(WorldConfig()).render((1.0, 1.2, 0.5), (2.0, 1.0))
+    image = make_camera(WorldConfig()).render((1.0, 1.2, 0.5), (2.0, 1.0))
     view = image[:, ::2]
     assert np.array_equal(blob_features(view), blob_features(np.ascontiguousarray(view)))
 
@@ -210,7 +222,7 @@ def test_bad_images_are_refused_naming_the_argument(bad):
 
 
 def test_colour_masks_are_the_pixels_blob_features_counts():
-    image = Camera(WorldConfig()).render((1.0, 1.2, 0.3), (1.8, 1.4))
+    image = make_camera(WorldConfig()).render((1.0, 1.2, 0.3), (1.8, 1.4))
     masks = colour_masks(image)
     assert set(masks) == {"red", "green", "white"}
     features = blob_features(image)

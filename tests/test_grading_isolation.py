@@ -72,7 +72,10 @@ def intact():
     assert berkeley.chimerge(*berkeley.paper.table4_examples(), 16.92).n_intervals == 14
     assert berkeley.q_update(np.array([[0.0, 1.0], [2.0, 4.0]]), 0, 0, 1.0, 1, 0.5, 0.5, False)
     assert not check("stimulus_class", lambda s: 1)  # an unrelated wrong answer still fails
-    assert not [p for p in sandbox.multiprocessing.active_children() if p.is_alive()]
+    # the sandbox's children are gone (joblib's reusable workers, started by other tests
+    # in this process, are not the sandbox's)
+    children = sandbox.multiprocessing.active_children()
+    assert not [p for p in children if p.is_alive() and not p.name.startswith("LokyProcess")]
 
 
 # --- tampering with the checker from inside the learner's function --------------------

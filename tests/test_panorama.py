@@ -182,7 +182,7 @@ def test_panoramic_camera_config_is_validated() -> None:
     with pytest.raises(ValueError, match="camera.vfov_deg"):
         CameraConfig(model="panoramic", vfov_deg=200.0)
     with pytest.raises(ValueError, match="camera.height must be <"):
-        PanoramicCamera(WorldConfig(camera=dataclasses.replace(PANORAMA, height=0.5)))
+        PanoramicCamera(CFG.replace(camera=dataclasses.replace(PANORAMA, height=0.5)))  # walls 0.4
 
 
 @pytest.mark.parametrize("pose", [(1.0, 1.2), (1.0, "a", 0.0), (1.0, 1.2, math.inf)])
