@@ -78,7 +78,7 @@ def test_relative_links_point_to_files_that_exist(path: Path) -> None:
 # 06 belongs to the lead and is not yet in the style (title "# 6 · ...", sections
 # "## 1 · ...", the paper's claim in bold, tables written by hand). The marks are strict:
 # once 06 follows the style the tests pass, and the mark must go.
-NOT_YET = {"06_beyond.ipynb"}
+NOT_YET: set[str] = set()
 
 
 def _course_param(path: Path):
