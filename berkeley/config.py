@@ -178,7 +178,7 @@ class CameraConfig:
     # Defaults: the world search's choice (scripts/search_world.py; notebook 06). Of the
     # 199 worlds screened, this panorama left the most of the paper's fingerprints in
     # the data (the search's trial 189). PINHOLE_CAMERA below is the best pinhole of
-    # the earlier sweep.
+    # the first version's sweep.
     width_px: int = 64
     height_px: int = 48
     hfov_deg: float = 90.0  # the pinhole's horizontal field of view
