@@ -39,7 +39,7 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from berkeley.camera import Camera, clip_polygon  # noqa: E402
-from berkeley.config import GREEN, RED, WHITE, WorldConfig  # noqa: E402
+from berkeley.config import GREEN, PINHOLE_CAMERA, RED, WHITE, WorldConfig  # noqa: E402
 from berkeley.features import blob_features  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -101,7 +101,7 @@ def best_us(works: dict[str, tuple[Callable, list]]) -> dict[str, float]:
 
 def main(n_scenes: int = 2000) -> None:
     cv2.setNumThreads(1)
-    camera = Camera(WorldConfig())
+    camera = Camera(WorldConfig(camera=PINHOLE_CAMERA))  # the pinhole's clipper is timed
     cases = scenes(n_scenes)
     images = [camera.render(pose, ball) for pose, ball in cases]
     for image in images[:200]:  # the one-pass sums give the earlier numbers exactly

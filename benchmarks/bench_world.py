@@ -1,13 +1,16 @@
 """How fast the world runs: actions per second of the experiment's walk, on one core.
 
-Prints, at the default world (80 x 60 camera), the rate of
+Prints, at the default world (its camera: the 64 x 48 panorama), the rate of
 
 - ``act``: ``World.step`` alone (physics, bumper, wall reflex), the ball respawned after
   a touch;
 - ``act + render + features``: a camera image and its nine blob features before every
   action, what :class:`berkeley.env.BallReachEnv` does at every step;
 - ``run_life``: the paper's experiment as :func:`berkeley.experiment.run_life` runs it
-  (the features of the kept series only, worked out at their touch);
+  (the features of the kept series only, worked out at their touch), first under the
+  earlier series rules (series dropped at a wall, whole series: the same work as the
+  earlier loop), then under the default ones (series kept past walls, a memory of 40
+  frames: only the remembered frames are drawn);
 
 each beside the earlier implementation, measured in the same run: the features by one
 ``cv2.moments`` per colour (:func:`_moments_features`, a copy of the old path) and, for
@@ -116,15 +119,17 @@ def _walk(n_actions: int, features: Callable[[np.ndarray], np.ndarray] | None) -
 def main(n_actions: int = 10_000) -> None:
     cv2.setNumThreads(1)
     config = WorldConfig()
-    lazy, eager = run_life(2000, SEED, config), _eager_life(2000, SEED, config)
+    earlier_rules = {"wall_policy": "discard", "memory": None}
+    lazy, eager = run_life(2000, SEED, config, **earlier_rules), _eager_life(2000, SEED, config)
     for ours, theirs in zip(lazy["series"], eager["series"], strict=True):  # same numbers
         assert np.array_equal(ours["features"], theirs["features"])
     variants: dict[str, Callable[[], object]] = {
         "act": lambda: _walk(n_actions, None),
         "act + render + features": lambda: _walk(n_actions, blob_features),
         "earlier: cv2.moments features": lambda: _walk(n_actions, _moments_features),
-        "run_life (the experiment)": lambda: run_life(n_actions, SEED, config),
+        "run_life (the experiment)": lambda: run_life(n_actions, SEED, config, **earlier_rules),
         "earlier: look every action": lambda: _eager_life(n_actions, SEED, config),
+        "run_life, default rules": lambda: run_life(n_actions, SEED, config),
     }
     best = dict.fromkeys(variants, float("inf"))
     for _ in range(REPEATS):
@@ -134,9 +139,17 @@ def main(n_actions: int = 10_000) -> None:
             best[name] = min(best[name], time.process_time() - start)
     rate = {name: n_actions / seconds for name, seconds in best.items()}
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
-    print(f"{n_actions:,} random actions, 80 x 60 camera, best of {REPEATS}, one core, CPU time")
+    cam = config.camera
+    size = f"{cam.model} {cam.width_px} x {cam.height_px} camera"
+    print(f"{n_actions:,} random actions, {size}, best of {REPEATS}, one core, CPU time")
     print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
-    for name in ("act", "act + render + features", "run_life (the experiment)"):
+    names = (
+        "act",
+        "act + render + features",
+        "run_life (the experiment)",
+        "run_life, default rules",
+    )
+    for name in names:
         print(f"  {name:29s}: {rate[name]:9,.0f} actions/s")
     pairs = [
         ("act + render + features", "earlier: cv2.moments features"),
@@ -147,6 +160,8 @@ def main(n_actions: int = 10_000) -> None:
         print(f"  {old:29s}: {rate[old]:9,.0f} actions/s   {new} / earlier = {ratio:.2f}")
     experiment, earlier = (RANDOM_ACTIONS / rate[name] for name in pairs[1])
     print(f"the paper's {RANDOM_ACTIONS:,} actions: {experiment:.1f} s (earlier {earlier:.1f} s)")
+    default = RANDOM_ACTIONS / rate["run_life, default rules"]
+    print(f"  under the default series rules: {default:.1f} s")
     looked = sum(len(s["actions"]) for s in lazy["series"])
     print(f"run_life drew {looked:,} of 2,000 frames (the rest: series discarded at a wall)")
 

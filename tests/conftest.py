@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import re
+from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -108,3 +111,38 @@ def markdown_tables(text: str) -> list[tuple[list[str], list[list[str]]]]:
 def read_markdown_tables():
     """``read_markdown_tables(text)``: every Markdown table in ``text`` as (header, rows)."""
     return markdown_tables
+
+
+# --- one headless Chromium for every browser test in a process --------------------------
+# Playwright's sync API runs one event loop per thread, so two sessions cannot be open in
+# one xdist worker at once: the book's pages and JupyterLab's share this browser.
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[object]:
+    """The system's headless Chromium through playwright (skipped without it, except
+    under ``CI=true``, where a missing browser is a failure)."""
+    if not CHROMIUM.is_file():
+        reason = f"{CHROMIUM} not found (Debian: apt-get install chromium)"
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(reason)
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        chromium = playwright.chromium.launch(
+            executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS
+        )
+        yield chromium
+        chromium.close()

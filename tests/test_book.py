@@ -36,17 +36,6 @@ REPO = Path(__file__).resolve().parents[1]
 BOOK = REPO / "book"
 BUILD = BOOK / "_build"
 HTML = BUILD / "html"
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 # The pages of the course, as the issue names them (book/_toc.yml must list exactly these).
 COURSE_NOTEBOOKS = [
     "notebooks/00_idea",
@@ -171,24 +160,6 @@ def site(built_html: Path) -> Iterator[str]:
     yield f"http://127.0.0.1:{server.server_address[1]}/"
     server.shutdown()
     server.server_close()
-
-
-@pytest.fixture(scope="session")
-def browser() -> Iterator[object]:
-    """Launch the system's headless Chromium through playwright."""
-    if not CHROMIUM.is_file():
-        reason = f"{CHROMIUM} not found (Debian: apt-get install chromium)"
-        if os.environ.get("CI", "").lower() == "true":
-            pytest.fail(reason)
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        chromium = playwright.chromium.launch(
-            executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS
-        )
-        yield chromium
-        chromium.close()
 
 
 class PageProblems:

@@ -53,17 +53,6 @@ pytestmark = pytest.mark.browser
 REPO = Path(__file__).resolve().parents[1]
 IMAGE_SIZE = (WorldConfig().camera.width_px, WorldConfig().camera.height_px)
 NOTEBOOKS = ("03_selection.ipynb", "04_chimerge.ipynb")
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 SERVER_START_S = 60
 RUN_ALL_MS = 90_000  # one notebook's cells (the experiment is read from the cache)
 REDRAW_MS = 30_000  # one slider move until its output is redrawn
@@ -164,24 +153,6 @@ def _stop(server: subprocess.Popen) -> None:
             server.wait(wait_s)
         except subprocess.TimeoutExpired:
             continue
-
-
-@pytest.fixture(scope="module")
-def browser() -> Iterator[object]:
-    """Launch the system's headless Chromium through playwright."""
-    if not CHROMIUM.is_file():
-        reason = f"{CHROMIUM} not found (Debian: apt-get install chromium)"
-        if os.environ.get("CI", "").lower() == "true":
-            pytest.fail(reason)
-        pytest.skip(reason)
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        chromium = playwright.chromium.launch(
-            executable_path=str(CHROMIUM), headless=True, args=CHROMIUM_ARGS
-        )
-        yield chromium
-        chromium.close()
 
 
 # --- one notebook in the page -------------------------------------------------------------
