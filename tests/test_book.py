@@ -25,10 +25,10 @@ import threading
 import uuid
 from collections.abc import Iterator
 from pathlib import Path
-from urllib.parse import urlsplit
 
 import pytest
 import yaml
+from browser_pages import PageProblems
 
 pytestmark = pytest.mark.browser
 
@@ -160,29 +160,6 @@ def site(built_html: Path) -> Iterator[str]:
     yield f"http://127.0.0.1:{server.server_address[1]}/"
     server.shutdown()
     server.server_close()
-
-
-class PageProblems:
-    """Everything that went wrong while a page loaded: console errors and bad requests."""
-
-    def __init__(self, page: object, site: str) -> None:
-        self.items: list[str] = []
-        host = urlsplit(site).netloc
-        page.on("console", lambda m: m.type == "error" and self.items.append(f"console: {m.text}"))
-        page.on("pageerror", lambda e: self.items.append(f"uncaught: {e}"))
-        page.on("requestfailed", lambda r: self.items.append(f"failed: {r.url} {r.failure}"))
-        page.on(
-            "response",
-            lambda r: r.status >= 400 and self.items.append(f"HTTP {r.status}: {r.url}"),
-        )
-        page.on(
-            "request",
-            lambda r: (
-                urlsplit(r.url).scheme in ("http", "https")
-                and urlsplit(r.url).netloc != host
-                and self.items.append(f"another host: {r.url}")
-            ),
-        )
 
 
 def open_page(browser: object, site: str, page_name: str) -> tuple[object, PageProblems]:

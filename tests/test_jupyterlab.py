@@ -39,10 +39,10 @@ import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from urllib.parse import urlsplit
 
 import pytest
 import scipy.stats
+from browser_pages import PageProblems
 
 from berkeley import paper
 from berkeley.config import WorldConfig
@@ -158,39 +158,16 @@ def _stop(server: subprocess.Popen) -> None:
 # --- one notebook in the page -------------------------------------------------------------
 
 
-class Problems:
-    """What went wrong on the page: console errors, uncaught errors, bad requests."""
-
-    def __init__(self, page: object, url: str) -> None:
-        self.items: list[str] = []
-        host = urlsplit(url).netloc
-        page.on("console", lambda m: m.type == "error" and self.items.append(f"console: {m.text}"))
-        page.on("pageerror", lambda e: self.items.append(f"uncaught: {e}"))
-        page.on("requestfailed", lambda r: self.items.append(f"failed: {r.url} {r.failure}"))
-        page.on(
-            "response",
-            lambda r: r.status >= 400 and self.items.append(f"HTTP {r.status}: {r.url}"),
-        )
-        page.on(
-            "request",
-            lambda r: (
-                urlsplit(r.url).scheme in ("http", "https", "ws", "wss")
-                and urlsplit(r.url).netloc != host
-                and self.items.append(f"another host: {r.url}")
-            ),
-        )
-
-
 # The notebook panel of a path, in the page's JupyterLab (exposed as window.jupyterapp).
 PANEL = """(path) => Array.from(window.jupyterapp ? window.jupyterapp.shell.widgets('main') : [])
     .find(w => w.context && w.context.path === path)"""
 
 
-def open_and_run(browser: object, lab: Lab, name: str) -> tuple[object, Problems]:
+def open_and_run(browser: object, lab: Lab, name: str) -> tuple[object, PageProblems]:
     """Open a notebook in JupyterLab, run all its cells, wait until the kernel is idle."""
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     page.set_default_timeout(REDRAW_MS)
-    problems = Problems(page, lab.url)
+    problems = PageProblems(page, lab.url)
     # a workspace of its own, so no tab of another notebook is restored beside it
     page.goto(f"{lab.url}lab/workspaces/{Path(name).stem}/tree/{name}?token={lab.token}")
     page.wait_for_function(
@@ -298,7 +275,7 @@ def drag_to_left_end(control: object) -> float:
     return started
 
 
-def assert_page_clean(page: object, problems: Problems, name: str) -> None:
+def assert_page_clean(page: object, problems: PageProblems, name: str) -> None:
     text = page.locator("body").text_content()  # off screen too (not drawn, still there)
     shown = [e for e in WIDGET_ERRORS if e in text]
     assert shown == [], f"{name}: the page shows {shown}"
