@@ -191,7 +191,7 @@ class Fidelity:
         inside = sum(lo <= k <= hi for k in self.interval_draws)
         rows.append(
             (
-                f"{lo}-{hi} intervals at 0.95 on the Table-4 sample, and in >= "
+                f"{lo}-{hi} intervals at {paper.SIGNIFICANCE} on the Table-4 sample, and in >= "
                 f"{INTERVAL_DRAWS_NEEDED} of {INTERVAL_DRAWS} draws",
                 lo <= self.intervals <= hi and inside >= INTERVAL_DRAWS_NEEDED,
                 f"{self.intervals}; draws {list(self.interval_draws)}",
@@ -280,7 +280,10 @@ def table4_intervals(dataset: Dataset, seed: int = 0) -> int:
     """How many intervals ChiMerge (0.95, 16.92) cuts f3 into on the Table 4 sample."""
     sample = table4_sample(dataset, seed)
     result = chimerge(
-        sample.feature("f3"), sample.classes, significance=0.95, classes=range(1, N_CLASSES + 1)
+        sample.feature("f3"),
+        sample.classes,
+        significance=paper.SIGNIFICANCE,
+        classes=range(1, N_CLASSES + 1),
     )
     return len(result.bounds)
 
