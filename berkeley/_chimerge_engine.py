@@ -16,10 +16,11 @@ the same merges fast. It computes exactly what the reference computes:
   intervals. A heap item is one int: the bits of the float nearest the chi2 (they order
   like the floats, for floats >= 0) above the position. Should two different exact
   values ever round to one float, the run is redone with ``Fraction`` keys.
-- **The compiled loop** (optional, ``_chimerge_kernel.c``, built by
-  ``scripts/build_chimerge_kernel.py``) is the same heap in C with exact integer
-  fractions; it hands back to the Python loop when a number passes 2**126. About
-  four times quicker on a continuous feature.
+- **The compiled loop** (``_chimerge_kernel.c``, built by ``pip install`` as an optional
+  extension declared in ``pyproject.toml``; without a C compiler the install goes on
+  without it) is the same heap in C with exact integer fractions; it hands back to the
+  Python loop when a number passes 2**126. About four times quicker on a continuous
+  feature.
 - **Count table.** One sort and one ``bincount`` (for whole numbers in a short range,
   the ``bincount`` alone).
 
@@ -42,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-try:  # the compiled loop, if scripts/build_chimerge_kernel.py built it (optional)
+try:  # the compiled loop, where the install (or scripts/build_chimerge_kernel.py) built it
     from berkeley import _chimerge_kernel as kernel
 except ImportError:  # pragma: no cover - depends on the build
     kernel = None

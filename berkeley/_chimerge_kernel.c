@@ -6,8 +6,9 @@
  * 128-bit integers; whenever one would not fit (>= 2**126), run() raises OverflowError
  * and the caller uses the Python loop instead.
  *
- * Built by setup.py when a C compiler is there (GCC or Clang: 128-bit integers and
- * __builtin_*_overflow); without it the Python loop does everything.
+ * Built by pip install (an optional extension in pyproject.toml) when a C compiler is
+ * there (GCC or Clang: 128-bit integers and __builtin_*_overflow); without one the
+ * install goes on and the Python loop does everything.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
