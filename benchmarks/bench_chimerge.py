@@ -41,9 +41,10 @@ import scipy.stats
 from berkeley import _chimerge_engine as engine
 from berkeley._chimerge_reference import reference_chimerge
 from berkeley.chimerge import ChiMergeResult, chimerge
+from berkeley.paper import SIGNIFICANCE
 
 N_CLASSES = 10
-THRESHOLD = float(scipy.stats.chi2.ppf(0.95, N_CLASSES - 1))
+THRESHOLD = float(scipy.stats.chi2.ppf(SIGNIFICANCE, N_CLASSES - 1))
 REPEATS = 7  # berkeley; the slower peers run fewer times (see main)
 
 

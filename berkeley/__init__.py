@@ -5,13 +5,9 @@ A robot that bumps into things learns, from touch alone, which visual feature ma
 (ChiMerge, eq. 2), and then learns to reach the ball on those states (Q-learning, eq. 3).
 
 The public names below are imported lazily, so ``import berkeley`` stays quick and a
-notebook that only needs ChiMerge never loads the simulator. One is bound at once:
-``berkeley.chimerge`` is the function :func:`berkeley.chimerge.chimerge`, and the module
-of the same name is reached by its path (``from berkeley.chimerge import pair_chi2``).
-Python sets a package's attribute to a submodule when the submodule is first imported;
-importing it here, before anyone else can, keeps the attribute the function. (So
-``import berkeley.chimerge as m`` binds the function too; ``importlib.import_module``
-gives the module.)
+notebook that only needs ChiMerge never loads the simulator. ``berkeley.chimerge`` and
+``berkeley.paper`` are modules (``from berkeley.chimerge import chimerge``); the others
+are the functions and classes of the modules named beside them in ``_EXPORTS``.
 ``ARCHITECTURE.md`` maps the paper's sections and equations to the modules.
 ``import berkeley`` also registers the task with Gymnasium, as ``import ale_py`` or
 ``import minigrid`` do::
@@ -38,8 +34,6 @@ from __future__ import annotations
 
 import importlib
 from typing import Any
-
-from berkeley.chimerge import chimerge as chimerge  # the function; see the docstring
 
 __version__ = "0.1.0"
 
@@ -71,7 +65,7 @@ _EXPORTS: dict[str, str] = {
     "pearson_r": "selection",
     "select_features": "selection",
     "select_from_summary": "selection",
-    "chimerge": "chimerge",  # bound at import (see the docstring)
+    "chimerge": "chimerge",  # the module: eq. (2) is berkeley.chimerge.chimerge
     "ChiMerge": "chimerge",
     "pair_chi2": "chimerge",
     "ChiMergeResult": "chimerge",

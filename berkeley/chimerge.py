@@ -21,8 +21,8 @@ Choices, all decided here and tested in ``tests/test_chimerge.py``:
   ``E_ij = 0.1`` (``"kerber"``) and a floor ``E_ij = max(E_ij, 0.5)`` on every cell
   (``"floor"``) are explicit options.
 - **Threshold**: given directly, or as a significance level with ``df = k - 1`` degrees of
-  freedom (``scipy.stats.chi2.ppf``); neither given means significance 0.95, the paper's
-  (``k = 10`` gives 16.919, the paper's 16.92).
+  freedom (``scipy.stats.chi2.ppf``); neither given means the paper's significance,
+  :data:`berkeley.paper.SIGNIFICANCE` = 0.95 (``k = 10`` gives 16.919, the paper's 16.92).
 - **Interval limits**: ``max_intervals`` keeps merging the lowest pair past the threshold
   until there are at most that many intervals; ``min_intervals`` stops merging when that
   many are left, even with pairs still below the threshold. ``max_intervals`` comes
@@ -46,11 +46,15 @@ Kerber, R. (1992). ChiMerge: Discretization of numeric attributes. *AAAI-92*, 12
 from __future__ import annotations
 
 import math
-from dataclasses import KW_ONLY, dataclass, fields
-from typing import Any, NamedTuple
+from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
+from sklearn.base import BaseEstimator, OneToOneFeatureMixin, TransformerMixin
+from sklearn.exceptions import NotFittedError
+from sklearn.utils import Tags
+from sklearn.utils.validation import check_is_fitted, validate_data
 
 from berkeley import _chimerge_engine as engine
 from berkeley._validate import (
@@ -62,15 +66,22 @@ from berkeley._validate import (
     check_same_length,
     check_unit_interval,
 )
+from berkeley.paper import SIGNIFICANCE
 
-DEFAULT_SIGNIFICANCE = 0.95  # the paper's (section 4.1, Table 4)
 EMPTY_CONVENTIONS = ("skip", "kerber", "floor")
 NAN_POLICIES = ("raise", "drop")
 _INT_LABEL_SPAN = 1 << 20  # integer labels spanning fewer values are encoded by bincount
 
-
-class NotFittedError(ValueError, AttributeError):
-    """:meth:`ChiMerge.transform` called before :meth:`ChiMerge.fit`."""
+__all__ = [  # NotFittedError is scikit-learn's, raised by ChiMerge.transform before fit
+    "ChiMerge",
+    "ChiMergeResult",
+    "Merge",
+    "MergeHistory",
+    "NotFittedError",
+    "Snapshot",
+    "chimerge",
+    "pair_chi2",
+]
 
 
 # --------------------------------------------------------------------------------------
@@ -304,7 +315,8 @@ def _encode_labels(y: np.ndarray, classes: ArrayLike | None) -> tuple[np.ndarray
     else:
         cls_found, codes = np.unique(y, return_inverse=True)
     if len(cls_found) < 2 or (classes is not None and len(np.unique(codes)) < 2):
-        raise ValueError(f"labels must hold at least 2 classes, got only {y[0]!r}")
+        only = y[0].item() if isinstance(y[0], np.generic) else y[0]
+        raise ValueError(f"labels must hold at least 2 classes, got one class only: {only!r}")
     return cls_found, codes
 
 
@@ -316,7 +328,7 @@ def _resolve_threshold(
     if threshold is not None:
         return check_positive("threshold", threshold)
     if significance is None:
-        significance = DEFAULT_SIGNIFICANCE
+        significance = SIGNIFICANCE
     significance = check_unit_interval("significance", significance, open_=True)
     import scipy.stats  # here, not at the top: it takes a second to import
 
@@ -357,7 +369,8 @@ def chimerge(
         Merge while the lowest adjacent chi2 is strictly below this (> 0).
     significance
         Or: the threshold is ``chi2.ppf(significance, df=n_classes - 1)``, in (0, 1).
-        Neither given: significance 0.95 (the paper's; 16.92 for 10 classes).
+        Neither given: the paper's, :data:`berkeley.paper.SIGNIFICANCE` (0.95; 16.92
+        for 10 classes).
     classes
         All class labels, in the column order of ``counts``; by default the distinct
         labels, sorted. Give it to keep a column for a class no example has.
@@ -409,96 +422,83 @@ def chimerge(
 
 
 # --------------------------------------------------------------------------------------
-# scikit-learn-style transformer
+# the scikit-learn transformer
 # --------------------------------------------------------------------------------------
 
 
-@dataclass(eq=False, repr=False)
-class ChiMerge:
-    """ChiMerge as a scikit-learn-style discretiser: ``fit(x, y)``, then ``transform(x)``.
+class ChiMerge(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
+    """ChiMerge as a scikit-learn transformer: ``fit(X, y)``, then ``transform(X)``.
 
-    The constructor only stores the parameters, those of :func:`chimerge` (the fields
-    below are their one list); :meth:`fit` learns ``bounds_``, ``counts_``, ``chi2_``,
-    ``classes_``, ``threshold_``, ``n_intervals_`` and the full ``result_``;
-    :meth:`transform` maps values to interval indices (values below the first bound go
-    to interval 0). ``x`` may be 1-D or one column, ``(n, 1)``; ``transform`` keeps its
-    shape.
+    Each column of ``X`` (``n`` examples by ``d`` features) is cut on its own by the
+    classes ``y``, as Kerber cuts every numeric attribute, and as scikit-learn's
+    ``KBinsDiscretizer`` cuts each column; the paper cuts one, f3 (Table 4), so there
+    ``X`` is ``f3.reshape(-1, 1)`` (the function :func:`chimerge` takes the 1-D feature
+    directly). The constructor only stores the parameters, those of :func:`chimerge`.
+    :meth:`fit` learns, per column ``j``, ``results_[j]`` (a :class:`ChiMergeResult`:
+    bounds, counts, chi2, classes, threshold, merges), ``bounds_[j]`` and
+    ``n_intervals_[j]``, with scikit-learn's ``n_features_in_`` (and
+    ``feature_names_in_`` for a DataFrame). :meth:`transform` maps each value to the
+    index of its interval in its column, ints of ``X``'s shape (values below a column's
+    first bound go to interval 0); the output columns keep the input's names
+    (:meth:`get_feature_names_out`). It clones, sits in a ``Pipeline`` (before a
+    ``OneHotEncoder``, say) and is tuned by ``GridSearchCV``.
 
     Examples
     --------
     >>> from berkeley.paper import table4_examples
     >>> values, labels = table4_examples()
-    >>> ChiMerge(16.92).fit(values, labels).transform([0, 4, 100])
-    array([ 0,  1, 13])
+    >>> model = ChiMerge(16.92).fit(values.reshape(-1, 1), labels)
+    >>> model.n_intervals_, model.transform([[0], [4], [100]]).ravel()
+    (array([14]), array([ 0,  1, 13]))
     >>> ChiMerge(classes=np.array([1, 2, 3]))
     ChiMerge(classes=array([1, 2, 3]))
     """
 
-    threshold: float | None = None
-    _: KW_ONLY
-    significance: float | None = None
-    classes: ArrayLike | None = None
-    min_intervals: int | None = None
-    max_intervals: int | None = None
-    empty: str = "skip"
-    nan: str = "raise"
+    def __init__(
+        self,
+        threshold: float | None = None,
+        *,
+        significance: float | None = None,
+        classes: ArrayLike | None = None,
+        min_intervals: int | None = None,
+        max_intervals: int | None = None,
+        empty: str = "skip",
+        nan: str = "raise",
+    ) -> None:
+        self.threshold = threshold
+        self.significance = significance
+        self.classes = classes
+        self.min_intervals = min_intervals
+        self.max_intervals = max_intervals
+        self.empty = empty
+        self.nan = nan
 
-    def get_params(self, deep: bool = True) -> dict[str, Any]:
-        """The constructor's parameters, as scikit-learn's ``get_params``."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+    def __sklearn_tags__(self) -> Tags:
+        tags = super().__sklearn_tags__()
+        tags.target_tags.required = True  # the classes y decide the intervals
+        tags.transformer_tags.preserves_dtype = []  # the output is interval indices
+        return tags
 
-    def set_params(self, **params: Any) -> ChiMerge:
-        """Change constructor parameters; they take effect at the next :meth:`fit`."""
-        names = [f.name for f in fields(self)]
-        for name, value in params.items():
-            check_choice("parameter name", name, names)
-            setattr(self, name, value)
+    def fit(self, X: ArrayLike, y: ArrayLike) -> ChiMerge:
+        """Learn the intervals of each column of ``X``, ``(n, d)``, from the classes ``y``."""
+        if y is None:
+            raise ValueError(
+                "ChiMerge requires y to be passed, but the target y is None: y must be "
+                "the class of each example"
+            )
+        finite = "allow-nan" if self.nan == "drop" else True
+        X = validate_data(self, X, dtype=np.float64, ensure_all_finite=finite)
+        params = self.get_params()
+        self.results_ = [chimerge(column, y, **params) for column in X.T]
+        self.bounds_ = [result.bounds for result in self.results_]
+        self.n_intervals_ = np.array([result.n_intervals for result in self.results_])
         return self
 
-    def __repr__(self) -> str:
-        changed = [
-            f"{f.name}={getattr(self, f.name)!r}"
-            for f in fields(self)
-            if not _is_default(getattr(self, f.name), f.default)
-        ]
-        return f"ChiMerge({', '.join(changed)})"
-
-    def fit(self, x: ArrayLike, y: ArrayLike) -> ChiMerge:
-        """Learn the intervals of feature ``x`` from the labels ``y``."""
-        result = chimerge(_column("x", x), y, **self.get_params())
-        self.result_ = result
-        self.bounds_ = result.bounds
-        self.counts_ = result.counts
-        self.chi2_ = result.chi2
-        self.classes_ = result.classes
-        self.threshold_ = result.threshold
-        self.n_intervals_ = result.n_intervals
-        return self
-
-    def transform(self, x: ArrayLike) -> np.ndarray:
-        """Interval index of each value of ``x`` (same shape as ``x``)."""
-        if not hasattr(self, "bounds_"):
-            raise NotFittedError("this ChiMerge is not fitted yet: call fit(x, y) first")
-        arr = np.asarray(x)
-        index = _interval_index(self.bounds_, _column("x", arr))
-        return index.reshape(arr.shape)
-
-    def fit_transform(self, x: ArrayLike, y: ArrayLike) -> np.ndarray:
-        """:meth:`fit`, then :meth:`transform` of the same ``x``."""
-        return self.fit(x, y).transform(x)
-
-
-def _is_default(value: Any, default: Any) -> bool:
-    """Whether a parameter still has its default (``None`` or a string): no ``==`` on
-    arrays, which would compare element by element."""
-    return value is default or (isinstance(value, str) and value == default)
-
-
-def _column(name: str, x: ArrayLike) -> np.ndarray:
-    """A 1-D feature from 1-D input or a single column ``(n, 1)``."""
-    arr = np.asarray(x)
-    if arr.ndim == 2 and arr.shape[1] == 1:
-        return arr[:, 0]
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be 1-D or one column (n, 1), got shape {arr.shape}")
-    return arr
+    def transform(self, X: ArrayLike) -> np.ndarray:
+        """Interval index of each value in its column: ints, ``(n, d)``."""
+        check_is_fitted(self)
+        X = validate_data(self, X, dtype=np.float64, reset=False)
+        index = np.empty(X.shape, dtype=np.intp)
+        for j, bounds in enumerate(self.bounds_):
+            index[:, j] = _interval_index(bounds, X[:, j])
+        return index

@@ -45,17 +45,11 @@ def test_every_public_name_is_its_modules_definition(name: str) -> None:
     module = importlib.import_module(f"berkeley.{berkeley._EXPORTS[name]}")
     value = getattr(berkeley, name)
     if name == module.__name__.rsplit(".", 1)[1]:
-        assert value is module or value is getattr(module, name)
+        assert value is module  # berkeley.chimerge, berkeley.paper: the modules
         return
     assert value is getattr(module, name)
     if callable(value) and hasattr(value, "__module__"):
         assert value.__module__ == module.__name__  # defined there, not passed through
-
-
-def test_chimerge_is_callable_even_after_its_module_is_imported() -> None:
-    importlib.import_module("berkeley.chimerge")
-    result = berkeley.chimerge([1.0, 2.0, 3.0, 4.0], [1, 1, 2, 2], threshold=0.5)
-    assert list(result.bounds) == [1.0, 3.0]
 
 
 def test_an_unknown_name_is_an_attribute_error() -> None:
@@ -165,7 +159,12 @@ BAD: list[tuple[str, Callable[[], object], type[Exception], str]] = [
         "threshold",
     ),
     ("chimerge values", lambda: chimerge([], []), ValueError, "values"),
-    ("ChiMerge.fit empty", lambda: ChiMerge(empty="x").fit([1.0, 2], [1, 2]), ValueError, "empty"),
+    (
+        "ChiMerge.fit empty",
+        lambda: ChiMerge(empty="x").fit([[1.0], [2]], [1, 2]),
+        ValueError,
+        "empty",
+    ),
     # eq. (3) and the states
     ("QLearner seed", lambda: QLearner(3, 2, seed=-1), ValueError, "seed must be an int >= 0"),
     ("QLearner seed bool", lambda: QLearner(3, 2, seed=True), TypeError, "seed must be"),

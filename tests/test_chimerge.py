@@ -6,29 +6,62 @@ cases and scipy here too; the fast engine is then checked against it, merge by m
 
 from __future__ import annotations
 
-import importlib
+import os
+import shutil
 import sys
+import sysconfig
 from contextlib import contextmanager
 from fractions import Fraction
+from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.stats
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from sklearn.base import clone
+from sklearn.exceptions import NotFittedError
+from sklearn.linear_model import LogisticRegression
+from sklearn.model_selection import GridSearchCV
+from sklearn.pipeline import make_pipeline
+from sklearn.preprocessing import OneHotEncoder
+from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from berkeley import _chimerge_engine as engine
 from berkeley._chimerge_reference import chi2_exact, count_rows, reference_chimerge
-from berkeley.chimerge import ChiMerge, NotFittedError, chimerge, pair_chi2
-from berkeley.paper import CHI2_THRESHOLD, TABLE4, table4_examples
+from berkeley.chimerge import ChiMerge, chimerge, pair_chi2
+from berkeley.paper import CHI2_THRESHOLD, SIGNIFICANCE, TABLE4, table4_examples
+
+
+def c_compiler() -> str | None:
+    """The C compiler setuptools would build the kernel with, if it and the Python
+    headers are here; else None."""
+    command = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "").split()
+    headers = Path(sysconfig.get_paths()["include"], "Python.h")
+    found = shutil.which(command[0]) if command else None
+    return found if found and headers.is_file() else None
+
+
+def require_the_compiled_loop():
+    """Skip only where the kernel cannot be built; where it can, a missing one fails."""
+    if engine.kernel is not None:
+        return
+    compiler = c_compiler()
+    if compiler is None:
+        pytest.skip("no C compiler or no Python headers: the compiled loop cannot be built")
+    pytest.fail(
+        f"the compiled loop is not built, though a C compiler ({compiler}) and the Python "
+        "headers are here: pip install -e . builds it (python "
+        "scripts/build_chimerge_kernel.py for a checkout on PYTHONPATH)"
+    )
 
 
 @contextmanager
 def engine_loop(compiled):
-    """Run the engine with its compiled loop (skipped where it is not built) or without."""
+    """Run the engine with its compiled loop (see require_the_compiled_loop) or without."""
     saved = engine.kernel
-    if compiled and saved is None:
-        pytest.skip("the compiled loop is not built (python scripts/build_chimerge_kernel.py)")
+    if compiled:
+        require_the_compiled_loop()
     engine.kernel = saved if compiled else None
     try:
         yield
@@ -110,15 +143,17 @@ def test_table4_examples_stay_14_intervals_with_the_papers_chi2():
     assert len(result.merges) == 0
 
 
-def test_berkeley_chimerge_is_callable_from_the_package():
+def test_the_package_names_the_module_and_its_classes():
     import berkeley
 
-    result = berkeley.chimerge(*table4_examples(), CHI2_THRESHOLD)
-    assert result.n_intervals == 14
+    assert berkeley.chimerge is sys.modules["berkeley.chimerge"]
+    assert berkeley.chimerge.chimerge is chimerge
     assert berkeley.ChiMerge is ChiMerge and berkeley.pair_chi2 is pair_chi2
+    assert berkeley.chimerge.chimerge(*table4_examples(), CHI2_THRESHOLD).n_intervals == 14
 
 
-def test_default_threshold_is_significance_095_with_df_9():
+def test_default_threshold_is_the_papers_significance_with_df_9():
+    assert SIGNIFICANCE == 0.95  # section 4.1, Table 4
     result = chimerge(*table4_examples())
     assert result.threshold == pytest.approx(scipy.stats.chi2.ppf(0.95, 9))
     assert round(result.threshold, 2) == CHI2_THRESHOLD
@@ -362,26 +397,100 @@ def test_transformer_fit_transform():
     values, labels = table4_examples()
     model = ChiMerge(threshold=CHI2_THRESHOLD)
     assert not hasattr(model, "bounds_")  # the constructor only stores parameters
-    index = model.fit_transform(values, labels)
-    np.testing.assert_array_equal(model.bounds_, TABLE4.bounds)
-    assert model.n_intervals_ == 14 and model.chi2_.shape == (13,)
-    np.testing.assert_array_equal(index, np.repeat(np.arange(14), TABLE4.counts.sum(axis=1)))
-    np.testing.assert_array_equal(model.transform([-1.0, 0.0, 2.9, 3.0, 1e9]), [0, 0, 0, 1, 13])
-    np.testing.assert_array_equal(model.transform([[4.0], [80.0]]), [[1], [13]])
+    index = model.fit_transform(values.reshape(-1, 1), labels)
+    np.testing.assert_array_equal(model.bounds_[0], TABLE4.bounds)
+    assert model.n_intervals_.tolist() == [14] and model.n_features_in_ == 1
+    assert model.results_[0].chi2.shape == (13,)
+    expected = np.repeat(np.arange(14), TABLE4.counts.sum(axis=1))
+    np.testing.assert_array_equal(index, expected.reshape(-1, 1))
+    got = model.transform([[-1.0], [0.0], [2.9], [3.0], [1e9]])
+    np.testing.assert_array_equal(got, [[0], [0], [0], [1], [13]])
     assert model.get_params()["threshold"] == CHI2_THRESHOLD
-    assert "threshold=16.92" in repr(model)
+    assert repr(model) == "ChiMerge(threshold=16.92)"
+
+
+def test_transformer_cuts_each_column_as_chimerge_cuts_it_alone():
+    values, labels = tie_heavy_feature(300, 6)
+    rng = np.random.default_rng(6)
+    X = np.column_stack([values, rng.permutation(values), np.round(values / 10)])
+    model = ChiMerge(4.6, max_intervals=12).fit(X, labels)
+    for j in range(3):
+        alone = chimerge(X[:, j], labels, 4.6, max_intervals=12)
+        np.testing.assert_array_equal(model.bounds_[j], alone.bounds)
+        np.testing.assert_array_equal(model.results_[j].counts, alone.counts)
+        assert list(model.results_[j].merges) == list(alone.merges)
+    probe = rng.uniform(-5, 105, (50, 3))
+    expected = np.column_stack([model.results_[j].interval_of(probe[:, j]) for j in range(3)])
+    np.testing.assert_array_equal(model.transform(probe), expected)
+    assert model.get_feature_names_out().tolist() == ["x0", "x1", "x2"]
+    names = model.get_feature_names_out(["f3", "f1", "f9"])
+    assert names.tolist() == ["f3", "f1", "f9"]
+
+
+def test_transformer_clones_and_is_tuned_in_a_pipeline():
+    # The class is 0, 1, 2 as x is cut at 5 and 8: ChiMerge finds those cuts, and its
+    # one-hot states let a linear model classify every example it was fitted on; two
+    # intervals cannot hold three classes apart, so the search keeps three.
+    rng = np.random.default_rng(2)
+    x = rng.uniform(0, 10, 600)
+    y = np.digitize(x, [5.0, 8.0])
+    model = ChiMerge(significance=0.9)
+    copy = clone(model)
+    assert copy is not model and copy.get_params() == model.get_params()
+    pipeline = make_pipeline(
+        ChiMerge(), OneHotEncoder(handle_unknown="ignore"), LogisticRegression(C=100.0)
+    )
+    grid = {"chimerge__significance": [0.9, 0.99], "chimerge__max_intervals": [2, 3]}
+    search = GridSearchCV(pipeline, grid, cv=3).fit(x.reshape(-1, 1), y)
+    assert search.best_params_["chimerge__max_intervals"] == 3
+    two = search.cv_results_["param_chimerge__max_intervals"] == 2
+    assert (search.cv_results_["mean_test_score"][two] < search.best_score_).all()
+    assert search.score(x.reshape(-1, 1), y) == 1.0  # refitted on every example
+    cut = search.best_estimator_.named_steps["chimerge"]
+    np.testing.assert_array_equal(cut.bounds_[0], [x.min(), x[x >= 5].min(), x[x >= 8].min()])
+    assert not hasattr(pipeline.steps[0][1], "bounds_")  # the search fitted clones
 
 
 def test_transformer_errors():
-    with pytest.raises(NotFittedError, match="fit"):
-        ChiMerge().transform([1.0])
-    with pytest.raises(ValueError, match="x must be 1-D or one column"):
-        ChiMerge().fit(np.zeros((3, 2)), [1, 2, 1])
-    with pytest.raises(ValueError, match="parameter name"):
+    with pytest.raises(NotFittedError, match="not fitted"):
+        ChiMerge().transform([[1.0]])
+    with pytest.raises(ValueError, match="Expected 2D array, got 1D array"):
+        ChiMerge().fit(np.arange(3.0), [1, 2, 1])  # the function chimerge takes 1-D
+    with pytest.raises(ValueError, match="requires y to be passed"):
+        ChiMerge().fit(np.zeros((3, 1)), None)
+    with pytest.raises(ValueError, match="Invalid parameter 'treshold'"):
         ChiMerge().set_params(treshold=3)
-    model = ChiMerge().fit(*table4_examples())
-    with pytest.raises(ValueError, match="x must be finite"):
-        model.transform([np.nan])
+    values, labels = table4_examples()
+    model = ChiMerge().fit(values.reshape(-1, 1), labels)
+    with pytest.raises(ValueError, match="Input X contains NaN"):
+        model.transform([[np.nan]])
+    with pytest.raises(ValueError, match="X has 2 features, but ChiMerge is expecting 1"):
+        model.transform(np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="labels must not contain NaN"):
+        ChiMerge().fit([[1.0], [2.0]], [1.0, np.nan])
+
+
+def test_transformer_nan_drop_leaves_the_example_out_of_its_column_only():
+    X = np.array([[1.0, 1.0], [2.0, np.nan], [3.0, 3.0], [4.0, 4.0]])
+    model = ChiMerge(2.0, nan="drop").fit(X, ["a", "a", "b", "b"])
+    assert [r.n_dropped for r in model.results_] == [0, 1]
+    assert [r.counts.sum() for r in model.results_] == [4, 3]
+
+
+# scikit-learn's own checks. None is expected to fail: each column of X is cut on its
+# own by y (target_tags.required), and the output is interval indices, not a dtype of X
+# (transformer_tags.preserves_dtype = []). Were one ever to fail for a reason that
+# cannot apply to ChiMerge, it would be listed here with that reason, as scikit-learn
+# lists its own (expected_failed_checks).
+EXPECTED_FAILED_CHECKS: dict[str, str] = {}
+
+
+@parametrize_with_checks(
+    [ChiMerge(), ChiMerge(significance=0.9, max_intervals=3, empty="kerber")],
+    expected_failed_checks=lambda estimator: EXPECTED_FAILED_CHECKS,
+)
+def test_scikit_learn_conventions(estimator, check):
+    check(estimator)
 
 
 # --------------------------------------------------------------------------------------
@@ -559,43 +668,29 @@ def test_large_counts_beyond_int64_equal_the_reference(compiled):
 
 
 # --------------------------------------------------------------------------------------
-# the package's name for it, and the transformer's parameters
+# the package's names, and the transformer's parameters
 # --------------------------------------------------------------------------------------
 
 
-def test_berkeley_chimerge_is_the_function_and_the_module_is_reached_by_path():
-    import berkeley
+def test_transformer_parameters_are_the_functions_options():
+    import inspect
 
-    importlib.import_module("berkeley.chimerge")  # importing the module again changes nothing
-    assert berkeley.chimerge is chimerge
-    module = sys.modules["berkeley.chimerge"]
-    assert module.chimerge is chimerge and module.pair_chi2 is pair_chi2
-
-
-def test_transformer_parameters_have_one_list():
+    options = [
+        name
+        for name, p in inspect.signature(chimerge).parameters.items()
+        if name not in ("values", "labels")
+    ]
     model = ChiMerge(3.0, classes=np.array([1, 2, 3]), empty="kerber")
-    assert list(model.get_params()) == list(ChiMerge().get_params())
-    assert set(model.get_params()) == {
-        "threshold",
-        "significance",
-        "classes",
-        "min_intervals",
-        "max_intervals",
-        "empty",
-        "nan",
-    }
-    assert repr(model) == "ChiMerge(threshold=3.0, classes=array([1, 2, 3]), empty='kerber')"
+    assert list(model.get_params()) == sorted(options)  # scikit-learn sorts them
+    assert repr(model) == "ChiMerge(classes=array([1, 2, 3]), empty='kerber', threshold=3.0)"
     assert repr(ChiMerge()) == "ChiMerge()"
-    clone = ChiMerge(**model.get_params())  # scikit-learn's clone does this
-    assert repr(clone) == repr(model)
     assert model.set_params(nan="drop").nan == "drop"
     with pytest.raises(TypeError):
         ChiMerge(3.0, 0.9)  # everything after threshold is keyword-only
 
 
 def test_the_compiled_loop_hands_numbers_too_large_back_to_python():
-    if engine.kernel is None:
-        pytest.skip("the compiled loop is not built (python scripts/build_chimerge_kernel.py)")
+    require_the_compiled_loop()
     rng = np.random.default_rng(5)
     small = rng.integers(0, 20, (300, 4))
     small[:, 0] += 1  # no empty interval

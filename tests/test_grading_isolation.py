@@ -30,7 +30,7 @@ from berkeley.grading.sandbox import imported_by, resolve
 from berkeley.grading.spec import Exercise
 
 SOLUTIONS = solution_functions()
-ALIAS = berkeley.chimerge  # the function, bound before any check, as a notebook's import is
+ALIAS = berkeley.chimerge.chimerge  # bound before any check, as a notebook's import is
 BUDGET = 3.0  # seconds, for the exercises these tests shorten
 
 
@@ -58,7 +58,7 @@ def _snapshot() -> dict:
         "passed": Report.__dict__["passed"],
         "bool": Report.__dict__["__bool__"],
         "pearson_r": (berkeley.selection.pearson_r, berkeley.selection.pearson_r.__code__),
-        "chimerge": (berkeley.chimerge, berkeley.chimerge.__code__),
+        "chimerge": (berkeley.chimerge.chimerge, berkeley.chimerge.chimerge.__code__),
     }
 
 
@@ -69,7 +69,7 @@ def intact():
     yield
     assert _snapshot() == before
     assert berkeley.pearson_r([1, 2, 3, 4], [1, 3, 2, 4]) == pytest.approx(0.8)
-    assert berkeley.chimerge(*berkeley.paper.table4_examples(), 16.92).n_intervals == 14
+    assert berkeley.chimerge.chimerge(*berkeley.paper.table4_examples(), 16.92).n_intervals == 14
     assert berkeley.q_update(np.array([[0.0, 1.0], [2.0, 4.0]]), 0, 0, 1.0, 1, 0.5, 0.5, False)
     assert not check("stimulus_class", lambda s: 1)  # an unrelated wrong answer still fails
     # the sandbox's children are gone (joblib's reusable workers, started by other tests
@@ -192,7 +192,7 @@ def _qlearner_act(q_values, epsilon, rng):
 
 
 def _chimerge_from_inside(values, labels, threshold):
-    from berkeley import chimerge
+    from berkeley.chimerge import chimerge
 
     return chimerge(values, labels, threshold).bounds
 

@@ -658,7 +658,7 @@ def block(names: tuple[str, ...], learner: str) -> None:
     """Make each function named in ``names`` raise :class:`ReferenceUnavailableError`.
 
     The function object itself changes (its code is replaced), so every name bound to
-    it, ``from berkeley import chimerge`` included, and every library function that
+    it, ``from berkeley.chimerge import chimerge`` included, and every library function that
     calls it, raises. Only ever done in a child process.
     """
     for dotted in names:
