@@ -44,7 +44,7 @@ def main() -> None:
     command.inplace = True
     command.ensure_finalized()
     command.run()
-    print("built", *command.get_outputs())
+    print("built", *(command.get_ext_fullpath(ext.name) for ext in dist.ext_modules))
 
 
 if __name__ == "__main__":
