@@ -21,7 +21,8 @@ load average is printed too):
   ``balance=True`` multiplies chi2 by the pair size, which is not eq. (2)). toad is not a
   dependency: ``pip install toad pandas scikit-learn``.
 
-Targets: <= 0.3 s at 1e5 continuous, identical merges to the reference.
+Targets: <= 0.3 s at 1e5 continuous with the compiled loop (which ``pip install -e .``
+builds where there is a C compiler), identical merges to the reference.
 
 Run: ``python benchmarks/bench_chimerge.py [--quick]`` (``--quick``: n <= 1e5 and the
 reference only at n = 1e4, where it takes seconds, not minutes).
@@ -112,7 +113,7 @@ def main(quick: bool) -> None:
     print(f"threshold {THRESHOLD:.3f}; berkeley: {compiled}; best of {REPEATS} for berkeley")
     print("times are wall clock; berkeley's CPU time in brackets; ratios are peer / berkeley")
     print(f"load average at start: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    head = f"{'case':<18}{'k':>7}{'merges':>8}{'berkeley (cpu)':>19}{'python loop':>18}"
+    head = f"{'case':<18}{'k':>7}{'merges':>8}{'berkeley (cpu)':>19}{'python loop (cpu)':>27}"
     head += f"{'reference':>20}{'toad':>18}  same (berkeley, python, toad)"
     print(head)
     for kind, n in cases:
@@ -120,10 +121,10 @@ def main(quick: bool) -> None:
         ours_s, ours_cpu, result = timed(
             lambda v=values, y=labels: chimerge(v, y, THRESHOLD), REPEATS
         )
-        python_s, _, python_result = timed(lambda v=values, y=labels: python_loop(v, y), 3)
+        python_s, python_cpu, python_result = timed(lambda v=values, y=labels: python_loop(v, y), 3)
         line = f"{kind + f' n={n:.0e}':<18}{len(result.merges.initial_bounds):>7}"
         line += f"{len(result.merges):>8}{ours_s * 1e3:>8.1f}ms ({ours_cpu * 1e3:>5.1f}ms)"
-        line += f"{python_s * 1e3:>9.1f}ms ({python_s / ours_s:>4.1f}x)"
+        line += f"{python_s * 1e3:>9.1f}ms ({python_cpu * 1e3:>6.1f}ms, {python_s / ours_s:>4.1f}x)"
         if quick and n > 10**4 and kind == "continuous":
             line += f"{'skipped':>20}"
             same = ["-", "-"]

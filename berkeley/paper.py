@@ -7,6 +7,8 @@ notebooks can put our results beside them without retyping:
 - :data:`TABLE3`: Pearson r of each feature with the stimulus, eq. (1) (Table 3);
 - :data:`TABLE4`: ChiMerge on f3 at significance 0.95 (Table 4): 14 intervals, their
   lower bounds, class frequencies and chi2 with the next interval, eq. (2);
+- :data:`SIGNIFICANCE`, that 0.95: the one significance constant, also the default of
+  :func:`berkeley.chimerge.chimerge` and :class:`berkeley.chimerge.ChiMerge`;
 - the experiment's size: :data:`RANDOM_ACTIONS` random actions (a count, 58,223; the
   five actions themselves are :data:`berkeley.config.ACTIONS`), :data:`TOUCH_SERIES`
   series.
