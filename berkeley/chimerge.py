@@ -73,6 +73,8 @@ NAN_POLICIES = ("raise", "drop")
 _INT_LABEL_SPAN = 1 << 20  # integer labels spanning fewer values are encoded by bincount
 
 __all__ = [  # NotFittedError is scikit-learn's, raised by ChiMerge.transform before fit
+    "EMPTY_CONVENTIONS",
+    "NAN_POLICIES",
     "ChiMerge",
     "ChiMergeResult",
     "Merge",
