@@ -31,8 +31,16 @@ os.environ.setdefault(
 # worker takes the unit tests.
 KERNEL_TESTS = {"test_book.py", "test_exercises.py", "test_jupyterlab.py"}
 
+# The slow tier (``pytest -m "not slow"`` leaves it out; the README's developer section):
+# everything that starts a kernel or a browser, every notebook nbmake executes, and the
+# class-grading runs (a class of notebooks, each in its own child process).
+SLOW_TESTS = KERNEL_TESTS | {"test_grading_class.py"}
+
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
     for item in items:
-        if item.path.suffix == ".ipynb" or item.path.name in KERNEL_TESTS:
+        notebook = item.path.suffix == ".ipynb"
+        if notebook or item.path.name in KERNEL_TESTS:
             item.add_marker(pytest.mark.xdist_group("kernels"))
+        if notebook or item.path.name in SLOW_TESTS:
+            item.add_marker(pytest.mark.slow)

@@ -73,8 +73,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from berkeley._validate import as_floats
-from berkeley.bumper import Bumper, Pose, Touch, to_robot_frame
+from berkeley._validate import as_floats, check_instance, check_range
+from berkeley.bumper import Bumper, Pose, Touch, to_field, to_robot_frame
 from berkeley.config import ACTIONS, DEFAULT, WorldConfig
 from berkeley.robot import Motion, action_motion, check_action, reflex_motions
 
@@ -129,9 +129,7 @@ class World:
     """
 
     def __init__(self, config: WorldConfig = DEFAULT) -> None:
-        if not isinstance(config, WorldConfig):
-            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-        self.config = config
+        self.config = check_instance("config", config, WorldConfig)
         self.bumper = Bumper(config.robot)
         self._rng: np.random.Generator | None = None
         self._touches: list[Touch] = []
@@ -444,3 +442,22 @@ def robot_distance(config: WorldConfig, pose: Pose, xy: tuple[float, float]) -> 
     dx = max(abs(x) - config.robot.length / 2, 0.0)
     dy = max(abs(y) - config.robot.width / 2, 0.0)
     return math.hypot(dx, dy)
+
+
+def ball_ahead(
+    config: WorldConfig, pose: Pose, gap: float = 0.0, side: float = 0.0
+) -> tuple[float, float]:
+    """The ball's centre ``gap`` m ahead of the bumper, ``side`` m to the robot's left.
+
+    With ``gap = 0`` the ball touches the front edge (the bumper) at robot-frame
+    ``y = side``; a negative ``gap`` overlaps it by that much.
+
+    Examples
+    --------
+    >>> ball_ahead(WorldConfig(), (1.0, 1.0, 0.0), gap=0.5)  # 1 + 0.15 + 0.11 + 0.5
+    (1.76, 1.0)
+    """
+    gap = check_range("gap", gap)
+    side = check_range("side", side)
+    front = check_instance("config", config, WorldConfig).robot.length / 2
+    return to_field(pose, (front + config.ball.radius + gap, side))

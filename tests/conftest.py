@@ -1,4 +1,5 @@
-"""Shared fixtures: a default world and the geometry helpers its tests place things with."""
+"""Shared fixtures: a default world, the geometry helpers its tests place things with, a
+private dataset cache, and the field of the library's first version."""
 
 from __future__ import annotations
 
@@ -10,13 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from berkeley.bumper import to_field
-from berkeley.config import WorldConfig
-from berkeley.world import World
+from berkeley.config import FieldConfig, WorldConfig
+from berkeley.world import World, ball_ahead
 
-# The robot's centre in the middle of the field, heading off the axes so that no test
-# relies on an axis-aligned robot.
-CENTRE_POSE = (1.5, 1.2, 0.7)
+# The robot's heading in the middle of the field: off the axes, so that no test relies on
+# an axis-aligned robot.
+CENTRE_HEADING = 0.7
 
 
 @pytest.fixture
@@ -33,25 +33,37 @@ def world(config: WorldConfig) -> World:
 
 
 @pytest.fixture
-def centre_pose() -> tuple[float, float, float]:
-    return CENTRE_POSE
+def centre_pose(config: WorldConfig) -> tuple[float, float, float]:
+    """The robot's centre in the middle of ``config``'s field, heading ``CENTRE_HEADING``."""
+    return (config.field.length / 2, config.field.width / 2, CENTRE_HEADING)
 
 
 def _ball_touching(
     config: WorldConfig, pose: tuple[float, float, float], y: float, gap: float = 0.0
 ) -> tuple[float, float]:
-    """The ball's centre so that it touches the front edge at robot-frame ``y``.
-
-    ``gap`` > 0 leaves that much space between ball and edge.
-    """
-    front = config.robot.length / 2
-    return to_field(pose, (front + config.ball.radius + gap, y))
+    """The ball's centre so that it touches the front edge at robot-frame ``y``
+    (``gap`` > 0 leaves that much space between ball and edge)."""
+    return ball_ahead(config, pose, gap=gap, side=y)
 
 
 @pytest.fixture
 def ball_touching():
     """``ball_touching(config, pose, y, gap=0.0)``: where a ball touches the front at ``y``."""
     return _ball_touching
+
+
+@pytest.fixture
+def private_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A dataset cache of the test's own (``$BERKELEY_CACHE`` in ``tmp_path``; not yet made)."""
+    folder = tmp_path / "cache"
+    monkeypatch.setenv("BERKELEY_CACHE", str(folder))
+    return folder
+
+
+@pytest.fixture(scope="session")
+def first_version_field() -> FieldConfig:
+    """The field of the library's first version: 3.0 x 2.4 m with 0.4 m walls."""
+    return FieldConfig(length=3.0, width=2.4, wall_height=0.4)
 
 
 # --- Markdown tables, read as GitHub-flavoured Markdown reads them -----------------------

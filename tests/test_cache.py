@@ -30,11 +30,8 @@ PARAMS = {"a": 1}
 ARRAYS = {"x": np.arange(3)}
 
 
-@pytest.fixture(autouse=True)
-def private_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    folder = tmp_path / "cache"
-    monkeypatch.setenv("BERKELEY_CACHE", str(folder))
-    return folder
+# every test here writes to a cache of its own (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("private_cache")
 
 
 @pytest.fixture(scope="module")

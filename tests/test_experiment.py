@@ -15,11 +15,8 @@ from berkeley.stimulus import discounted_stimulus, stimulus_classes
 ACTIONS = 2400
 
 
-@pytest.fixture(autouse=True)
-def private_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    folder = tmp_path / "cache"
-    monkeypatch.setenv("BERKELEY_CACHE", str(folder))
-    return folder
+# every test here writes to a cache of its own (tests/conftest.py)
+pytestmark = pytest.mark.usefixtures("private_cache")
 
 
 @pytest.fixture(scope="module")
