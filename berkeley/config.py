@@ -77,7 +77,7 @@ def _checked(part: Any, prefix: str, checks: dict[str, Check]) -> None:
 class FieldConfig:
     """The field: green ground inside four white walls, two goals on the short walls."""
 
-    # Defaults: the world search's choice (scripts/search_world.py, its tables in
+    # Defaults: the world search's choice (scripts/world_search.py, its tables in
     # berkeley/data/world_search.csv and world_finals.csv, shown in notebook 06).
     length: float = 3.7  # x extent, m
     width: float = 3.663  # y extent, m
@@ -175,10 +175,10 @@ class CameraConfig:
     ``model`` names.
     """
 
-    # Defaults: the world search's choice (scripts/search_world.py; notebook 06). Of the
+    # Defaults: the world search's choice (scripts/world_search.py; notebook 06). Of the
     # 199 worlds screened, this panorama left the most of the paper's fingerprints in
-    # the data (the search's trial 189). PINHOLE_CAMERA below is the best pinhole of
-    # the first version's sweep.
+    # the data (the search's trial 189). PINHOLE_CAMERA below is the forward pinhole
+    # the notebooks compare it with.
     width_px: int = 64
     height_px: int = 48
     hfov_deg: float = 90.0  # the pinhole's horizontal field of view
@@ -339,8 +339,8 @@ _PARTS = {
 
 DEFAULT = WorldConfig()
 
-# The forward pinhole camera of the library's first version (the best pinhole of its
-# world sweep): 80 x 60 px, 90 deg wide, 0.35 m high, pitched 30 deg down.
+# A forward pinhole camera, the panorama's alternative (notebooks 02 and 06 compare the
+# two): 80 x 60 px, 90 deg wide, 0.35 m high, pitched 30 deg down.
 PINHOLE_CAMERA = CameraConfig(
     model="pinhole", width_px=80, height_px=60, hfov_deg=90.0, height=0.35, tilt_deg=30.0,
     forward=0.15,

@@ -67,12 +67,12 @@ LIVES = 8  # independent worlds the actions are split across (fixed: results nev
 WALL_POLICIES = ("discard", "keep")
 AFTER_TOUCH_CHOICES = ("respawn", "leave")
 # The default series rules (the paper leaves them open; chosen by the world search,
-# scripts/search_world.py, shown in notebook 06):
+# scripts/world_search.py, shown in notebook 06):
 WALL_POLICY = "keep"
 MEMORY: int | None = 40
 AFTER_TOUCH = "respawn"
 # The modules whose code shapes a dataset: their source is part of the cache key. A module
-# listed here that does not exist (yet) is left out.
+# listed here that is not found is left out of the key.
 SIMULATION_MODULES = (
     "config",
     "world",

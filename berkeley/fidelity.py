@@ -15,7 +15,7 @@ cannot carry over. Two kinds of numbers do:
 
 :func:`fidelity` measures a dataset against both; :meth:`Fidelity.targets` lists each
 target with its figure and verdict, and :meth:`Fidelity.shortfalls` how far each one is
-missed (0 when met), which is what the world search (``scripts/search_world.py``)
+missed (0 when met), which is what the world search (``scripts/world_search.py``)
 minimises. ``berkeley reproduce`` reports them.
 
 A sign that appears only because of how an absent colour is encoded (x, y at the image
@@ -26,15 +26,17 @@ computed on the frames where that colour is visible, and both must hold.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from berkeley import paper
+from berkeley._validate import check_instance, check_int
 from berkeley.chimerge import chimerge
 from berkeley.experiment import Dataset
 from berkeley.features import FEATURE_IDS
-from berkeley.selection import pearson_r
+from berkeley.selection import pearson_r_or_nan
 from berkeley.stimulus import N_CLASSES
 
 # Table 3's strong entries (|r| >= 0.25): each must keep its sign and half its strength.
@@ -80,8 +82,8 @@ class Fidelity:
     variance_ratios : dict of str to float
         ``var(f2)/var(f1)``, ``var(f5)/var(f4)``, ``var(f8)/var(f7)`` over all rows.
     interval_draws : tuple of int
-        ChiMerge's interval count (0.95) on f3 in each of six Table-4-sized samples;
-        the first is the sample of Table 4 itself (seed 0).
+        ChiMerge's interval count (0.95) on f3 in each of the Table-4-sized samples
+        (six in ``berkeley reproduce``); the first is the sample of Table 4 itself.
     """
 
     r: dict[str, float]
@@ -209,31 +211,34 @@ class Fidelity:
         }
 
 
-def fidelity(dataset: Dataset, seed: int = 0) -> Fidelity:
+def fidelity(dataset: Dataset, samples: Sequence[Dataset]) -> Fidelity:
     """Measure ``dataset`` against the paper's pattern and fingerprints.
 
     Parameters
     ----------
     dataset : Dataset
         The touch-ended series of a run (:func:`berkeley.experiment.run_experiment`).
-    seed : int
-        Seed of the first Table-4-sized sample; the other draws use ``seed + 1`` ...
+    samples : sequence of Dataset
+        Table-4-sized samples of ``dataset``, Table 4's own first: the class shares and
+        the ball's visibility are measured on the first, ChiMerge's interval count on
+        each (:func:`berkeley.reproduce.table4_samples` draws them).
 
     Returns
     -------
     Fidelity
     """
-    if not isinstance(dataset, Dataset):
-        raise TypeError(f"dataset must be a Dataset, got {type(dataset).__name__}")
+    dataset = check_instance("dataset", dataset, Dataset)
     if len(dataset) < 3:
         raise ValueError(f"dataset must hold at least 3 rows, got {len(dataset)}")
-    r = {f: _r(dataset.feature(f), dataset.stimulus) for f in FEATURE_IDS}
+    if len(samples) == 0:
+        raise ValueError("samples must hold at least one sample (Table 4's), got none")
+    samples = [check_instance(f"samples[{k}]", x, Dataset) for k, x in enumerate(samples)]
+    r = {f: pearson_r_or_nan(dataset.feature(f), dataset.stimulus) for f in FEATURE_IDS}
     r_vis = {}
     for f in FEATURE_IDS:
         seen = dataset.feature(AREA_OF[f]) > 0
-        r_vis[f] = _r(dataset.feature(f)[seen], dataset.stimulus[seen])
-    sample = table4_sample(dataset, seed)
-    shares = class_distribution(sample.classes)
+        r_vis[f] = pearson_r_or_nan(dataset.feature(f)[seen], dataset.stimulus[seen])
+    shares = class_distribution(samples[0].classes)
     variances = dataset.features.var(axis=0)
     index = {f: k for k, f in enumerate(FEATURE_IDS)}
     ratios = {
@@ -246,9 +251,9 @@ def fidelity(dataset: Dataset, seed: int = 0) -> Fidelity:
         series_per_paper_run=dataset.n_series * paper.RANDOM_ACTIONS / dataset.n_actions,
         class_distribution=shares,
         tvd=total_variation(shares, PAPER_CLASS_SHARES),
-        ball_visible=float(np.mean(sample.feature("f3") > 0)),
+        ball_visible=float(np.mean(samples[0].feature("f3") > 0)),
         variance_ratios=ratios,
-        interval_draws=tuple(table4_intervals(dataset, seed + k) for k in range(INTERVAL_DRAWS)),
+        interval_draws=tuple(f3_intervals(sample) for sample in samples),
     )
 
 
@@ -269,16 +274,8 @@ def total_variation(p: np.ndarray, q: np.ndarray) -> float:
     return float(np.abs(np.asarray(p, float) - np.asarray(q, float)).sum() / 2)
 
 
-def table4_sample(dataset: Dataset, seed: int = 0) -> Dataset:
-    """The rows ChiMerge sees for Table 4: a uniform sample of the paper's size (2,381),
-    or every row when there are fewer."""
-    n = min(paper.TABLE4_EXAMPLES, len(dataset))
-    return dataset.sample(n, seed)
-
-
-def table4_intervals(dataset: Dataset, seed: int = 0) -> int:
-    """How many intervals ChiMerge (0.95, 16.92) cuts f3 into on the Table 4 sample."""
-    sample = table4_sample(dataset, seed)
+def f3_intervals(sample: Dataset) -> int:
+    """How many intervals ChiMerge (eq. 2; 0.95, 16.92) cuts f3 into on ``sample``."""
     result = chimerge(
         sample.feature("f3"),
         sample.classes,
@@ -298,13 +295,6 @@ def _sign(r: float) -> float:
 
 def _fmt(r: float) -> str:
     return "n/a" if math.isnan(r) else f"{r:+.2f}"
-
-
-def _r(x: np.ndarray, s: np.ndarray) -> float:
-    """Pearson r, or NaN where it is undefined (a constant or too short column)."""
-    if len(x) < 3 or np.ptp(x) == 0 or np.ptp(s) == 0:
-        return float("nan")
-    return float(pearson_r(x, s))
 
 
 def steps_profile(
@@ -329,8 +319,7 @@ def steps_profile(
     t, mean, sem : ndarray, shape (max_steps + 1,)
         The mean value at each t and its standard error (NaN where no row has that t).
     """
-    if not isinstance(max_steps, (int, np.integer)) or max_steps < 0:
-        raise ValueError(f"max_steps must be an int >= 0, got {max_steps!r}")
+    max_steps = check_int("max_steps", max_steps, minimum=0)
     values = dataset.feature(feature_id)
     t = dataset.steps_before_touch
     keep = t <= max_steps

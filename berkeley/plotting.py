@@ -406,3 +406,140 @@ def pareto_plot(
     ax.set_ylabel(b.replace("_", " "))
     ax.legend(fontsize="small")
     return fig
+
+
+# --- Figure 4, the merges behind it, and the intervals against the examples -------------
+
+
+def log_bins(values: np.ndarray, n: int = 50) -> np.ndarray:
+    """Histogram edges for a feature that spans orders of magnitude (an area in px):
+    one bin for 0 (the colour out of view), then ``n`` bins of equal width on a log axis
+    from 1 to the largest value + 1.
+
+    Examples
+    --------
+    >>> log_bins(np.array([0.0, 99.0]), n=2).tolist()
+    [0.0, 1.0, 10.0, 100.0]
+    """
+    values = as_finite_1d("values", values)
+    n = check_int("n", n, minimum=1)
+    top = max(float(values.max()), 0.0) + 1 if len(values) else 2.0
+    return np.concatenate([[0.0], np.geomspace(1, top, n + 1)])
+
+
+def figure4(
+    values: np.ndarray,
+    classes: np.ndarray,
+    bounds: Sequence[float] | None = None,
+    *,
+    title: str = "Figure 4 on our data, significance 0.95",
+    feature_name: str = "f3, red area",
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """The paper's Figure 4 for an area feature: :func:`stimulus_histogram` on
+    :func:`log_bins`, on a log axis that keeps 0 (the ball out of view) in its own bin."""
+    bins = log_bins(values)
+    fig = stimulus_histogram(values, classes, bounds, bins=bins, ax=ax, title=title)
+    ax = fig.axes[0] if ax is None else ax
+    ax.set_xscale("symlog", linthresh=1)
+    ax.set_xlim(0, bins[-1])
+    ax.set_xlabel(f"{feature_name} (px; log scale, 0 = out of view)")
+    return fig
+
+
+def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
+    """One state of ChiMerge's merging (eq. 2): the class counts of every interval as
+    stacked bars, the pair merged next ringed, each adjacent pair's chi2 above it.
+
+    ``history`` is a :class:`berkeley.chimerge.MergeHistory` (``result.merges``).
+    """
+    step = check_int("step", step, minimum=0, maximum=len(history))
+    state = history.state(step)
+    k = len(state.bounds)
+    bottom = np.zeros(k)
+    for j in range(N_CLASSES):
+        ax.bar(np.arange(k), state.counts[:, j], bottom=bottom, color=CLASS_COLOURS[j], width=0.8)
+        bottom += state.counts[:, j]
+    if step < len(history):
+        nxt = history[step]
+        i = int(np.searchsorted(state.bounds, nxt.left_bound))
+        ax.bar([i, i + 1], bottom[[i, i + 1]], width=0.9, fill=False, edgecolor="C3", lw=2)
+        verdict = f"next: merge at chi2 = {nxt.chi2:.2f} < {threshold:.2f}"
+    else:
+        verdict = f"stop: every chi2 >= {threshold:.2f}"
+    if k <= 25:
+        _label_pairs(ax, state, bottom.max(), threshold)
+    else:
+        ax.set_xticks([])
+    ax.set_ylim(0, bottom.max() * 1.12)
+    ax.set_xlabel("interval (its lower bound of f3, red area in px)")
+    ax.set_ylabel("examples")
+    ax.set_title(
+        f"after {step} of {len(history)} merges: {k} intervals; {verdict}", fontsize="medium"
+    )
+
+
+def _label_pairs(ax: plt.Axes, state, top: float, threshold: float) -> None:
+    """Each adjacent pair's chi2 between its bars (red below the threshold), bounds below."""
+    for i, value in enumerate(state.chi2):
+        colour = "C3" if value < threshold else "k"
+        ax.text(i + 0.5, top * 1.02, f"{value:.1f}", ha="center", fontsize="x-small", color=colour)
+    ticks = [f"{b:g}" for b in state.bounds]
+    ax.set_xticks(np.arange(len(ticks)), ticks, rotation=90, fontsize="x-small")
+
+
+def intervals_vs_examples(
+    sizes: Sequence[int],
+    counts: Sequence[Sequence[int]],
+    paper_point: tuple[int, int] | None = None,
+    *,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """ChiMerge's interval count against the number of examples it sees: per size the
+    mean over its samples, with bars from the fewest to the most; the paper's Table 4 as
+    a star (``paper_point = (examples, intervals)``)."""
+    sizes = as_finite_1d("sizes", sizes)
+    if len(counts) != len(sizes) or any(len(c) == 0 for c in counts):
+        raise ValueError(f"counts must hold one non-empty list per size, got {counts!r}"[:300])
+    mean = np.array([np.mean(c) for c in counts])
+    low, high = np.array([min(c) for c in counts]), np.array([max(c) for c in counts])
+    fig, ax = _axes(ax, figsize=(8, 4))
+    label = "ours: mean, min and max over samples" if max(map(len, counts)) > 1 else "ours"
+    ax.errorbar(sizes, mean, yerr=[mean - low, high - mean], fmt="o-", capsize=3, label=label)
+    if paper_point is not None:
+        ax.plot(*paper_point, "*", ms=14, color="C3", label="the paper (Table 4)")
+    ax.set_xscale("log")
+    ax.set_xlabel("examples given to ChiMerge (frames, log scale)")
+    ax.set_ylabel("intervals at significance 0.95")
+    ax.set_title("ChiMerge keeps more intervals the more examples it sees")
+    ax.legend()
+    return fig
+
+
+# --- Figure 5: a learned reaching series -----------------------------------------------
+
+
+def figure5(
+    top: np.ndarray,
+    extent: tuple[float, float, float, float],
+    frames: Sequence[np.ndarray],
+    steps: Sequence[int],
+    title: str,
+) -> plt.Figure:
+    """The paper's Figure 5: a reaching series from above (RGB image ``top`` of the field
+    spanning ``extent`` in m, as :func:`berkeley.topdown.extent` gives it) beside the
+    camera's view (RGB ``frames``) at ``steps``."""
+    check_same_length(frames=frames, steps=steps)
+    fig = plt.figure(figsize=(12, 4.2), layout="constrained")
+    grid = fig.add_gridspec(2, len(frames) + 2)
+    ax = fig.add_subplot(grid[:, :2])
+    ax.imshow(top, extent=extent)
+    ax.set(xlabel="x (m)", ylabel="y (m)")
+    ax.set_title("from above: the path to the ball", fontsize="small")
+    fig.suptitle(title)
+    for k, (step, frame) in enumerate(zip(steps, frames, strict=True)):
+        axk = fig.add_subplot(grid[:, k + 2])
+        axk.imshow(frame)
+        axk.set_title(f"camera, step {step}", fontsize="small")
+        axk.axis("off")
+    return fig

@@ -105,6 +105,22 @@ def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
     return max(-1.0, min(1.0, r))
 
 
+def pearson_r_or_nan(x: ArrayLike, y: ArrayLike) -> float:
+    """Pearson r, eq. (1), or NaN where it is undefined (``x`` or ``y`` constant, or
+    fewer than 2 values): the library's one convention for an undefined r.
+
+    Examples
+    --------
+    >>> pearson_r_or_nan([1, 2, 3], [2, 4, 7]) > 0.99, pearson_r_or_nan([1, 1, 1], [1, 2, 3])
+    (True, nan)
+    """
+    xs, ys = as_finite_1d("x", x), as_finite_1d("y", y)
+    check_same_length(x=xs, y=ys)
+    if len(xs) < 2 or np.ptp(xs) == 0 or np.ptp(ys) == 0:
+        return math.nan
+    return pearson_r(xs, ys)
+
+
 def _unit_scale(v: np.ndarray) -> np.ndarray:
     """``v`` times a power of two that brings its largest magnitude into [0.5, 1)."""
     return np.ldexp(v, -int(np.frexp(np.abs(v).max())[1]))
@@ -212,8 +228,8 @@ class FeatureRow:
         The feature's id (``"f3"``) and name (``"red area"``).
     variance : float
         Its variance over every step (Table 2's quantity).
-    r : float or None
-        Its Pearson r with the stimulus, eq. (1); ``None`` when undefined (constant).
+    r : float
+        Its Pearson r with the stimulus, eq. (1); NaN when undefined (constant).
     variation : float
         How far it moves within a series (see the module's docstring).
     passes_r : bool
@@ -227,7 +243,7 @@ class FeatureRow:
     id: str
     name: str
     variance: float
-    r: float | None
+    r: float
     variation: float
     passes_r: bool
     selected: bool
@@ -243,7 +259,7 @@ class FeatureRow:
 
     def cells(self) -> list[str]:
         """The row's cells in the selection table (:data:`TABLE_HEADER`)."""
-        r = "undefined" if self.r is None else f"{self.r:+.2f}"
+        r = "undefined" if math.isnan(self.r) else f"{self.r:+.2f}"
         variance = f"{self.variance:.1f}" if self.variance >= 0.1 else f"{self.variance:.3g}"
         variation = "unknown" if math.isnan(self.variation) else f"{self.variation:.3g}"
         mark = "yes" if self.selected else "no"
@@ -284,13 +300,11 @@ class SelectionResult:
         return self.to_markdown()
 
 
-def _decide(
-    r: float | None, variation: float, rule: tuple[float, str, float]
-) -> tuple[bool, bool, str]:
+def _decide(r: float, variation: float, rule: tuple[float, str, float]) -> tuple[bool, bool, str]:
     """``(passes_r, selected, reason)`` of one feature; ``rule = (r_threshold, mode,
     min_variation)``."""
     r_threshold, mode, min_variation = rule
-    if r is None:
+    if math.isnan(r):
         return False, False, "constant: r undefined"
     score, shown = (r, f"r = {r:+.2f}") if mode == "signed" else (abs(r), f"|r| = {abs(r):.2f}")
     if score < r_threshold:
@@ -381,7 +395,7 @@ def select_features(
     rows = []
     for n in range(values.shape[1]):
         column = values[:, n]
-        r = None if np.ptp(column) == 0 else pearson_r(column, s)  # None: undefined
+        r = pearson_r_or_nan(column, s)
         decision = _decide(r, float(variation[n]), rule)
         rows.append(
             FeatureRow(ids[n], names[n], float(variances[n]), r, float(variation[n]), *decision)
@@ -390,7 +404,7 @@ def select_features(
 
 
 def select_from_summary(
-    r: Mapping[str, float | None],
+    r: Mapping[str, float],
     variance: Mapping[str, float],
     *,
     names: Sequence[str] | None = None,
@@ -402,8 +416,8 @@ def select_from_summary(
     """The same rule on summary numbers, e.g. the paper's Tables 3 (r) and 2 (variance).
 
     The variation is ``sqrt(variance) / scale``, an upper bound of the within-series
-    one. ``r``, ``variance`` and ``scale`` map feature ids to numbers (``None`` for an
-    undefined r, NaN for an unknown scale), with the same ids; no ``scale``: the
+    one. ``r``, ``variance`` and ``scale`` map feature ids to numbers (NaN for an
+    undefined r or an unknown scale), with the same ids; no ``scale``: the
     features' own units.
 
     >>> from berkeley.paper import TABLE2, TABLE3
@@ -422,10 +436,17 @@ def select_from_summary(
     per_id = _scale(None if scale is None else [scale[i] for i in ids], len(ids))
     for i, name, unit in zip(ids, names, per_id, strict=True):
         v = check_range(f"variance[{i!r}]", variance[i], 0)
-        ri = None if r[i] is None else check_real(f"r[{i!r}]", r[i])
+        ri = _r_or_nan(f"r[{i!r}]", r[i])
         variation = float(math.sqrt(v) / unit)
         rows.append(FeatureRow(i, name, v, ri, variation, *_decide(ri, variation, rule)))
     return SelectionResult(tuple(rows), *rule)
+
+
+def _r_or_nan(name: str, r: object) -> float:
+    """A given r: a finite number, or NaN (undefined)."""
+    if isinstance(r, float | np.floating) and math.isnan(r):
+        return math.nan
+    return check_real(name, r)
 
 
 def bootstrap_r(

@@ -51,6 +51,19 @@ class _Canvas:
         return int(round(metres * self.scale * (1 << _SHIFT)))
 
 
+def extent(config: WorldConfig) -> tuple[float, float, float, float]:
+    """Where :func:`render_topdown`'s image lies in field coordinates (m): matplotlib's
+    ``imshow(image, extent=extent(config))`` then plots on it in metres.
+
+    Examples
+    --------
+    >>> [round(v, 3) for v in extent(WorldConfig())]  # 3.7 x 3.663 m, 0.1 m round it
+    [-0.1, 3.8, -0.1, 3.763]
+    """
+    field = check_instance("config", config, WorldConfig).field
+    return (-MARGIN_M, field.length + MARGIN_M, -MARGIN_M, field.width + MARGIN_M)
+
+
 def robot_outline(config: WorldConfig, pose: Sequence[float]) -> np.ndarray:
     """The robot's rectangle in field coordinates (m), shape (4, 2), front edge first.
 

@@ -1,8 +1,8 @@
 """The world search: what it varies, how a point of it becomes a world, and its table.
 
-The paper leaves the world open (section 4 and ``DIGEST.md``): the camera, the field,
+The paper leaves the world open (its section 4): the camera, the field,
 what happens at walls and after a touch, how far back a touch reaches. The search
-(``scripts/search_world.py``, Optuna's TPE sampler) chooses them by how closely the
+(``scripts/world_search.py``, Optuna's TPE sampler) chooses them by how closely the
 random walk earns the paper's pattern and fingerprints (:mod:`berkeley.fidelity`).
 This module holds the parts the script, the tests and notebook 06 share:
 
@@ -83,7 +83,7 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
             forward=float(p["forward"]),
         )
     else:
-        camera = CameraConfig(  # the pinhole of the library's first version, re-aimed
+        camera = CameraConfig(  # 80 x 60 px at the front; the search aims it
             model="pinhole",
             width_px=80,
             height_px=60,

@@ -17,6 +17,7 @@ from berkeley.fidelity import (
     fidelity,
     total_variation,
 )
+from berkeley.reproduce import table4_sample, table4_samples
 from berkeley.stimulus import stimulus_classes
 
 
@@ -73,7 +74,7 @@ def _dataset(n_series: int = 60, length: int = 40, seed: int = 0) -> Dataset:
 
 
 def test_a_world_with_the_papers_signs_meets_the_table3_targets() -> None:
-    fit = fidelity(_dataset())
+    fit = _fit(_dataset())
     short = fit.shortfalls()
     for f in ("f2", "f3", "f5", "f6", "f8", "f9"):
         assert short[f] == 0 and short[f"{f} visible"] == 0, f
@@ -100,21 +101,35 @@ def test_an_opposite_sign_is_a_full_shortfall_and_a_missed_target() -> None:
     flipped = data.features.copy()
     flipped[:, 5] = 1700 - flipped[:, 5]  # f6 now rises toward the touch
     data = Dataset(**{**data.__dict__, "features": flipped})
-    fit = fidelity(data)
+    fit = _fit(data)
     assert fit.r["f6"] > 0
     assert fit.shortfalls()["f6"] > 1  # below zero: more than the whole required strength
     f6 = next(t for t in fit.targets() if t["target"].startswith("f6"))
     assert not f6["met"]
 
 
-def test_interval_draws_are_six_and_the_first_is_table4s() -> None:
-    fit = fidelity(_dataset(), seed=3)
+def test_interval_draws_are_one_per_sample_and_the_first_is_table4s() -> None:
+    data = _dataset()
+    fit = _fit(data, seed=3)
     assert len(fit.interval_draws) == 6 and fit.intervals == fit.interval_draws[0]
+    alone = fidelity(data, [table4_sample(data, 3)])
+    assert alone.interval_draws == (fit.intervals,)
+    assert alone.tvd == fit.tvd and alone.ball_visible == fit.ball_visible
 
 
 def test_fidelity_rejects_what_is_not_a_dataset() -> None:
     with pytest.raises(TypeError, match="dataset must be a Dataset"):
-        fidelity({"features": []})
+        fidelity({"features": []}, [])
+    data = _dataset()
+    with pytest.raises(ValueError, match="samples must hold at least one sample"):
+        fidelity(data, [])
+    with pytest.raises(TypeError, match=r"samples\[1\] must be a Dataset"):
+        fidelity(data, [data, "a sample"])
+
+
+def _fit(data: Dataset, seed: int = 0):
+    """The fidelity of ``data`` on the pipeline's six Table-4-sized samples."""
+    return fidelity(data, table4_samples(data, seed))
 
 
 def test_remember_keeps_the_last_frames() -> None:
@@ -157,7 +172,7 @@ def test_a_ball_left_after_a_touch_does_not_jump(tmp_path, monkeypatch) -> None:
 
 def test_series_scale_to_the_papers_run() -> None:
     data = _dataset(n_series=50, length=40)
-    assert fidelity(data).series_per_paper_run == pytest.approx(50 * paper.RANDOM_ACTIONS / 2000)
+    assert _fit(data).series_per_paper_run == pytest.approx(50 * paper.RANDOM_ACTIONS / 2000)
     assert math.isclose(PAPER_CLASS_SHARES[0], 927 / 2381, rel_tol=1e-9)
 
 

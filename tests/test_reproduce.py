@@ -5,12 +5,20 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from berkeley import paper
 from berkeley.cli import main
+from berkeley.experiment import run_experiment
 from berkeley.reaching import ReachSettings
-from berkeley.reproduce import reproduce
+from berkeley.report import summary
+from berkeley.reproduce import (
+    intervals_against_examples,
+    reproduce,
+    table4_sample,
+    table4_samples,
+)
 
 SMALL = ReachSettings(episodes=15, eval_starts=6, max_steps=40)
 KEYS = {
@@ -37,8 +45,8 @@ FIGURES = [
 def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, dict]:
     out = tmp_path_factory.mktemp("reproduce")
     kwargs = {"seed": 5, "settings": SMALL, "q_seeds": (0, 1), "progress": False, "n_jobs": 2}
-    first = reproduce(4000, out=out / "a", **kwargs)
-    second = reproduce(4000, out=out / "b", **kwargs)
+    first = summary(reproduce(4000, out=out / "a", **kwargs))
+    second = summary(reproduce(4000, out=out / "b", **kwargs))
     return out, first, second
 
 
@@ -46,6 +54,7 @@ def test_writes_the_report_the_figures_and_the_results(runs) -> None:
     out, first, _ = runs
     saved = json.loads((out / "a" / "results.json").read_text())
     assert KEYS <= set(saved)
+    assert saved == first  # the file holds what the results object says
     for name in FIGURES:
         assert (out / "a" / name).stat().st_size > 5_000, name
     report = (out / "a" / "report.md").read_text()
@@ -144,3 +153,28 @@ def test_every_table_of_the_report_is_as_wide_as_its_header(runs, read_markdown_
     assert len(tables) >= 5  # Tables 2 and 3, selection, Table 4, Q-learning, targets
     for header, rows in tables:
         assert rows and {len(row) for row in rows} == {len(header)}, header
+
+
+def test_table4_samples_start_with_table4_and_derive_the_rest() -> None:
+    data = run_experiment(12_000, seed=5, n_jobs=1)
+    assert len(data) > paper.TABLE4_EXAMPLES  # so that two samples can differ
+    samples = table4_samples(data, seed=5, n=4)
+    assert len(samples) == 4
+    assert all(len(x) == paper.TABLE4_EXAMPLES for x in samples)
+    np.testing.assert_array_equal(samples[0].features, table4_sample(data, 5).features)
+    # the other draws are neither Table 4's nor seed + k's (SeedSequence, not seed + 1)
+    others = [x.features for x in samples[1:]]
+    assert not any(np.array_equal(o, samples[0].features) for o in others)
+    assert not np.array_equal(others[0], table4_sample(data, 6).features)
+    again = table4_samples(data, seed=5, n=4)
+    for a, b in zip(samples, again, strict=True):
+        np.testing.assert_array_equal(a.features, b.features)
+
+
+def test_intervals_against_examples_counts_one_per_seed_and_one_for_everything() -> None:
+    data = run_experiment(4000, seed=5, n_jobs=1)
+    counts = intervals_against_examples(data, "f3", [300, len(data)], seeds=(0, 1, 2))
+    assert [len(c) for c in counts] == [3, 1]  # every draw of all rows is the same
+    assert all(k >= 1 for c in counts for k in c)
+    with pytest.raises(ValueError, match="sizes must be"):
+        intervals_against_examples(data, "f3", [len(data) + 1])

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 import scipy.stats
@@ -15,6 +17,7 @@ from berkeley.selection import (
     feature_variances,
     paper_scales,
     pearson_r,
+    pearson_r_or_nan,
     select_features,
     select_from_summary,
     within_series_variation,
@@ -221,8 +224,21 @@ def test_constant_feature_is_marked_undefined():
     features, stimulus, series = synthetic_series()
     features[:, 2] = 7.0
     result = select_features(features, stimulus, series)
-    assert result.rows[2].r is None and not result.rows[2].selected
+    assert math.isnan(result.rows[2].r) and not result.rows[2].selected
     assert "undefined" in result.rows[2].reason and "undefined" in result.to_markdown()
+
+
+def test_an_undefined_r_is_nan_everywhere():
+    # the one convention (selection, fidelity, the notebooks): NaN, never None
+    assert math.isnan(pearson_r_or_nan([2.0, 2.0, 2.0], [0.1, 0.5, 0.9]))
+    assert math.isnan(pearson_r_or_nan([1.0, 2.0, 3.0], [0.5, 0.5, 0.5]))
+    assert math.isnan(pearson_r_or_nan([1.0], [0.5]))
+    x, y = [1.0, 2.0, 4.0, 3.0], [0.2, 0.1, 0.9, 0.4]
+    assert pearson_r_or_nan(x, y) == pytest.approx(scipy.stats.pearsonr(x, y).statistic)
+    given = select_from_summary({"f1": math.nan, "f2": 0.7}, {"f1": 1.0, "f2": 4.0})
+    assert math.isnan(given.rows[0].r) and given.rows[0].reason == "constant: r undefined"
+    with pytest.raises(TypeError, match=r"r\['f1'\] must be a real number"):
+        select_from_summary({"f1": None, "f2": 0.7}, {"f1": 1.0, "f2": 4.0})
 
 
 @pytest.mark.parametrize(

@@ -1,8 +1,8 @@
 """Search the world's open parameters for the paper's pattern and fingerprints (Optuna).
 
-    python scripts/search_world.py screen [--trials 400] [--actions 20000] [--workers 2]
-    python scripts/search_world.py final [--top 5] [--seeds 0 1 2 3 4]
-    python scripts/search_world.py table
+    python scripts/world_search.py screen [--trials 400] [--actions 20000] [--workers 2]
+    python scripts/world_search.py final [--top 5] [--seeds 0 1 2 3 4]
+    python scripts/world_search.py table
 
 The paper leaves the world open (camera, field, what happens at walls and after a
 touch, how far back a touch reaches). This script lets a real optimiser choose:
@@ -43,6 +43,7 @@ from berkeley import paper
 from berkeley.experiment import run_experiment
 from berkeley.features import FEATURE_IDS
 from berkeley.fidelity import NEAR_ZERO, STRONG, fidelity
+from berkeley.reproduce import table4_samples
 from berkeley.world_search import SPACE, parameters_for, world_from_params
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,7 +78,7 @@ def measure(p: dict[str, Any], actions: int, seed: int) -> dict[str, Any]:
     data = run_experiment(actions, seed=seed, config=config, n_jobs=1, use_cache=False, **options)
     if len(data) < paper.TABLE4_EXAMPLES // 4:  # too few to sample Table 4 from
         raise ValueError(f"only {len(data)} rows (Table 4 has {paper.TABLE4_EXAMPLES})")
-    fit = fidelity(data, seed=0)
+    fit = fidelity(data, table4_samples(data, seed=0))
     short = fit.shortfalls()
     return {
         "seed": seed,

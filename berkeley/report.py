@@ -1,0 +1,303 @@
+"""The report of one ``berkeley reproduce`` run: ``results.json``, ``report.md`` and the
+figures, all written from the pipeline's :class:`berkeley.reproduce.Results`.
+
+:func:`summary` is the content of ``results.json`` (plain data; the same seed gives the
+same file apart from ``elapsed_s``), :func:`targets` every target of the paper's pattern
+with our figure and a verdict, :func:`markdown` the report, :func:`write` all of it with
+the figures, which :mod:`berkeley.plotting` draws.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from berkeley import paper, plotting
+from berkeley.camera import make_camera
+from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES
+from berkeley.reaching import mean_actions, settings_dict
+from berkeley.selection import feature_variances
+from berkeley.tables import markdown_table
+from berkeley.topdown import extent, render_topdown
+
+if TYPE_CHECKING:  # the pipeline imports this module; its type only for the annotations
+    from berkeley.reproduce import Results
+
+__all__ = ["FIGURES", "figures", "markdown", "summary", "targets", "write"]
+
+#: the figures :func:`figures` writes, by file name
+FIGURES = (
+    "figure4_histogram.png",
+    "table3_correlation.png",
+    "intervals_vs_examples.png",
+    "learning_curves.png",
+    "figure5_reaching.png",
+)
+FIGURE5_FRAMES = 5  # camera frames beside the top view
+
+
+def write(results: Results, out: Path | str) -> str:
+    """Write ``results.json``, ``report.md`` and :data:`FIGURES` to ``out`` (made if
+    missing); return the report's text."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.json").write_text(json.dumps(summary(results), indent=2) + "\n")
+    text = markdown(results)
+    (out / "report.md").write_text(text)
+    figures(results, out)
+    return text
+
+
+def summary(results: Results) -> dict:
+    """The content of ``results.json``: plain numbers, lists and strings."""
+    data, selection, table4, fit = results.data, results.selection, results.table4, results.fit
+    return {
+        "series_rules": {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH},
+        "actions": data.n_actions,
+        "touch_series": data.n_series,
+        "wall_series_discarded": data.n_wall_series,
+        "steps": len(data),
+        "table2": dict(
+            zip(FEATURE_IDS, map(_round, feature_variances(data.features)), strict=True)
+        ),
+        "table3": {row.id: _round(row.r) for row in selection.rows},
+        "table3_visible_only": {f: _round(v) for f, v in fit.r_visible.items()},
+        "selected": selection.selected,
+        "table4": {
+            "examples": int(table4.counts.sum()),
+            "bounds": [_round(b) for b in table4.bounds],
+            "counts": table4.counts.tolist(),
+            "chi2": [_round(c) for c in table4.chi2],
+        },
+        "intervals_vs_examples": [list(pair) for pair in results.growth],
+        "qlearning": _qlearning(results),
+        "qlearning_settings": settings_dict(results.settings),
+        "fidelity": {
+            "signs_matched": int(fit.signs_matched),
+            "signs_matched_visible_only": int(fit.signs_matched_visible),
+            "series_per_paper_run": round(fit.series_per_paper_run, 1),
+        },
+        "fingerprints": fit.to_dict(),
+        "interval_draws": list(fit.interval_draws),
+        "state_feature": results.state_feature,
+        "targets": targets(results),
+        "elapsed_s": results.elapsed_s,
+    }
+
+
+def _qlearning(results: Results) -> dict:
+    """Greedy success per seed and mean actions per state space, and the random policy's."""
+    walk = results.random_run
+    out: dict = {
+        "random": {
+            "success": walk.success_rate,
+            "mean_actions": round(mean_actions(walk.lengths), 2),
+        }
+    }
+    for name, runs in results.runs.items():
+        success = [r.success_rate for r in runs]
+        lengths = np.concatenate([r.eval_lengths for r in runs])
+        out[name] = {
+            "seeds": [r.seed for r in runs],
+            "success": success,
+            "mean": float(np.mean(success)),
+            "mean_actions": round(mean_actions(lengths), 2),
+        }
+    return out
+
+
+def targets(results: Results) -> list[dict]:
+    """Every target of the paper's pattern with our figure and a verdict: the
+    selection, the fingerprints and Table 3 (:meth:`berkeley.fidelity.Fidelity.targets`),
+    and the reaching behaviour."""
+    selection = results.selection
+    f2 = next(row for row in selection.rows if row.id == "f2")
+    f2_r_passes = not np.isnan(f2.r) and f2.r >= selection.r_threshold
+    rows = [
+        {
+            "target": "the rule selects f3 alone and rejects f2 for its small variation",
+            "met": selection.selected == ["f3"] and f2_r_passes and not f2.selected,
+            "ours": f"selected {', '.join(selection.selected) or 'none'}; f2: {f2.reason}",
+        }
+    ]
+    rows += results.fit.targets()
+    q = _qlearning(results)
+    walk = q.pop("random")
+    best_name = max(q, key=lambda k: q[k]["mean"])
+    best = q[best_name]
+    rows.append(
+        {
+            "target": "greedy success >= 95% for the best state space",
+            "met": best["mean"] >= 0.95,
+            "ours": f"{best['mean']:.0%} ({best_name})",
+        }
+    )
+    rows.append(
+        {
+            "target": "its mean actions to the ball <= a third of the random policy's",
+            "met": best["mean_actions"] <= walk["mean_actions"] / 3,
+            "ours": f"{best['mean_actions']:.1f} against {walk['mean_actions']:.1f} "
+            f"(random success {walk['success']:.0%})",
+        }
+    )
+    return [{**row, "met": bool(row["met"])} for row in rows]
+
+
+def _round(x: float | None, digits: int = 4) -> float | None:
+    """``x`` rounded for JSON; ``None`` (JSON's null) where it is undefined (NaN)."""
+    return None if x is None or not np.isfinite(x) else round(float(x), digits)
+
+
+# --- the figures ------------------------------------------------------------------------
+
+
+def figures(results: Results, out: Path) -> None:
+    """Draw :data:`FIGURES` (:mod:`berkeley.plotting`) into ``out``."""
+    chosen, sample, table4 = results.state_feature, results.sample, results.table4
+    name = dict(zip(FEATURE_IDS, FEATURE_NAMES, strict=True))
+    fig = plotting.figure4(
+        sample.feature(chosen),
+        sample.classes,
+        table4.bounds,
+        title=f"Figure 4 on our data ({chosen}), significance {paper.SIGNIFICANCE}",
+        feature_name=f"{chosen}, {name[chosen]}",
+    )
+    _save(fig, out / "figure4_histogram.png")
+    ours = {row.id: row.r for row in results.selection.rows}
+    fig = plotting.paper_beside_ours(
+        ours, paper.TABLE3, names=name, title="Table 3: r with the stimulus"
+    )
+    _save(fig, out / "table3_correlation.png")
+    sizes, counts = zip(*results.growth, strict=True)
+    paper_point = (paper.TABLE4_EXAMPLES, len(paper.TABLE4.bounds))
+    fig = plotting.intervals_vs_examples(sizes, [[c] for c in counts], paper_point)
+    _save(fig, out / "intervals_vs_examples.png")
+    curves = {
+        n: np.mean([r.successes_during_training for r in rs], axis=0)
+        for n, rs in results.runs.items()
+    }
+    _save(plotting.learning_curves(curves), out / "learning_curves.png")
+    _save(figure5(results), out / "figure5_reaching.png")
+
+
+def figure5(results: Results) -> plt.Figure:
+    """Figure 5: the greedy series of :attr:`Results.episode`, from above and through
+    the camera at :data:`FIGURE5_FRAMES` evenly spaced steps."""
+    config, episode = results.config, results.episode
+    poses, balls = episode.poses, episode.balls
+    steps = np.unique(np.linspace(0, len(poses) - 1, FIGURE5_FRAMES).round().astype(int))
+    camera = make_camera(config)
+    frames = [camera.render(poses[i], balls[i])[..., ::-1] for i in steps]
+    top = render_topdown(config, poses[-1], balls[0], trajectory=[p[:2] for p in poses])
+    verdict = "reaches the ball" if episode.touched else "does not reach the ball"
+    title = (
+        f"Figure 5: the greedy policy on '{results.episode_space}' {verdict} "
+        f"in {len(poses) - 1} actions"
+    )
+    return plotting.figure5(top, extent(config), frames, list(steps), title)
+
+
+def _save(fig: plt.Figure, path: Path) -> None:
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# --- report.md --------------------------------------------------------------------------
+
+
+def markdown(results: Results) -> str:
+    """``report.md``: the tables beside the paper's, the behaviour and the targets."""
+    facts = summary(results)
+    lines = ["# berkeley reproduce", "", _opening(facts), ""]
+    lines += _tables_2_and_3(facts)
+    lines += ["", "## Selection", "", results.selection.to_markdown(), ""]
+    lines += _table4(facts, results)
+    lines += ["", "## Reaching the ball (Q-learning)", "", _qlearning_table(facts)]
+    lines += [
+        "",
+        "## The paper's pattern: targets",
+        "",
+        "Where a target is missed, notebook 06 shows why (the world search and the mechanisms).",
+        "",
+        markdown_table(
+            ["target", "met", "ours"],
+            [[t["target"], "yes" if t["met"] else "no", t["ours"]] for t in facts["targets"]],
+            align="lcl",
+        ),
+    ]
+    lines += ["", f"Elapsed: {facts['elapsed_s']} s.", ""]
+    return "\n".join(lines)
+
+
+def _opening(facts: dict) -> str:
+    return (
+        f"{facts['actions']} random actions gave {facts['touch_series']} touch-ended series "
+        f"(paper: {paper.RANDOM_ACTIONS} gave {paper.TOUCH_SERIES}); "
+        f"Series rules: {_rules_text(facts['series_rules'])}; "
+        f"{facts['wall_series_discarded']} wall touches."
+    )
+
+
+def _tables_2_and_3(facts: dict) -> list[str]:
+    t2, t3 = facts["table2"], facts["table3"]
+    header = ["feature", "name", "variance (ours, px)", "variance (paper)", "r (ours)", "r (paper)"]
+    rows = [
+        [
+            f,
+            n,
+            f"{t2[f]:.1f}",
+            paper.TABLE2[f],
+            "undefined" if t3[f] is None else f"{t3[f]:+.2f}",
+            f"{paper.TABLE3[f]:+.2f}",
+        ]
+        for f, n in zip(FEATURE_IDS, FEATURE_NAMES, strict=True)
+    ]
+    return [
+        "## Tables 2 and 3: variance and r, ours beside the paper's",
+        "",
+        markdown_table(header, rows, align="llrrrr"),
+    ]
+
+
+def _table4(facts: dict, results: Results) -> list[str]:
+    table4 = results.table4
+    return [
+        f"## Table 4: ChiMerge on {facts['state_feature']} "
+        f"({facts['table4']['examples']} examples)",
+        "",
+        f"{table4.n_intervals} intervals at chi2 = {table4.threshold:.2f} "
+        f"(paper: {len(paper.TABLE4.bounds)} on {paper.TABLE4_EXAMPLES}).",
+        "",
+        table4.to_markdown(),
+        "",
+        "Intervals against the number of examples: "
+        + ", ".join(f"{n}: {k}" for n, k in facts["intervals_vs_examples"]),
+    ]
+
+
+def _qlearning_table(facts: dict) -> str:
+    q = dict(facts["qlearning"])
+    walk = q.pop("random")
+    rows = [
+        [
+            name,
+            ", ".join(f"{s:.0%}" for s in row["success"]),
+            f"{row['mean']:.0%}",
+            f"{row['mean_actions']:.1f}",
+        ]
+        for name, row in q.items()
+    ]
+    rows.append(["random policy", "", f"{walk['success']:.0%}", f"{walk['mean_actions']:.1f}"])
+    header = ["state space", "greedy success per seed", "mean", "mean actions to the ball"]
+    return markdown_table(header, rows, align="llrr")
+
+
+def _rules_text(rules: dict) -> str:
+    wall = {"discard": "a wall touch drops the series", "keep": "series go on past walls"}
+    memory = "the whole series" if rules["memory"] is None else f"the last {rules['memory']} frames"
+    return f"{wall[rules['wall_policy']]}, a touch credits {memory}, ball {rules['after_touch']}"
