@@ -22,10 +22,11 @@ from collections.abc import Callable, Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
-from matplotlib.patches import FancyBboxPatch
+from matplotlib.patches import FancyBboxPatch, Patch, Polygon
 
 from berkeley._validate import as_finite_1d, check_int, check_same_length
 from berkeley.stimulus import N_CLASSES
+from berkeley.topdown import robot_outline
 
 CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
 
@@ -457,7 +458,7 @@ def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
     state = history.state(step)
     k = len(state.bounds)
     bottom = np.zeros(k)
-    for j in range(N_CLASSES):
+    for j in range(state.counts.shape[1]):  # the classes, 1..10 (or as many as counted)
         ax.bar(np.arange(k), state.counts[:, j], bottom=bottom, color=CLASS_COLOURS[j], width=0.8)
         bottom += state.counts[:, j]
     if step < len(history):
@@ -543,3 +544,111 @@ def figure5(
         axk.set_title(f"camera, step {step}", fontsize="small")
         axk.axis("off")
     return fig
+
+
+# --- the selection rule (eq. 1) on the paper's numbers and ours --------------------------
+
+#: the colour of a bar: :attr:`berkeley.selection.FeatureRow.status` says why
+STATUS_COLOURS = {"selected": "C2", "low variation": "C1", "r too low": "0.8"}
+
+
+def selection_bars(
+    theirs,
+    ours,
+    *,
+    names: Sequence[str] | None = None,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """Two selections side by side, one pair of bars per feature (the paper's hatched):
+    each feature's r (eq. 1; an undefined r as 0), coloured by why it is (not) selected,
+    with the rule's r-threshold as a dashed line (both signs in ``"absolute"`` mode).
+
+    ``theirs`` and ``ours`` are :class:`berkeley.selection.SelectionResult` of the same
+    features and rule, e.g. from ``select_from_summary`` and ``select_features``.
+    """
+    if [r.id for r in theirs.rows] != [r.id for r in ours.rows]:
+        raise ValueError("theirs and ours must rate the same features, in the same order")
+    fig, ax = _axes(ax, figsize=(10, 4))
+    x = np.arange(len(ours.rows))
+    for offset, result, hatch in ((-0.2, theirs, "//"), (0.2, ours, "")):
+        heights = [0.0 if np.isnan(row.r) else row.r for row in result.rows]
+        colours = [STATUS_COLOURS[row.status] for row in result.rows]
+        ax.bar(x + offset, heights, width=0.4, color=colours, hatch=hatch, edgecolor="k", lw=0.5)
+    threshold, mode = ours.r_threshold, ours.mode
+    for sign in (1, -1) if mode == "absolute" else (1,):
+        ax.axhline(sign * threshold, color="C3", ls="--")
+    ax.axhline(0, color="k", lw=0.8)
+    labels = names or [row.name for row in ours.rows]
+    ticks = [f"{row.id}\n{label}" for row, label in zip(ours.rows, labels, strict=True)]
+    ax.set_xticks(x, ticks, fontsize="small")
+    ax.set_ylim(-1, 1)
+    ax.set_ylabel("Pearson r with the stimulus")
+    ax.set_title(
+        f"r-threshold {threshold:.2f} ({mode}): paper keeps {theirs.selected or 'none'}, "
+        f"ours {ours.selected or 'none'}",
+        fontsize="medium",
+    )
+    handles = [Patch(facecolor=c, edgecolor="k", label=s) for s, c in STATUS_COLOURS.items()]
+    handles += [
+        Patch(facecolor="w", edgecolor="k", hatch="//", label="paper"),
+        Patch(facecolor="w", edgecolor="k", label="ours"),
+    ]
+    ax.legend(handles=handles, fontsize="x-small", ncol=5, loc="lower left")
+    return fig
+
+
+# --- the world's geometry: the camera from the side, a touch from above -------------------
+
+
+def camera_side_view(
+    config,
+    vfov_deg: float,
+    balls: Mapping[str, float],
+    *,
+    reach: float = 2.2,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """The camera's vertical field of view from the side (robot frame, m): its edges
+    dashed, its optical axis dotted, the robot and balls at ``balls`` (label -> x of the
+    ball's centre ahead of the robot's centre, e.g. :func:`berkeley.world.ball_ahead`)."""
+    cam, radius = config.camera, config.ball.radius
+    fig, ax = _axes(ax, figsize=(11, 3.6))
+    half, tilt = np.radians(vfov_deg / 2), np.radians(cam.tilt_deg)
+    for angle, style in ((tilt - half, "--"), (tilt, ":"), (tilt + half, "--")):
+        # a ray pitched down by `angle`, drawn until it meets the floor or leaves the plot
+        run = reach if angle <= 0 else min(reach, cam.height / np.tan(angle))
+        ends = ([cam.forward, cam.forward + run], [cam.height, cam.height - run * np.tan(angle)])
+        ax.plot(*ends, style, color="0.3", lw=1)
+    ax.axhline(0, color="green", lw=3)
+    front = config.robot.length / 2
+    ax.add_patch(plt.Rectangle((-front, 0.02), 2 * front, cam.height - 0.02, fc="0.35"))
+    ax.plot(cam.forward, cam.height, "o", color="k")
+    for label, x in balls.items():
+        ax.add_patch(plt.Circle((x, radius), radius, fc="red", alpha=0.6))
+        ax.text(x, 2 * radius + 0.02, label, ha="center", fontsize=8)
+    ax.set(xlim=(-0.3, reach), ylim=(-0.05, 0.65), aspect="equal")
+    ax.set(xlabel="ahead of the robot's centre (m)", ylabel="height (m)")
+    ax.set_title(
+        "Side view: the camera's vertical field of view (dashed) and optical axis (dotted)"
+    )
+    return fig
+
+
+def bumper_touch(ax: plt.Axes, config, bumper, touch) -> None:
+    """One contact from above (Figure 3): the robot at the moment of the touch, every
+    sensor of its bumper (the fired ones red and thicker) and the ball.
+
+    ``bumper`` is a :class:`berkeley.bumper.Bumper`, ``touch`` one of its
+    :class:`berkeley.bumper.Touch` (``world.touches``).
+    """
+    ax.add_patch(Polygon(robot_outline(config, touch.pose), fc="0.3", ec="k"))
+    for j in range(bumper.n_sensors):
+        ends = np.array(bumper.span(touch.pose, j, j))
+        hit = touch.first <= j <= touch.last
+        style = {"color": "red", "lw": 5} if hit else {"color": "orange", "lw": 3}
+        ax.plot(ends[:, 0], ends[:, 1], solid_capstyle="butt", **style)
+    ax.add_patch(plt.Circle(touch.ball_xy, config.ball.radius, fc="red", alpha=0.5))
+    x, y = np.mean(bumper.span(touch.pose, 0, bumper.n_sensors - 1), axis=0)  # mid front
+    ax.set(xlim=(x - 0.25, x + 0.3), ylim=(y - 0.27, y + 0.27), aspect="equal")
+    ax.set(xlabel="x (m)", ylabel="y (m)")
+    ax.set_title(f"fired {touch.first}..{touch.last}")

@@ -18,9 +18,10 @@ import numpy as np
 
 from berkeley import paper, plotting
 from berkeley.camera import make_camera
+from berkeley.config import WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
-from berkeley.reaching import mean_actions, settings_dict
+from berkeley.reaching import Episode, mean_actions, settings_dict
 from berkeley.selection import feature_variances
 from berkeley.tables import markdown_table
 from berkeley.topdown import extent, render_topdown
@@ -28,7 +29,7 @@ from berkeley.topdown import extent, render_topdown
 if TYPE_CHECKING:  # the pipeline imports this module; its type only for the annotations
     from berkeley.reproduce import Results
 
-__all__ = ["FIGURES", "figures", "markdown", "summary", "targets", "write"]
+__all__ = ["FIGURES", "figure5", "figures", "markdown", "summary", "targets", "write"]
 
 #: the figures :func:`figures` writes, by file name
 FIGURES = (
@@ -182,24 +183,29 @@ def figures(results: Results, out: Path) -> None:
         for n, rs in results.runs.items()
     }
     _save(plotting.learning_curves(curves), out / "learning_curves.png")
-    _save(figure5(results), out / "figure5_reaching.png")
+    fig = figure5(results.config, results.episode, _figure5_title(results))
+    _save(fig, out / "figure5_reaching.png")
 
 
-def figure5(results: Results) -> plt.Figure:
-    """Figure 5: the greedy series of :attr:`Results.episode`, from above and through
-    the camera at :data:`FIGURE5_FRAMES` evenly spaced steps."""
-    config, episode = results.config, results.episode
+def figure5(config: WorldConfig, episode: Episode, title: str) -> plt.Figure:
+    """Figure 5: a greedy series (:func:`berkeley.reaching.greedy_episode`) from above
+    and through the camera at :data:`FIGURE5_FRAMES` evenly spaced steps
+    (:func:`berkeley.plotting.figure5` draws it)."""
     poses, balls = episode.poses, episode.balls
     steps = np.unique(np.linspace(0, len(poses) - 1, FIGURE5_FRAMES).round().astype(int))
     camera = make_camera(config)
     frames = [camera.render(poses[i], balls[i])[..., ::-1] for i in steps]
-    top = render_topdown(config, poses[-1], balls[0], trajectory=[p[:2] for p in poses])
+    top = render_topdown(config, poses[-1], balls[-1], trajectory=[p[:2] for p in poses])
+    return plotting.figure5(top, extent(config), frames, [int(i) for i in steps], title)
+
+
+def _figure5_title(results: Results) -> str:
+    episode = results.episode
     verdict = "reaches the ball" if episode.touched else "does not reach the ball"
-    title = (
+    return (
         f"Figure 5: the greedy policy on '{results.episode_space}' {verdict} "
-        f"in {len(poses) - 1} actions"
+        f"in {len(episode.actions)} actions"
     )
-    return plotting.figure5(top, extent(config), frames, list(steps), title)
 
 
 def _save(fig: plt.Figure, path: Path) -> None:

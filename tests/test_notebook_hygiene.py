@@ -6,6 +6,7 @@ testpaths); this file checks what a reader of the repository sees without runnin
 
 from __future__ import annotations
 
+import ast
 import json
 import re
 from pathlib import Path
@@ -129,3 +130,53 @@ def test_tables_in_the_prose_are_as_wide_as_their_headers(path: Path, read_markd
         for header, rows in read_markdown_tables("".join(cell["source"])):
             widths = {len(row) for row in rows}
             assert widths <= {len(header)}, f"{_name(path)}: {header} has rows of {widths}"
+
+
+# --- machinery belongs in the library --------------------------------------------------
+
+# A function in a notebook cell longer than this (from its ``def`` to its last line) is
+# machinery: it goes into the library, where it is tested and the notebook shows the call.
+LONG_FUNCTION = 20
+# 04's threshold explorer (its widget cell) is being rewritten in the widgets' own change;
+# strict, so the mark must go once it is short.
+LONG_YET = {"04_chimerge.ipynb": "threshold_explorer is a widget cell under rewrite"}
+
+
+def long_functions(nb: dict, limit: int = LONG_FUNCTION) -> list[str]:
+    """``"cell N: name (L lines)"`` for every function a code cell defines in more than
+    ``limit`` lines (IPython's ``%`` and ``!`` lines are read as blank)."""
+    found = []
+    for i, cell in enumerate(nb["cells"]):
+        if cell["cell_type"] != "code":
+            continue
+        lines = "".join(cell["source"]).splitlines()
+        code = "\n".join("" if s.lstrip().startswith(("%", "!")) else s for s in lines)
+        for node in ast.walk(ast.parse(code)):
+            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                length = node.end_lineno - node.lineno + 1
+                if length > limit:
+                    found.append(f"cell {i}: {node.name} ({length} lines)")
+    return found
+
+
+def _machinery_param(path: Path):
+    reason = LONG_YET.get(path.name)
+    marks = [pytest.mark.xfail(strict=True, reason=reason)] if reason else []
+    return pytest.param(path, id=_name(path), marks=marks)
+
+
+@pytest.mark.parametrize("path", [_machinery_param(p) for p in COURSE])
+def test_no_cell_defines_a_long_function(path: Path) -> None:
+    long = long_functions(_load(path))
+    assert not long, f"{path.name}: move these into the library and call them: {long}"
+
+
+def test_a_long_function_is_found_and_a_short_one_is_not() -> None:
+    def notebook(body_lines: int) -> dict:
+        body = "".join(f"    x{k} = {k}\n" for k in range(body_lines))
+        source = f"%matplotlib inline\nimport math\n\n\ndef f():\n{body}"
+        return {"cells": [{"cell_type": "markdown", "source": "def g(): ..."},
+                          {"cell_type": "code", "source": source.splitlines(True)}]}  # fmt: skip
+
+    assert long_functions(notebook(LONG_FUNCTION - 1)) == []  # def + 19 lines = 20
+    assert long_functions(notebook(LONG_FUNCTION)) == [f"cell 1: f ({LONG_FUNCTION + 1} lines)"]

@@ -85,3 +85,84 @@ def test_robot_outline_names_bad_input() -> None:
         robot_outline(None, (0, 0, 0))
     with pytest.raises(ValueError, match="pose"):
         robot_outline(WorldConfig(), (0, 0))
+
+
+# --- the figures reproduce and the notebooks share --------------------------------------
+
+
+def test_log_bins_keep_zero_apart_and_cover_the_largest_value() -> None:
+    edges = plotting.log_bins(np.array([0.0, 3.0, 999.0]), n=3)
+    np.testing.assert_allclose(edges, [0, 1, 10, 100, 1000])  # by hand: geomspace(1, 1000, 4)
+    values = np.array([0.0, 0.0, 5.0, 999.0])
+    counts, _ = np.histogram(values, bins=edges)
+    assert counts[0] == 2 and counts.sum() == 4  # the zeros alone in the first bin
+
+
+def test_figure4_stacks_every_example_on_a_log_axis() -> None:
+    values = np.array([0.0, 2.0, 40.0, 300.0, 300.0])
+    classes = np.array([1, 2, 10, 10, 3])
+    fig = plotting.figure4(values, classes, [0.0, 30.0], title="t")
+    ax = fig.axes[0]
+    # the top of the stacked bars over all bins counts every example once
+    tops = {}
+    for patch in ax.patches:
+        if patch.get_height() > 0:
+            x = round(patch.get_x(), 9)
+            tops[x] = max(tops.get(x, 0), patch.get_y() + patch.get_height())
+    assert sum(tops.values()) == len(values)
+    assert ax.get_xscale() == "symlog" and ax.get_title() == "t: 2 intervals"
+    plt.close(fig)
+
+
+def test_intervals_vs_examples_draws_the_mean_and_the_range() -> None:
+    fig = plotting.intervals_vs_examples([100, 1000], [[3, 5, 4], [9]], (2381, 14))
+    ax = fig.axes[0]
+    line = ax.lines[0]
+    np.testing.assert_allclose(line.get_ydata(), [4, 9])  # the means
+    star = ax.lines[-1]
+    assert list(star.get_xdata()) == [2381] and list(star.get_ydata()) == [14]
+    plt.close(fig)
+    with pytest.raises(ValueError, match="counts must hold one non-empty list per size"):
+        plotting.intervals_vs_examples([100, 1000], [[3]])
+
+
+def test_selection_bars_draw_each_r_and_an_undefined_one_as_zero() -> None:
+    from berkeley.selection import select_from_summary
+
+    theirs = select_from_summary({"f1": 0.6, "f2": -0.2}, {"f1": 4.0, "f2": 1.0})
+    ours = select_from_summary({"f1": math.nan, "f2": 0.7}, {"f1": 4.0, "f2": 1.0})
+    fig = plotting.selection_bars(theirs, ours)
+    heights = [p.get_height() for p in fig.axes[0].patches[:4]]
+    assert heights == pytest.approx([0.6, -0.2, 0.0, 0.7])
+    plt.close(fig)
+    other = select_from_summary({"f3": 0.6}, {"f3": 4.0})
+    with pytest.raises(ValueError, match="the same features"):
+        plotting.selection_bars(theirs, other)
+
+
+def test_merge_step_rings_the_pair_merged_next() -> None:
+    from berkeley.chimerge import chimerge
+
+    values = np.array([1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    classes = np.array([1, 1, 1, 2, 2, 2])
+    result = chimerge(values, classes, threshold=2.0)
+    fig, ax = plt.subplots()
+    plotting.merge_step(ax, result.merges, 0, result.threshold)
+    assert ax.get_title().startswith(f"after 0 of {len(result.merges)} merges: 6 intervals")
+    ax.clear()
+    plotting.merge_step(ax, result.merges, len(result.merges), result.threshold)
+    assert "stop: every chi2 >= 2.00" in ax.get_title()
+    plt.close(fig)
+    with pytest.raises(ValueError, match="step"):
+        plotting.merge_step(ax, result.merges, len(result.merges) + 1, 2.0)
+
+
+def test_the_topdown_extent_matches_the_image() -> None:
+    from berkeley.topdown import MARGIN_M, extent, render_topdown
+
+    config = WorldConfig()
+    left, right, bottom, top = extent(config)
+    assert (left, bottom) == (-MARGIN_M, -MARGIN_M)
+    image = render_topdown(config, (1.0, 1.0, 0.0), (2.0, 2.0))
+    # one scale in both directions: the image's aspect is the extent's
+    assert image.shape[1] / image.shape[0] == pytest.approx((right - left) / (top - bottom), 0.01)
