@@ -32,6 +32,7 @@ import numpy as np
 from gymnasium import logger, spaces
 
 from berkeley import ENV_ID, MAX_EPISODE_STEPS
+from berkeley._validate import check_instance
 from berkeley.camera import Camera, make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import blob_features
@@ -134,9 +135,7 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         observation: str = "features",
         render_mode: str | None = None,
     ) -> None:
-        config = WorldConfig() if config is None else config
-        if not isinstance(config, WorldConfig):
-            raise TypeError(f"config must be a WorldConfig or None, got {type(config).__name__}")
+        config = WorldConfig() if config is None else check_instance("config", config, WorldConfig)
         if max_steps is not None and (
             isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1
         ):

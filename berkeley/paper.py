@@ -27,11 +27,6 @@ CHI2_THRESHOLD = 16.92  # chi2.ppf(0.95, df=9), as the paper rounds it
 TABLE4_EXAMPLES = 2381  # examples counted in Table 4 (the sum of its frequencies)
 
 
-# The old name of RANDOM_ACTIONS, still used by the notebooks until they move to the new
-# one; it is easily confused with berkeley.config.ACTIONS, the five actions themselves.
-ACTIONS = RANDOM_ACTIONS
-
-
 def _read(name: str) -> list[dict[str, str]]:
     text = resources.files("berkeley").joinpath("paper", name).read_text(encoding="utf-8")
     return list(csv.DictReader(text.splitlines()))

@@ -16,6 +16,7 @@ actions from each of a fixed set of start seeds, under the greedy policy.
 from __future__ import annotations
 
 import dataclasses
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 
@@ -262,7 +263,8 @@ def compare_state_spaces(
     settings : ReachSettings
         As for :func:`learn_to_reach`.
     n_jobs : int >= 1 or None
-        Worker processes; None: one per core.
+        Worker processes (default: the machine's cores, at most one per run, as the
+        experiment's). Changes the speed only.
 
     Returns
     -------
@@ -278,7 +280,7 @@ def compare_state_spaces(
         raise ValueError("seeds must hold at least one seed")
     n_jobs = check_n_jobs("n_jobs", n_jobs)
     jobs = [(name, space, s) for name, space in spaces.items() for s in seeds]
-    runs = Parallel(n_jobs=n_jobs or -1)(
+    runs = Parallel(n_jobs=n_jobs or min(len(jobs), os.cpu_count() or 1))(
         delayed(learn_to_reach)(config, name, space, s, settings) for name, space, s in jobs
     )
     out: dict[str, list[ReachResult]] = {name: [] for name in spaces}
