@@ -22,10 +22,11 @@ from collections.abc import Callable, Mapping, Sequence
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
-from matplotlib.patches import FancyBboxPatch
+from matplotlib.patches import FancyBboxPatch, Patch, Polygon
 
 from berkeley._validate import as_finite_1d, check_int, check_same_length
 from berkeley.stimulus import N_CLASSES
+from berkeley.topdown import robot_outline
 
 CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
 
@@ -406,3 +407,248 @@ def pareto_plot(
     ax.set_ylabel(b.replace("_", " "))
     ax.legend(fontsize="small")
     return fig
+
+
+# --- Figure 4, the merges behind it, and the intervals against the examples -------------
+
+
+def log_bins(values: np.ndarray, n: int = 50) -> np.ndarray:
+    """Histogram edges for a feature that spans orders of magnitude (an area in px):
+    one bin for 0 (the colour out of view), then ``n`` bins of equal width on a log axis
+    from 1 to the largest value + 1.
+
+    Examples
+    --------
+    >>> log_bins(np.array([0.0, 99.0]), n=2).tolist()
+    [0.0, 1.0, 10.0, 100.0]
+    """
+    values = as_finite_1d("values", values)
+    n = check_int("n", n, minimum=1)
+    top = max(float(values.max()), 0.0) + 1 if len(values) else 2.0
+    return np.concatenate([[0.0], np.geomspace(1, top, n + 1)])
+
+
+def figure4(
+    values: np.ndarray,
+    classes: np.ndarray,
+    bounds: Sequence[float] | None = None,
+    *,
+    title: str = "Figure 4 on our data, significance 0.95",
+    feature_name: str = "f3, red area",
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """The paper's Figure 4 for an area feature: :func:`stimulus_histogram` on
+    :func:`log_bins`, on a log axis that keeps 0 (the ball out of view) in its own bin."""
+    bins = log_bins(values)
+    fig = stimulus_histogram(values, classes, bounds, bins=bins, ax=ax, title=title)
+    ax = fig.axes[0] if ax is None else ax
+    ax.set_xscale("symlog", linthresh=1)
+    ax.set_xlim(0, bins[-1])
+    ax.set_xlabel(f"{feature_name} (px; log scale, 0 = out of view)")
+    return fig
+
+
+def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
+    """One state of ChiMerge's merging (eq. 2): the class counts of every interval as
+    stacked bars, the pair merged next ringed, each adjacent pair's chi2 above it.
+
+    ``history`` is a :class:`berkeley.chimerge.MergeHistory` (``result.merges``).
+    """
+    step = check_int("step", step, minimum=0, maximum=len(history))
+    state = history.state(step)
+    k = len(state.bounds)
+    bottom = np.zeros(k)
+    for j in range(state.counts.shape[1]):  # the classes, 1..10 (or as many as counted)
+        ax.bar(np.arange(k), state.counts[:, j], bottom=bottom, color=CLASS_COLOURS[j], width=0.8)
+        bottom += state.counts[:, j]
+    if step < len(history):
+        nxt = history[step]
+        i = int(np.searchsorted(state.bounds, nxt.left_bound))
+        ax.bar([i, i + 1], bottom[[i, i + 1]], width=0.9, fill=False, edgecolor="C3", lw=2)
+        verdict = f"next: merge at chi2 = {nxt.chi2:.2f} < {threshold:.2f}"
+    else:
+        verdict = f"stop: every chi2 >= {threshold:.2f}"
+    if k <= 25:
+        _label_pairs(ax, state, bottom.max(), threshold)
+    else:
+        ax.set_xticks([])
+    ax.set_ylim(0, bottom.max() * 1.12)
+    ax.set_xlabel("interval (its lower bound of f3, red area in px)")
+    ax.set_ylabel("examples")
+    ax.set_title(
+        f"after {step} of {len(history)} merges: {k} intervals; {verdict}", fontsize="medium"
+    )
+
+
+def _label_pairs(ax: plt.Axes, state, top: float, threshold: float) -> None:
+    """Each adjacent pair's chi2 between its bars (red below the threshold), bounds below."""
+    for i, value in enumerate(state.chi2):
+        colour = "C3" if value < threshold else "k"
+        ax.text(i + 0.5, top * 1.02, f"{value:.1f}", ha="center", fontsize="x-small", color=colour)
+    ticks = [f"{b:g}" for b in state.bounds]
+    ax.set_xticks(np.arange(len(ticks)), ticks, rotation=90, fontsize="x-small")
+
+
+def intervals_vs_examples(
+    sizes: Sequence[int],
+    counts: Sequence[Sequence[int]],
+    paper_point: tuple[int, int] | None = None,
+    *,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """ChiMerge's interval count against the number of examples it sees: per size the
+    mean over its samples, with bars from the fewest to the most; the paper's Table 4 as
+    a star (``paper_point = (examples, intervals)``)."""
+    sizes = as_finite_1d("sizes", sizes)
+    if len(counts) != len(sizes) or any(len(c) == 0 for c in counts):
+        raise ValueError(f"counts must hold one non-empty list per size, got {counts!r}"[:300])
+    mean = np.array([np.mean(c) for c in counts])
+    low, high = np.array([min(c) for c in counts]), np.array([max(c) for c in counts])
+    fig, ax = _axes(ax, figsize=(8, 4))
+    label = "ours: mean, min and max over samples" if max(map(len, counts)) > 1 else "ours"
+    ax.errorbar(sizes, mean, yerr=[mean - low, high - mean], fmt="o-", capsize=3, label=label)
+    if paper_point is not None:
+        ax.plot(*paper_point, "*", ms=14, color="C3", label="the paper (Table 4)")
+    ax.set_xscale("log")
+    ax.set_xlabel("examples given to ChiMerge (frames, log scale)")
+    ax.set_ylabel("intervals at significance 0.95")
+    ax.set_title("ChiMerge keeps more intervals the more examples it sees")
+    ax.legend()
+    return fig
+
+
+# --- Figure 5: a learned reaching series -----------------------------------------------
+
+
+def figure5(
+    top: np.ndarray,
+    extent: tuple[float, float, float, float],
+    frames: Sequence[np.ndarray],
+    steps: Sequence[int],
+    title: str,
+) -> plt.Figure:
+    """The paper's Figure 5: a reaching series from above (RGB image ``top`` of the field
+    spanning ``extent`` in m, as :func:`berkeley.topdown.extent` gives it) beside the
+    camera's view (RGB ``frames``) at ``steps``."""
+    check_same_length(frames=frames, steps=steps)
+    fig = plt.figure(figsize=(12, 4.2), layout="constrained")
+    grid = fig.add_gridspec(2, len(frames) + 2)
+    ax = fig.add_subplot(grid[:, :2])
+    ax.imshow(top, extent=extent)
+    ax.set(xlabel="x (m)", ylabel="y (m)")
+    ax.set_title("from above: the path to the ball", fontsize="small")
+    fig.suptitle(title)
+    for k, (step, frame) in enumerate(zip(steps, frames, strict=True)):
+        axk = fig.add_subplot(grid[:, k + 2])
+        axk.imshow(frame)
+        axk.set_title(f"camera, step {step}", fontsize="small")
+        axk.axis("off")
+    return fig
+
+
+# --- the selection rule (eq. 1) on the paper's numbers and ours --------------------------
+
+#: the colour of a bar: :attr:`berkeley.selection.FeatureRow.status` says why
+STATUS_COLOURS = {"selected": "C2", "low variation": "C1", "r too low": "0.8"}
+
+
+def selection_bars(
+    theirs,
+    ours,
+    *,
+    names: Sequence[str] | None = None,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """Two selections side by side, one pair of bars per feature (the paper's hatched):
+    each feature's r (eq. 1; an undefined r as 0), coloured by why it is (not) selected,
+    with the rule's r-threshold as a dashed line (both signs in ``"absolute"`` mode).
+
+    ``theirs`` and ``ours`` are :class:`berkeley.selection.SelectionResult` of the same
+    features and rule, e.g. from ``select_from_summary`` and ``select_features``.
+    """
+    if [r.id for r in theirs.rows] != [r.id for r in ours.rows]:
+        raise ValueError("theirs and ours must rate the same features, in the same order")
+    fig, ax = _axes(ax, figsize=(10, 4))
+    x = np.arange(len(ours.rows))
+    for offset, result, hatch in ((-0.2, theirs, "//"), (0.2, ours, "")):
+        heights = [0.0 if np.isnan(row.r) else row.r for row in result.rows]
+        colours = [STATUS_COLOURS[row.status] for row in result.rows]
+        ax.bar(x + offset, heights, width=0.4, color=colours, hatch=hatch, edgecolor="k", lw=0.5)
+    threshold, mode = ours.r_threshold, ours.mode
+    for sign in (1, -1) if mode == "absolute" else (1,):
+        ax.axhline(sign * threshold, color="C3", ls="--")
+    ax.axhline(0, color="k", lw=0.8)
+    labels = names or [row.name for row in ours.rows]
+    ticks = [f"{row.id}\n{label}" for row, label in zip(ours.rows, labels, strict=True)]
+    ax.set_xticks(x, ticks, fontsize="small")
+    ax.set_ylim(-1, 1)
+    ax.set_ylabel("Pearson r with the stimulus")
+    ax.set_title(
+        f"r-threshold {threshold:.2f} ({mode}): paper keeps {theirs.selected or 'none'}, "
+        f"ours {ours.selected or 'none'}",
+        fontsize="medium",
+    )
+    handles = [Patch(facecolor=c, edgecolor="k", label=s) for s, c in STATUS_COLOURS.items()]
+    handles += [
+        Patch(facecolor="w", edgecolor="k", hatch="//", label="paper"),
+        Patch(facecolor="w", edgecolor="k", label="ours"),
+    ]
+    ax.legend(handles=handles, fontsize="x-small", ncol=5, loc="lower left")
+    return fig
+
+
+# --- the world's geometry: the camera from the side, a touch from above -------------------
+
+
+def camera_side_view(
+    config,
+    vfov_deg: float,
+    balls: Mapping[str, float],
+    *,
+    reach: float = 2.2,
+    ax: plt.Axes | None = None,
+) -> plt.Figure:
+    """The camera's vertical field of view from the side (robot frame, m): its edges
+    dashed, its optical axis dotted, the robot and balls at ``balls`` (label -> x of the
+    ball's centre ahead of the robot's centre, e.g. :func:`berkeley.world.ball_ahead`)."""
+    cam, radius = config.camera, config.ball.radius
+    fig, ax = _axes(ax, figsize=(11, 3.6))
+    half, tilt = np.radians(vfov_deg / 2), np.radians(cam.tilt_deg)
+    for angle, style in ((tilt - half, "--"), (tilt, ":"), (tilt + half, "--")):
+        # a ray pitched down by `angle`, drawn until it meets the floor or leaves the plot
+        run = reach if angle <= 0 else min(reach, cam.height / np.tan(angle))
+        ends = ([cam.forward, cam.forward + run], [cam.height, cam.height - run * np.tan(angle)])
+        ax.plot(*ends, style, color="0.3", lw=1)
+    ax.axhline(0, color="green", lw=3)
+    front = config.robot.length / 2
+    ax.add_patch(plt.Rectangle((-front, 0.02), 2 * front, cam.height - 0.02, fc="0.35"))
+    ax.plot(cam.forward, cam.height, "o", color="k")
+    for label, x in balls.items():
+        ax.add_patch(plt.Circle((x, radius), radius, fc="red", alpha=0.6))
+        ax.text(x, 2 * radius + 0.02, label, ha="center", fontsize=8)
+    ax.set(xlim=(-0.3, reach), ylim=(-0.05, 0.65), aspect="equal")
+    ax.set(xlabel="ahead of the robot's centre (m)", ylabel="height (m)")
+    ax.set_title(
+        "Side view: the camera's vertical field of view (dashed) and optical axis (dotted)"
+    )
+    return fig
+
+
+def bumper_touch(ax: plt.Axes, config, bumper, touch) -> None:
+    """One contact from above (Figure 3): the robot at the moment of the touch, every
+    sensor of its bumper (the fired ones red and thicker) and the ball.
+
+    ``bumper`` is a :class:`berkeley.bumper.Bumper`, ``touch`` one of its
+    :class:`berkeley.bumper.Touch` (``world.touches``).
+    """
+    ax.add_patch(Polygon(robot_outline(config, touch.pose), fc="0.3", ec="k"))
+    for j in range(bumper.n_sensors):
+        ends = np.array(bumper.span(touch.pose, j, j))
+        hit = touch.first <= j <= touch.last
+        style = {"color": "red", "lw": 5} if hit else {"color": "orange", "lw": 3}
+        ax.plot(ends[:, 0], ends[:, 1], solid_capstyle="butt", **style)
+    ax.add_patch(plt.Circle(touch.ball_xy, config.ball.radius, fc="red", alpha=0.5))
+    x, y = np.mean(bumper.span(touch.pose, 0, bumper.n_sensors - 1), axis=0)  # mid front
+    ax.set(xlim=(x - 0.25, x + 0.3), ylim=(y - 0.27, y + 0.27), aspect="equal")
+    ax.set(xlabel="x (m)", ylabel="y (m)")
+    ax.set_title(f"fired {touch.first}..{touch.last}")
