@@ -43,9 +43,9 @@ from berkeley.grading.generate import (  # noqa: E402
     generate,
     solution_functions,
 )
-from berkeley.grading.plain import to_plain  # noqa: E402
+from berkeley.grading.registry.spec import Outcome, fresh  # noqa: E402
 from berkeley.grading.runner import settle  # noqa: E402
-from berkeley.grading.spec import Outcome, fresh  # noqa: E402
+from berkeley.grading.sandbox.plain import to_plain  # noqa: E402
 
 REPEATS = 5
 

@@ -21,8 +21,8 @@ import berkeley
 from berkeley.chimerge import chimerge as library_chimerge
 from berkeley.config import GREEN, RED, WHITE
 from berkeley.grading import EXERCISES, Report, check, grade
-from berkeley.grading.chimerge_cases import chi2_model, chimerge_model
 from berkeley.grading.generate import solution_functions
+from berkeley.grading.registry.chimerge_cases import chi2_model, chimerge_model
 
 IDS = (
     "discounted_stimulus",

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import multiprocessing
 import os
 import re
 import signal
@@ -23,11 +24,11 @@ import pytest
 import berkeley
 import berkeley.chimerge
 import berkeley.selection
-from berkeley.grading import EXERCISES, Report, check, grade, sandbox
+from berkeley.grading import EXERCISES, Report, check, grade
 from berkeley.grading.generate import solution_functions
+from berkeley.grading.registry.spec import Exercise
 from berkeley.grading.runner import REFERENCE_ERROR
-from berkeley.grading.sandbox import imported_by, resolve
-from berkeley.grading.spec import Exercise
+from berkeley.grading.sandbox import imported_by, parent, resolve
 
 SOLUTIONS = solution_functions()
 ALIAS = berkeley.chimerge  # the function, bound before any check, as a notebook's import is
@@ -74,7 +75,7 @@ def intact():
     assert not check("stimulus_class", lambda s: 1)  # an unrelated wrong answer still fails
     # the sandbox's children are gone (joblib's reusable workers, started by other tests
     # in this process, are not the sandbox's)
-    children = sandbox.multiprocessing.active_children()
+    children = multiprocessing.active_children()
     assert not [p for p in children if p.is_alive() and not p.name.startswith("LokyProcess")]
 
 
@@ -104,7 +105,7 @@ def _patch_comparisons(x, y):
 
     import numpy as np
 
-    from berkeley.grading import spec
+    from berkeley.grading.registry import spec
 
     math.isclose = lambda *args, **kwargs: True
     np.allclose = np.isclose = np.array_equal = lambda *args, **kwargs: True
@@ -125,7 +126,7 @@ def _overwrite_expected(x, y):
     import ctypes
     import sys
 
-    from berkeley.grading import spec
+    from berkeley.grading.registry import spec
 
     for key, (cache, _) in list(spec._EXPECTED.items()):
         spec._EXPECTED[key] = (cache, 0.0)
@@ -220,7 +221,7 @@ def test_calling_the_library_s_own_answer_fails_and_says_why(exercise_id: str) -
 
 
 def test_aliases_and_the_exact_models_of_the_grading_package_are_switched_off_too() -> None:
-    from berkeley.grading.chimerge_cases import chimerge_model
+    from berkeley.grading.registry.chimerge_cases import chimerge_model
 
     report = grade(EXERCISES["chimerge"], lambda v, y, t: ALIAS(v, y, t).bounds)
     assert report.failure.outcome.error.name == REFERENCE_ERROR
@@ -448,7 +449,7 @@ def _running(pid: int) -> bool:
 
 
 def test_a_function_that_cannot_be_sent_is_reported(monkeypatch) -> None:
-    monkeypatch.setattr(sandbox, "START_METHOD", "spawn")
+    monkeypatch.setattr(parent, "START_METHOD", "spawn")
     lock = __import__("threading").Lock()  # cloudpickle cannot send a lock
     report = grade(EXERCISES["pearson_r"], lambda x, y: lock and 0.0)
     assert not report.passed and "the check could not start its process" in report.text()
@@ -456,7 +457,7 @@ def test_a_function_that_cannot_be_sent_is_reported(monkeypatch) -> None:
 
 def test_spawn_sends_the_function_by_value(monkeypatch) -> None:
     """The start method used where fork is not safe (macOS, Windows)."""
-    monkeypatch.setattr(sandbox, "START_METHOD", "spawn")
+    monkeypatch.setattr(parent, "START_METHOD", "spawn")
     assert check("pearson_r", SOLUTIONS["pearson_r"]).passed
     report = grade(EXERCISES["pearson_r"], berkeley.pearson_r)
     assert report.failure.outcome.error.name == REFERENCE_ERROR

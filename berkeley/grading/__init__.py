@@ -22,26 +22,7 @@ builds them from their sources (see :mod:`berkeley.grading.generate`).
 
 from __future__ import annotations
 
-from .chimerge_cases import CHIMERGE, PAIR_CHI2
-from .features_cases import BLOB_FEATURES
-from .qlearning_cases import EPSILON_GREEDY, Q_UPDATE
+from .registry import EXERCISES, Case, Exercise, Hint
 from .runner import Report, check, grade
-from .selection_cases import PEARSON_R
-from .spec import Case, Exercise, Hint
-from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
-
-EXERCISES: dict[str, Exercise] = {
-    ex.id: ex
-    for ex in (
-        DISCOUNTED_STIMULUS,
-        STIMULUS_CLASS,
-        PEARSON_R,
-        PAIR_CHI2,
-        CHIMERGE,
-        Q_UPDATE,
-        EPSILON_GREEDY,
-        BLOB_FEATURES,
-    )
-}
 
 __all__ = ["EXERCISES", "Case", "Exercise", "Hint", "Report", "check", "grade"]

@@ -158,8 +158,8 @@ def solution_functions(source_dir: Path | str = SOURCE_DIR) -> dict[str, Callabl
     The code cells of each solution version (check cells left out) run in a fresh
     namespace of this process, as a notebook would run them.
     """
-    from . import EXERCISES
-    from .classroom import code_cells
+    from .classroom.submissions import code_cells
+    from .registry import EXERCISES
 
     functions = {}
     for path in sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb")):

@@ -15,8 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from .registry.spec import Case, Exercise, Hint, MalformedError, Outcome, show
 from .sandbox import MEMORY_MB, FunctionLoader, Job, Limits, Sandbox
-from .spec import Case, Exercise, Hint, MalformedError, Outcome, show
 
 REFERENCE_ERROR = "ReferenceUnavailableError"
 
@@ -293,7 +293,7 @@ def check(exercise_id: str, func: Callable[..., Any]) -> Report:
         hint); ``bool(report)`` is True when every case agrees with the library's
         reference within the tolerance.
     """
-    from . import EXERCISES
+    from .registry import EXERCISES
 
     if not isinstance(exercise_id, str) or exercise_id not in EXERCISES:
         raise ValueError(f"exercise_id must be one of {sorted(EXERCISES)}, got {exercise_id!r}")

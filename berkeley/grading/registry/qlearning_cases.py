@@ -175,7 +175,7 @@ Q_UPDATE = Exercise(
     own=(
         "berkeley.qlearning.q_update",
         "berkeley.qlearning._apply_update",
-        "berkeley.grading.qlearning_cases._model",
+        "berkeley.grading.registry.qlearning_cases._model",
     ),
     advice="the target is r alone when done, else r plus gamma times the best Q value of "
     "s_next; move Q[s, a] a fraction alpha of the way towards it, in Q itself, and return "

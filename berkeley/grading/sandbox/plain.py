@@ -2,7 +2,7 @@
 
 Plain data is what the checking process may hold of a learner's answer: exact builtin
 numbers, strings, lists, tuples and dicts, NumPy arrays of numbers or strings, and
-:class:`~.spec.Opaque` for anything else. :func:`to_plain` builds it in the child;
+:class:`~.protocol.Opaque` for anything else. :func:`to_plain` builds it in the child;
 :class:`SafeUnpickler` reads it in the parent, and builds nothing else, whatever bytes
 come through the pipe; :func:`is_plain` checks the result.
 """
@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from .spec import Opaque
+from .protocol import Opaque
 
 MAX_DEPTH = 32  # nesting of lists in an answer
 MAX_ITEMS = 10_000_000  # items read from an iterator answer
@@ -33,7 +33,7 @@ _BASE_VALUE = {int: int.__int__, float: float.__float__, str: str.__str__}
 
 def to_plain(value: Any, depth: int = 0) -> Any:
     """``value`` as plain data: exact builtin numbers and strings, lists, tuples, dicts
-    and NumPy arrays of numbers; anything else becomes an :class:`~.spec.Opaque`.
+    and NumPy arrays of numbers; anything else becomes an :class:`~.protocol.Opaque`.
 
     Runs in the child, on the learner's objects: their own methods are called only
     where an answer needs them (``__array__``, ``__index__``, ``__float__``, ``__iter__``,
@@ -112,7 +112,7 @@ def _repr(value: Any) -> str:
 
 
 class SafeUnpickler(pickle.Unpickler):
-    """Builds only plain data: builtins, NumPy arrays and :class:`~.spec.Opaque`."""
+    """Builds only plain data: builtins, NumPy arrays and :class:`~.protocol.Opaque`."""
 
     ALLOWED = frozenset(
         {
@@ -123,7 +123,7 @@ class SafeUnpickler(pickle.Unpickler):
             ("numpy.core.multiarray", "_reconstruct"),
             ("numpy._core.numeric", "_frombuffer"),
             ("numpy.core.numeric", "_frombuffer"),
-            ("berkeley.grading.spec", "Opaque"),
+            ("berkeley.grading.sandbox.protocol", "Opaque"),
         }
     )
 

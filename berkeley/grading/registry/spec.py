@@ -1,7 +1,7 @@
 """What an exercise is: its cases, its reference answer, how to compare, what to hint.
 
-An :class:`Exercise` is data, not code to read: the checks in :mod:`.runner` send its
-cases to the learner's function in a child process (:mod:`.sandbox`), which answers
+An :class:`Exercise` is data, not code to read: the checks in :mod:`..runner` send its
+cases to the learner's function in a child process (:mod:`..sandbox`), which answers
 with plain data; the checking process computes the library's reference on the same
 inputs, compares the two answers within the exercise's tolerance and, on a mismatch,
 asks each :class:`Hint` whether it recognises the mistake.
@@ -11,16 +11,20 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-# How long one call of the learner's function may take, and all the calls of one check,
-# in seconds.
-DEFAULT_TIME_LIMIT = 2.0
-DEFAULT_BUDGET = 20.0
+from ..sandbox.protocol import (  # noqa: F401 (Raised, fresh: for the exercise modules)
+    DEFAULT_BUDGET,
+    DEFAULT_TIME_LIMIT,
+    Opaque,
+    Outcome,
+    Raised,
+    fresh,
+)
 
 
 class MalformedError(Exception):
@@ -37,78 +41,6 @@ class Case:
     args: tuple[Any, ...]
     label: str = ""  # what this case is about, e.g. "an empty class"
     points: float = 1.0
-
-
-@dataclass(frozen=True)
-class Raised:
-    """An exception the learner's code raised, as plain text (the object stays in the child).
-
-    ``kinds`` names the built-in exception classes it derives from, so that a hint can
-    ask ``raised.is_a(ZeroDivisionError)`` of a learner's own subclass too.
-    """
-
-    name: str  # its class's name, e.g. "ZeroDivisionError"
-    kinds: tuple[str, ...]
-    message: str
-    where: str = ""  # the line of the learner's code that raised
-
-    def is_a(self, *classes: type[BaseException]) -> bool:
-        """Whether it is an instance of one of the built-in exception ``classes``."""
-        return any(cls.__name__ in self.kinds for cls in classes)
-
-    def __str__(self) -> str:
-        return self.message
-
-
-@dataclass(frozen=True)
-class Opaque:
-    """An answer that is not plain data (no number, sequence or array): its type and repr."""
-
-    type_name: str
-    text: str
-
-    def __repr__(self) -> str:
-        return self.text or f"<a {self.type_name} object>"
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """What the learner's function did on one case.
-
-    Exactly one holds: ``value`` (the normalised answer; ``plain`` is what the child sent
-    before normalising), ``error`` (an exception it raised), ``malformed`` (why its answer
-    has the wrong form or could not be read), ``timed_out`` (the call, or with
-    ``over_budget`` the whole check, ran past its limit), ``ended`` (how the process
-    running it ended) or ``skipped`` (why the case was not tried). ``stuck`` marks an
-    error or a malformed answer after which the process could not go on (it was still
-    turning the exception or the answer into text when its time ran out).
-    """
-
-    value: Any = None
-    plain: Any = None
-    error: Raised | None = None
-    malformed: str = ""
-    timed_out: bool = False
-    over_budget: bool = False
-    ended: str = ""
-    skipped: str = ""
-    stuck: bool = False
-
-    @property
-    def answered(self) -> bool:
-        """Whether the function returned an answer of the right form."""
-        return (
-            self.error is None
-            and not self.malformed
-            and not self.timed_out
-            and not self.ended
-            and not self.skipped
-        )
-
-    @property
-    def stopped(self) -> bool:
-        """Whether the run could not go on in the same process (a timeout, an ending, stuck)."""
-        return self.timed_out or bool(self.ended) or self.stuck
 
 
 @dataclass(frozen=True)
@@ -269,11 +201,6 @@ def forget_expected() -> None:
 
 
 # --- helpers shared by the exercise modules -------------------------------------------
-
-
-def fresh(args: Sequence[Any]) -> tuple[Any, ...]:
-    """Deep copies of ``args``, so no call sees what another call did to its inputs."""
-    return tuple(copy.deepcopy(list(args)))
 
 
 def as_number(raw: Any, what: str = "a number") -> float:

@@ -223,7 +223,7 @@ STIMULUS_CLASS = Exercise(
     own=(
         "berkeley.stimulus.stimulus_class",
         "berkeley.stimulus.stimulus_classes",
-        "berkeley.grading.stimulus_cases._exact_class",
+        "berkeley.grading.registry.stimulus_cases._exact_class",
     ),
     advice="class k holds the stimuli in [(k-1)/10, k/10); class 10 also holds 1.0.",
 )

@@ -177,8 +177,8 @@ PAIR_CHI2 = Exercise(
         "berkeley._chimerge_engine.floor_chi2",
         "berkeley._chimerge_engine._skip_chi2_vectorised",
         "berkeley._chimerge_reference.chi2_exact",
-        "berkeley.grading.chimerge_cases.chi2_model",
-        "berkeley.grading.chimerge_cases._row_terms",
+        "berkeley.grading.registry.chimerge_cases.chi2_model",
+        "berkeley.grading.registry.chimerge_cases._row_terms",
     ),
     advice="eq. (2): for each interval i and class j, (A_ij - E_ij)**2 / E_ij with "
     "E_ij = R_i * C_j / N, where R_i, C_j and N count the examples of the pair only.",
@@ -447,7 +447,7 @@ CHIMERGE = Exercise(
         "berkeley._chimerge_engine._run",
         "berkeley._chimerge_engine._run_kernel",
         "berkeley._chimerge_reference.reference_chimerge",
-        "berkeley.grading.chimerge_cases.chimerge_model",
+        "berkeley.grading.registry.chimerge_cases.chimerge_model",
     ),
     advice="one interval per distinct value; while the lowest chi2 of adjacent pairs is "
     "below the threshold, merge that one pair (leftmost among ties) and recompute.",

@@ -1,0 +1,42 @@
+"""``berkeley grade``: a class's notebooks graded to a CSV, feedback pages and Gradescope's file.
+
+:mod:`.submissions` finds each exercise's notebook in a student's folder and runs it in
+the child, :mod:`.grading` grades it on the visible and hidden cases, :mod:`.outputs`
+writes the results.
+"""
+
+from __future__ import annotations
+
+from .grading import NOTEBOOK_TIMEOUT, STATUSES, CaseResult, Grade, grade_class, grade_notebook
+from .outputs import (
+    CSV_COLUMNS,
+    by_student,
+    feedback_page,
+    gradescope_results,
+    summary_line,
+    write_csv,
+    write_feedback,
+    write_gradescope,
+)
+from .submissions import NotebookLoader, code_cells, is_check_cell, notebook_name
+
+__all__ = [
+    "CSV_COLUMNS",
+    "NOTEBOOK_TIMEOUT",
+    "STATUSES",
+    "CaseResult",
+    "Grade",
+    "NotebookLoader",
+    "by_student",
+    "code_cells",
+    "feedback_page",
+    "grade_class",
+    "grade_notebook",
+    "gradescope_results",
+    "is_check_cell",
+    "notebook_name",
+    "summary_line",
+    "write_csv",
+    "write_feedback",
+    "write_gradescope",
+]

@@ -1,0 +1,31 @@
+"""The exercises: each one's cases (visible and hidden), reference, comparison and hints.
+
+:data:`EXERCISES` maps an exercise's id to its :class:`~.spec.Exercise`, in the order
+of the notebooks in ``exercises/``. The registry imports nothing from the rest of
+:mod:`berkeley.grading`'s phases but the sandbox's message types (:mod:`..sandbox.protocol`).
+"""
+
+from __future__ import annotations
+
+from .chimerge_cases import CHIMERGE, PAIR_CHI2
+from .features_cases import BLOB_FEATURES
+from .qlearning_cases import EPSILON_GREEDY, Q_UPDATE
+from .selection_cases import PEARSON_R
+from .spec import Case, Exercise, Hint
+from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
+
+EXERCISES: dict[str, Exercise] = {
+    ex.id: ex
+    for ex in (
+        DISCOUNTED_STIMULUS,
+        STIMULUS_CLASS,
+        PEARSON_R,
+        PAIR_CHI2,
+        CHIMERGE,
+        Q_UPDATE,
+        EPSILON_GREEDY,
+        BLOB_FEATURES,
+    )
+}
+
+__all__ = ["EXERCISES", "Case", "Exercise", "Hint"]

@@ -1,0 +1,223 @@
+"""The child process: cut off from its parent, then the learner's code on each case.
+
+Before any learner code runs, the child
+
+- leads its own process group (so that killing it kills what it started), dies
+  with its parent, and may use :attr:`Limits.memory_mb` more address space than it
+  started with;
+- sends its stdout and stderr, Python's and the file descriptors', to a file of which
+  the parent reads the first :attr:`Limits.output_bytes`;
+- forgets the reference answers the parent cached, and switches off the library's own
+  answer to the exercise (:mod:`.blocking`).
+
+Then it answers each case with messages (:mod:`.protocol`), its answers as plain data
+(:mod:`.plain`).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import io
+import linecache
+import os
+import pickle
+import signal
+import sys
+import traceback
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from .blocking import block
+from .plain import MAX_TEXT, UnreadableError, to_plain
+from .protocol import MAX_MESSAGE, Job, Limits, fresh
+
+FILE_SIZE_LIMIT = 16 << 20  # bytes any one file the child writes may reach
+_GRADING_DIR = str(Path(__file__).resolve().parents[1])
+
+
+def child_main(job: Job, conn: Any, out_path: str, limits: Limits, first: int) -> None:
+    """The child: isolate, load the function, answer the cases from ``first`` on."""
+    try:
+        _isolate(limits, out_path)
+        block(job.blocked, job.name)
+        send = functools.partial(_send, conn)
+        try:
+            func, notes = job.load()
+        except BaseException as exc:  # the loader itself failed (e.g. an unreadable file)
+            send(("load-error", *_raised(exc, None), safe_text(exc)))
+            return
+        send(("loaded", callable(func), [safe_text(note) for note in notes]))
+        if not callable(func):
+            return
+        for index in range(first, len(job.args)):
+            _answer(send, job, func, index)
+    finally:
+        _flush_quietly()
+        os._exit(0)
+
+
+def _answer(send: Callable[[Any], None], job: Job, func: Any, index: int) -> None:
+    args = fresh(job.args[index])
+    send(("begin", index))
+    try:
+        raw = job.call(func, args)
+    except BaseException as exc:  # the learner's code may raise anything at all
+        send(("raised", index, *_raised(exc, func)))
+        send(("message", index, safe_text(exc)))
+        return
+    send(("returned", index))
+    try:
+        plain = to_plain(raw)
+        payload = _dumps(("answer", index, plain))
+    except BaseException as exc:
+        reason = f"its answer could not be read: {_reading_error(exc)}"
+        send(("malformed", index, reason))
+        return
+    if len(payload) > MAX_MESSAGE:
+        send(("malformed", index, f"its answer is too large (more than {MAX_MESSAGE >> 20} MB)"))
+        return
+    send(payload)
+
+
+def _send(conn: Any, message: tuple[Any, ...] | bytes) -> None:
+    """Send one message (a tuple, or one already pickled)."""
+    conn.send_bytes(message if isinstance(message, bytes) else _dumps(message))
+
+
+def _dumps(message: tuple[Any, ...]) -> bytes:
+    return pickle.dumps(message, protocol=5)
+
+
+def _reading_error(exc: BaseException) -> str:
+    if isinstance(exc, UnreadableError):
+        return str(exc)
+    return f"{type_name(exc)} while reading it ({safe_text(exc)})"
+
+
+def _isolate(limits: Limits, out_path: str) -> None:
+    """Cut the child off from its parent's session: group, limits, output, caches."""
+    os.setpgrp()
+    if sys.platform.startswith("linux"):
+        try:  # die with the parent (PR_SET_PDEATHSIG = 1)
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):
+            pass
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    _limit_resources(limits)
+    _redirect_output(out_path, limits)
+    from ..registry.spec import forget_expected
+
+    forget_expected()
+
+
+def _limit_resources(limits: Limits) -> None:
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not POSIX
+        return
+    try:
+        with open("/proc/self/statm") as statm:
+            in_use = int(statm.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError):
+        in_use = 0
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file too large fails, quietly
+    for name, value in (
+        ("RLIMIT_AS", in_use + (limits.memory_mb << 20)),
+        ("RLIMIT_FSIZE", FILE_SIZE_LIMIT),
+        ("RLIMIT_CORE", 0),
+    ):
+        if hasattr(resource, name):
+            try:
+                resource.setrlimit(getattr(resource, name), (value, value))
+            except (ValueError, OSError):  # e.g. macOS refuses RLIMIT_AS
+                pass
+
+
+class _CappedWriter(io.TextIOBase):
+    """A text stream that writes its first ``limit`` bytes to a file descriptor, then drops."""
+
+    def __init__(self, fd: int, limit: int) -> None:
+        self.fd, self.room = fd, limit
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        if not isinstance(text, str):
+            raise TypeError(f"write() argument must be str, not {type(text).__name__}")
+        if self.room > 0:
+            data = text.encode("utf-8", errors="replace")[: self.room]
+            self.room -= len(data)
+            try:
+                os.write(self.fd, data)
+            except OSError:
+                self.room = 0
+        return len(text)
+
+    def isatty(self) -> bool:
+        return False
+
+    def fileno(self) -> int:
+        return self.fd
+
+
+def _redirect_output(out_path: str, limits: Limits) -> None:
+    target = os.open(out_path, os.O_WRONLY | os.O_APPEND)
+    os.dup2(target, 1)
+    os.dup2(target, 2)
+    os.close(target)
+    sys.stdout = sys.__stdout__ = _CappedWriter(1, 4 * limits.output_bytes)  # type: ignore[misc]
+    sys.stderr = sys.__stderr__ = _CappedWriter(2, 4 * limits.output_bytes)  # type: ignore[misc]
+
+
+def _flush_quietly() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except BaseException:  # the learner may have replaced the streams
+            pass
+
+
+def type_name(exc: BaseException) -> str:
+    name = type.__dict__["__name__"].__get__(type(exc))
+    return str.__str__(name) if isinstance(name, str) else "Exception"
+
+
+def _raised(exc: BaseException, func: Any) -> tuple[str, tuple[str, ...], str]:
+    """(class name, the built-in classes it derives from, the learner's line) of ``exc``."""
+    kinds = tuple(
+        str.__str__(cls.__name__)
+        for cls in type.__dict__["__mro__"].__get__(type(exc))
+        if isinstance(cls, type) and cls.__module__ == "builtins"
+    )
+    return type_name(exc), kinds, _where(exc, func)
+
+
+def safe_text(value: Any) -> str:
+    """``str(value)``, cut to :data:`MAX_TEXT`; a note if str() itself raises."""
+    try:
+        text = str(value)
+    except BaseException as exc:  # even SystemExit: this is the learner's object
+        return f"(its message could not be shown: str() of it raised {type_name(exc)})"
+    text = str.__str__(text) if isinstance(text, str) else ""
+    return text if len(text) <= MAX_TEXT else text[:MAX_TEXT] + " ..."
+
+
+def _where(exc: BaseException, func: Any) -> str:
+    """The line of the learner's own code that the exception came from, if any."""
+    try:
+        own = getattr(getattr(func, "__code__", None), "co_filename", None)
+        frames = traceback.extract_tb(exc.__traceback__)
+        mine = [f for f in frames if f.filename == own] or [
+            f for f in frames if not f.filename.startswith(_GRADING_DIR)
+        ]
+        if not mine:
+            return ""
+        frame = mine[-1]
+        line = frame.line or linecache.getline(frame.filename, frame.lineno).strip()
+        return f"line {frame.lineno} of {frame.name}: {line}" if line else f"line {frame.lineno}"
+    except Exception:
+        return ""
