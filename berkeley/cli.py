@@ -1,9 +1,10 @@
 """The ``berkeley`` command.
 
     berkeley reproduce [--actions N] [--seed S] [--out DIR] [--jobs J] [--no-cache]
-    berkeley exercises [--solutions DIR]
+    berkeley exercises [--source DIR] [--student DIR] [--solutions DIR]
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
                    [--gradescope results.json] [--jobs N] [--timeout S]
+                   [--sandbox auto|bwrap|process]
 
 ``reproduce`` runs the paper end to end (see :mod:`berkeley.reproduce`); ``exercises``
 regenerates the student notebooks (and the solutions, for instructors) from their
@@ -62,7 +63,11 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--no-cache", action="store_true", help="recompute the dataset")
     rep.add_argument("--quiet", action="store_true", help="no progress bars")
 
-    ex = commands.add_parser("exercises", help="regenerate student (and solution) notebooks")
+    ex = commands.add_parser("exercises", help="write the student (and solution) notebooks")
+    ex.add_argument("--source", type=Path, default=None,
+                    help="the sources (default: the checkout's exercises/source)")  # fmt: skip
+    ex.add_argument("--student", type=Path, default=None,
+                    help="student versions (default: the checkout's exercises/)")  # fmt: skip
     ex.add_argument("--solutions", type=Path, default=None, help="also write solutions here")
 
     gr = commands.add_parser("grade", help="grade a class: one folder of notebooks per student")
@@ -76,6 +81,9 @@ def _parser() -> argparse.ArgumentParser:
     gr.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
     gr.add_argument("--timeout", type=_positive_float, default=60.0,
                     help="seconds a notebook's own code may run (60)")  # fmt: skip
+    gr.add_argument("--sandbox", choices=("auto", "bwrap", "process"), default="auto",
+                    help="bubblewrap per student (bwrap), child processes only (process), "
+                    "or bwrap where it runs (auto)")  # fmt: skip
     return parser
 
 
@@ -100,19 +108,34 @@ def _grade(args: argparse.Namespace) -> int:
     if args.gradescope is not None and len(args.submissions) != 1:
         print("berkeley grade: --gradescope takes one SUBMISSION", file=sys.stderr)
         return 2
+    try:
+        _, how = classroom.sandbox_choice(args.sandbox)
+    except ValueError as exc:
+        print(f"berkeley grade: {exc}", file=sys.stderr)
+        return 2
+    print(how)
     start = time.perf_counter()
+    rows = classroom.RowLog(args.out)  # each row as soon as it is known
+
+    def progress(grade: classroom.Grade) -> None:
+        rows(grade)
+        print(f"{grade.student}: {grade.exercise} {grade.status}", file=sys.stderr)
+
     try:
         grades = classroom.grade_class(
             args.submissions,
             jobs=args.jobs or os.cpu_count() or 1,
             notebook_timeout=args.timeout,
-            progress=lambda g: print(f"{g.student}: {g.exercise} {g.status}", file=sys.stderr),
+            progress=progress,
+            sandbox=args.sandbox,
         )
     except ValueError as exc:
+        rows.finish()
         print(f"berkeley grade: {exc}", file=sys.stderr)
         return 2
     seconds = time.perf_counter() - start
     print(f"wrote {classroom.write_csv(grades, args.out)}")
+    rows.finish()
     pages = classroom.write_feedback(grades, args.feedback)
     print(f"wrote {len(pages)} feedback pages into {args.feedback}")
     if args.gradescope is not None:
@@ -142,7 +165,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     elif args.command == "exercises":
         from berkeley.grading.generate import main as generate
 
-        return generate([] if args.solutions is None else ["--solutions", str(args.solutions)])
+        options = [
+            (f"--{name}", getattr(args, name)) for name in ("source", "student", "solutions")
+        ]
+        return generate(
+            [part for flag, value in options if value is not None for part in (flag, str(value))]
+        )
     elif args.command == "grade":
         return _grade(args)
     return 0

@@ -136,16 +136,11 @@ def graded(classroom: Path) -> dict[tuple[str, str], dict[str, str]]:
     return {(r["student"], r["exercise"]): r for r in rows}
 
 
-def _full(exercise_id: str) -> int:
-    ex = EXERCISES[exercise_id]
-    return int(sum(c.points for c in ex.cases + ex.hidden_cases))
-
-
 def test_one_row_per_student_and_exercise(graded) -> None:
     assert len(graded) == 2 * 8 + 10 * 2
     for row in graded.values():
         assert row["status"] in ("passed", "failed", "error", "timeout", "missing")
-        assert int(row["max_score"]) == _full(row["exercise"])
+        assert float(row["max_score"]) == EXERCISES[row["exercise"]].max_score == 10
         assert "\n" not in row["message"]
 
 
@@ -161,13 +156,20 @@ def test_wrong_answers_earn_partial_credit(graded) -> None:
     for exercise_id in TWO:
         row = graded[("cy", exercise_id)]
         assert row["status"] == "failed"
-        assert 0 < int(row["score"]) < int(row["max_score"]), row
-    # |r| is right exactly on the cases where r >= 0: the score counts those cases' points
+        assert 0 < float(row["score"]) < float(row["max_score"]), row
+    # |r| is right exactly on the cases where r >= 0: the score is those cases' share of
+    # the exercise's 10 points, visible and hidden each to 0.01
     exercise = EXERCISES["pearson_r"]
-    cases = [(c, n, False) for n, c in enumerate(exercise.cases, 1)]
-    cases += [(c, n, True) for n, c in enumerate(exercise.hidden_cases, 1)]
-    right = sum(c.points for c, n, hidden in cases if exercise.expected(n, hidden=hidden) >= 0)
-    assert int(graded[("cy", "pearson_r")]["score"]) == right
+    visible = [(c, n, False) for n, c in enumerate(exercise.cases, 1)]
+    hidden = [(c, n, True) for n, c in enumerate(exercise.hidden_cases, 1)]
+    weight = sum(c.points for c, _, _ in visible + hidden)
+
+    def share(cases: list) -> float:
+        right = sum(c.points for c, n, h in cases if exercise.expected(n, hidden=h) >= 0)
+        return round(10 * right / weight, 2)
+
+    score = float(graded[("cy", "pearson_r")]["score"])
+    assert score == pytest.approx(share(visible) + share(hidden), abs=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -181,8 +183,8 @@ def test_wrong_answers_earn_partial_credit(graded) -> None:
         ("ivy", "pearson_r", "passed", "cases pass"),
         ("jo", "pearson_r", "failed", "first failure"),
         ("kim", "stimulus_class", "timeout", "the notebook's own code ran past 2 s"),
-        ("lee", "pearson_r", "missing", "no 03_pearson_r.ipynb in the folder"),
-        ("dee", "stimulus_class", "missing", "no 02_stimulus_class.ipynb in the folder"),
+        ("lee", "pearson_r", "missing", "no 03_pearson_r.ipynb (nor a notebook named after"),
+        ("dee", "stimulus_class", "missing", "no 02_stimulus_class.ipynb (nor a notebook"),
     ],
 )
 def test_each_kind_of_submission_gets_its_status_and_reason(
@@ -206,7 +208,8 @@ def test_feedback_and_gradescope_results_of_one_student(classroom: Path) -> None
     assert "✘ pearson_r does not match the reference on case" in page
     assert "Hidden cases:" in page and "hint: you returned |r|" in page
     results = gradescope_results(grades, execution_time=3.2)
-    assert {"tests", "output", "visibility", "execution_time"} <= set(results)
+    assert {"tests", "output", "visibility", "execution_time", "test_output_format"} <= set(results)
+    assert results["test_output_format"] == "text" and "score" not in results
     names = [t["name"] for t in results["tests"]]
     assert names == [
         f"{EXERCISES[e].title}: {kind} cases" for e in TWO for kind in ("visible", "hidden")
@@ -214,7 +217,8 @@ def test_feedback_and_gradescope_results_of_one_student(classroom: Path) -> None
     for test in results["tests"]:
         assert set(test) == {"name", "score", "max_score", "status", "output", "visibility"}
         assert 0 <= test["score"] <= test["max_score"]
-    assert sum(t["score"] for t in results["tests"]) == sum(g.score for g in grades)
+    assert sum(t["score"] for t in results["tests"]) == pytest.approx(sum(g.score for g in grades))
+    assert sum(t["max_score"] for t in results["tests"]) == pytest.approx(20)
     assert {t["visibility"] for t in results["tests"]} == {"visible", "after_published"}
     for test in results["tests"]:  # nothing about the hidden cases before publishing
         hidden = test["visibility"] == "after_published"

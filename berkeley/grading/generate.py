@@ -16,6 +16,10 @@ Run from the repository root::
     python -m berkeley.grading.generate                # student versions into exercises/
     python -m berkeley.grading.generate --check        # exit 1 if they are out of date
     python -m berkeley.grading.generate --solutions DIR
+    berkeley exercises --source DIR --student DIR --solutions DIR   # the same
+
+From an installed package (not a checkout) there are no sources next to it: give
+``--source`` (the repository's ``exercises/source/``) and ``--student``.
 
 :func:`solution_functions` runs the solution versions' code in this process and returns
 their functions (for tests and benchmarks of the checks).
@@ -41,7 +45,8 @@ STUB = 'raise NotImplementedError("write your solution here, then run the check 
 KERNELSPEC = {"display_name": "Python 3", "language": "python", "name": "python3"}
 
 # The checkout this package is installed from (pip install -e .): the defaults work
-# from any folder, not only from the repository's root.
+# from any folder, not only from the repository's root. An installed package (pip
+# install .) has no checkout around it: then the folders must be given.
 REPO = Path(__file__).resolve().parents[2]
 SOURCE_DIR = REPO / "exercises" / "source"
 STUDENT_DIR = REPO / "exercises"
@@ -174,31 +179,42 @@ def solution_functions(source_dir: Path | str = SOURCE_DIR) -> dict[str, Callabl
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    checkout = SOURCE_DIR.is_dir()
     parser = argparse.ArgumentParser(
         prog="python -m berkeley.grading.generate", description=__doc__.split("\n")[0]
     )
-    parser.add_argument(
-        "--source", type=Path, default=SOURCE_DIR, help="the sources (default %(default)s)"
-    )
-    parser.add_argument(
-        "--student", type=Path, default=STUDENT_DIR, help="student versions (default %(default)s)"
-    )
-    parser.add_argument(
-        "--solutions",
-        type=Path,
-        default=SOLUTION_DIR,
-        help="solution versions (default %(default)s)",
-    )
+    parser.add_argument("--source", type=Path, default=SOURCE_DIR if checkout else None,
+                        help="the sources (default: the checkout's exercises/source)")  # fmt: skip
+    parser.add_argument("--student", type=Path, default=STUDENT_DIR if checkout else None,
+                        help="student versions (default: the checkout's exercises/)")  # fmt: skip
+    parser.add_argument("--solutions", type=Path, default=SOLUTION_DIR if checkout else None,
+                        help="solution versions (default: exercises/_build/solutions)")  # fmt: skip
     parser.add_argument(
         "--check", action="store_true", help="only check the student versions are up to date"
     )
     args = parser.parse_args(argv)
-    if args.check:
-        names = stale(args.source, args.student)
-        for name in names:
-            print(f"out of date: {args.student / name}", file=sys.stderr)
-        return 1 if names else 0
-    for path in generate(args.source, args.student, args.solutions):
+    if args.source is None:
+        print(
+            "berkeley exercises: this berkeley is an installed package, with no exercise "
+            f"sources next to it (no {SOURCE_DIR}): give --source DIR, the repository's "
+            "exercises/source/, and --student DIR (and --solutions DIR) for the notebooks",
+            file=sys.stderr,
+        )
+        return 2
+    if args.student is None and args.solutions is None:
+        print("berkeley exercises: give --student DIR or --solutions DIR", file=sys.stderr)
+        return 2
+    try:
+        if args.check:
+            names = stale(args.source, args.student)
+            for name in names:
+                print(f"out of date: {args.student / name}", file=sys.stderr)
+            return 1 if names else 0
+        written = generate(args.source, args.student, args.solutions)
+    except (ValueError, OSError) as exc:
+        print(f"berkeley exercises: {exc}", file=sys.stderr)
+        return 2
+    for path in written:
         print(f"wrote {path}")
     return 0
 

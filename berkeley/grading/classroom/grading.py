@@ -11,7 +11,9 @@ holding any of the exercise notebooks under their names in ``exercises/`` (e.g.
    student's check runs) and the hidden ones (other seeds and edge cases, defined in
    the package, never written into a notebook), in the same child, which is started
    again (running the notebook again) after a call that timed out or ended it;
-3. each case that agrees with the reference earns its points.
+3. each case that agrees with the reference earns its share of the exercise's maximum
+   (:attr:`~..registry.spec.Exercise.max_score`, shared in proportion to the cases'
+   ``points``).
 
 The result is one :class:`Grade` per student and exercise, with a status (one of
 :data:`STATUSES`), written as a CSV (:func:`~.outputs.write_csv`), a feedback page per student
@@ -22,6 +24,7 @@ The result is one :class:`Grade` per student and exercise, with a status (one of
 from __future__ import annotations
 
 import concurrent.futures
+import contextlib
 import dataclasses
 import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
@@ -41,8 +44,10 @@ from ..runner import (
     printed_text,
     settle,
 )
-from ..sandbox import START_METHOD, Sandbox, describe_exit
-from .submissions import NotebookLoader, notebook_name
+from ..sandbox import START_METHOD, Sandbox, describe_exit, safe_text
+from ..sandbox.bwrap import Jail
+from ..sandbox.bwrap import status as bwrap_status
+from .submissions import NotebookLoader, find_notebook, notebook_name
 
 STATUSES = ("passed", "failed", "error", "timeout", "missing")
 NOTEBOOK_TIMEOUT = 60.0  # seconds a notebook's own code may run
@@ -62,10 +67,11 @@ class CaseResult:
     expected: Any
     outcome: Outcome
     passed: bool
+    worth: float  # its share of the exercise's maximum
 
     @property
     def points(self) -> float:
-        return self.case.points if self.passed else 0.0
+        return self.worth if self.passed else 0.0
 
 
 @dataclass(frozen=True)
@@ -82,6 +88,7 @@ class Grade:
     visible: tuple[float, float] = (0.0, 0.0)  # (score, max) on the visible cases
     hidden: tuple[float, float] = (0.0, 0.0)
     hidden_feedback: str = ""  # which hidden cases fail (by their label, not their input)
+    notebook: str = ""  # the file graded, relative to the student's folder
 
     @property
     def text(self) -> str:
@@ -97,16 +104,33 @@ class Grade:
             "score": _number(self.score),
             "max_score": _number(self.max_score),
             "status": self.status,
-            "message": self.message,
+            "message": clean_text(self.message),
+            "notebook": clean_text(self.notebook),
         }
 
 
+def clean_text(text: str) -> str:
+    """``text`` with what UTF-8 cannot encode (lone surrogates) escaped: never fatal."""
+    return text.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def _number(x: float) -> int | float:
-    return int(x) if float(x).is_integer() else round(x, 3)
+    return int(x) if float(x).is_integer() else round(x, 2)
+
+
+def points(x: float) -> str:
+    """``x`` points, in words: "1 point", "2.5 points"."""
+    return f"{_number(x)} point" + ("" if x == 1 else "s")
 
 
 def _max_score(exercise: Exercise) -> float:
-    return float(sum(c.points for c in exercise.cases + exercise.hidden_cases))
+    return float(exercise.max_score)
+
+
+def _scale(exercise: Exercise) -> float:
+    """Points of the exercise's maximum per point of case weight."""
+    weight = sum(c.points for c in exercise.cases + exercise.hidden_cases)
+    return exercise.max_score / weight if weight else 0.0
 
 
 def grade_notebook(
@@ -115,6 +139,7 @@ def grade_notebook(
     *,
     notebook_timeout: float = NOTEBOOK_TIMEOUT,
     call_timeout: float | None = None,
+    jail: Jail | None = None,
 ) -> Grade:
     """Grade one student's notebook for one exercise (see the module's docstring).
 
@@ -128,19 +153,29 @@ def grade_notebook(
         Seconds the notebook's own code may run.
     call_timeout : float or None
         Seconds one call of the function may take (None: the exercise's own limit).
+    jail : Jail or None
+        The student's bubblewrap sandbox (:mod:`..sandbox.bwrap`) to run the notebook
+        in; None: a child process of this one.
     """
     exercise = _exercises()[exercise_id]
     folder = Path(folder)
     student, most = folder.name, _max_score(exercise)
-    path = folder / notebook_name(exercise_id)
-    if not path.is_file():
-        message = f"no {path.name} in the folder"
+    found, candidates = find_notebook(folder, exercise_id)
+    if found is None:
+        if candidates:
+            names = ", ".join(str(c.relative_to(folder)) for c in candidates)
+            message = f"{len(candidates)} notebooks could be this exercise's ({names}): keep one"
+            return Grade(student, exercise_id, 0.0, most, "error", message, "✘ " + message)
+        message = f"no {notebook_name(exercise_id)} (nor a notebook named after {exercise_id})"
         return Grade(student, exercise_id, 0.0, most, "missing", message, "✘ " + message)
+    path, shown = found, str(found.relative_to(folder))
     if call_timeout is not None:
         exercise = _with_time_limit(exercise, call_timeout)
     cases = exercise.cases + exercise.hidden_cases
     limits = limits_for(exercise, load=notebook_timeout)
-    sandbox = Sandbox(job_for(exercise, NotebookLoader(str(path), exercise.name), cases), limits)
+    where = jail.inside(path) if jail is not None else str(path)
+    job = job_for(exercise, NotebookLoader(where, exercise.name), cases)
+    sandbox = Sandbox(job, limits, jail)
     results = []
     n_visible = len(exercise.cases)
     for index, outcome in sandbox.outcomes(keep_going=True):
@@ -148,8 +183,20 @@ def grade_notebook(
         number = index - n_visible + 1 if hidden else index + 1
         expected = exercise.expected(number, hidden=hidden)
         outcome, passed = settle(exercise, cases[index], expected, outcome)
-        results.append(CaseResult(number, hidden, cases[index], expected, outcome, passed))
-    return _grade(student, exercise, most, sandbox, results, notebook_timeout)
+        worth = cases[index].points * _scale(exercise)
+        results.append(CaseResult(number, hidden, cases[index], expected, outcome, passed, worth))
+    grade = _grade(student, exercise, most, sandbox, results, notebook_timeout)
+    return _graded_file(grade, shown, exercise_id)
+
+
+def _graded_file(grade: Grade, shown: str, exercise_id: str) -> Grade:
+    """The grade, saying which file was graded when it is not the one handed out."""
+    if shown == notebook_name(exercise_id):
+        return dataclasses.replace(grade, notebook=shown)
+    note = f"graded {shown}: "
+    return dataclasses.replace(
+        grade, notebook=shown, message=note + grade.message, feedback=note + "\n" + grade.feedback
+    )
 
 
 def _with_time_limit(exercise: Exercise, seconds: float) -> Exercise:
@@ -179,7 +226,8 @@ def _grade(
         return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + notes)
     visible = [r for r in results if not r.hidden]
     hidden = [r for r in results if r.hidden]
-    score = sum(r.points for r in results)
+    shown, unseen = _shares(exercise, visible, hidden)
+    score = shown[0] + unseen[0]
     status = _status(results)
     message = _summary(exercise, results, score, most)
     return Grade(
@@ -190,10 +238,27 @@ def _grade(
         status,
         message,
         _visible_feedback(exercise, visible) + notes + printed,
-        (sum(r.points for r in visible), sum(r.case.points for r in visible)),
-        (sum(r.points for r in hidden), sum(r.case.points for r in hidden)),
+        shown,
+        unseen,
         _hidden_feedback(exercise, hidden),
     )
+
+
+def _shares(
+    exercise: Exercise, visible: list[CaseResult], hidden: list[CaseResult]
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(score, max) on the visible and on the hidden cases, to 0.01 point, adding up.
+
+    The two maxima add up to the exercise's, and the two scores to the student's.
+    """
+    weight = sum(r.case.points for r in visible + hidden) or 1.0
+    most = exercise.max_score
+    seen_max = round(most * sum(r.case.points for r in visible) / weight, 2)
+    seen = round(most * sum(r.case.points for r in visible if r.passed) / weight, 2)
+    unseen = round(most * sum(r.case.points for r in hidden if r.passed) / weight, 2)
+    if all(r.passed for r in hidden):
+        unseen = round(most - seen_max, 2)
+    return (seen, seen_max), (unseen, round(most - seen_max, 2))
 
 
 def _load_message(failure: Outcome, notebook_timeout: float) -> str:
@@ -239,7 +304,7 @@ def _what_happened(exercise: Exercise, outcome: Outcome) -> str:
 
 def _summary(exercise: Exercise, results: list[CaseResult], score: float, most: float) -> str:
     passed = sum(r.passed for r in results)
-    head = f"{passed} of {len(results)} cases pass ({_number(score)} of {_number(most)} points)"
+    head = f"{passed} of {len(results)} cases pass ({_number(score)} of {points(most)})"
     failing = [r for r in results if not r.passed]
     if not failing:
         return head
@@ -271,7 +336,7 @@ def _hidden_feedback(exercise: Exercise, hidden: list[CaseResult]) -> str:
         for r in missed[:8]:
             label = f" ({r.case.label})" if r.case.label else ""
             text += (
-                f"\n  - hidden case {r.number}{label}, {_number(r.case.points)} points: "
+                f"\n  - hidden case {r.number}{label}, {points(r.worth)}: "
                 f"{_what_happened(exercise, r.outcome)}"
             )
         if len(missed) > 8:
@@ -307,15 +372,56 @@ def _warm_up() -> None:
                 exercise.expected(number, hidden=hidden)
 
 
-def _grade_task(task: tuple[str, str, float, float | None]) -> Grade:
-    folder, exercise_id, notebook_timeout, call_timeout = task
+SANDBOXES = ("auto", "bwrap", "process")
+
+
+def sandbox_choice(sandbox: str = "auto") -> tuple[bool, str]:
+    """(whether to use bubblewrap, a line saying how submissions are isolated).
+
+    ``sandbox`` is ``"auto"`` (bubblewrap where it can run), ``"bwrap"`` (bubblewrap or
+    a ValueError) or ``"process"`` (child processes of the grader only).
+    """
+    if sandbox not in SANDBOXES:
+        raise ValueError(f"sandbox must be one of {SANDBOXES}, got {sandbox!r}")
+    ok, why = bwrap_status() if sandbox != "process" else (False, "--sandbox process")
+    if ok:
+        return True, "sandbox: bubblewrap (one per student: no network, no other files)"
+    if sandbox == "bwrap":
+        raise ValueError(f"sandbox bwrap cannot run here: {why}")
+    return False, (
+        f"sandbox: child processes only ({why}): a submission's code runs as this user, "
+        "and could read other submissions, signal the grader or change its outputs"
+    )
+
+
+def _grade_student(task: tuple[str, tuple[str, ...], float, float | None, bool]) -> list[Grade]:
+    """One student's grades on every exercise, in one sandbox (or none)."""
+    folder, ids, notebook_timeout, call_timeout, jailed = task
+    grades = []
+    with Jail(folder) if jailed else contextlib.nullcontext() as jail:
+        for exercise_id in ids:
+            grades.append(_grade_one(folder, exercise_id, notebook_timeout, call_timeout, jail))
+    return grades
+
+
+def _grade_one(
+    folder: str,
+    exercise_id: str,
+    notebook_timeout: float,
+    call_timeout: float | None,
+    jail: Jail | None,
+) -> Grade:
     try:
         return grade_notebook(
-            folder, exercise_id, notebook_timeout=notebook_timeout, call_timeout=call_timeout
+            folder,
+            exercise_id,
+            notebook_timeout=notebook_timeout,
+            call_timeout=call_timeout,
+            jail=jail,
         )
     except Exception as exc:  # a fault of the grader itself: this row says so, the rest go on
         most = _max_score(_exercises()[exercise_id])
-        message = f"the grader failed on this notebook: {type(exc).__name__}: {exc}"
+        message = f"the grader failed on this notebook: {type(exc).__name__}: {safe_text(exc)}"
         return Grade(Path(folder).name, exercise_id, 0.0, most, "error", message, message)
 
 
@@ -327,6 +433,7 @@ def grade_class(
     notebook_timeout: float = NOTEBOOK_TIMEOUT,
     call_timeout: float | None = None,
     progress: Callable[[Grade], None] | None = None,
+    sandbox: str = "auto",
 ) -> list[Grade]:
     """Grade every student folder on every exercise; one :class:`Grade` per pair.
 
@@ -337,11 +444,14 @@ def grade_class(
     exercises : sequence of str or None
         The exercise ids to grade (None: all of them).
     jobs : int
-        Worker processes grading notebooks side by side.
+        Worker processes grading students side by side.
     notebook_timeout, call_timeout : float
         See :func:`grade_notebook`.
     progress : callable or None
-        Called with each grade as it is ready (in no particular order).
+        Called with each grade as it is ready (a student's grades together, students
+        in no particular order).
+    sandbox : str
+        How each student's notebooks are isolated, see :func:`sandbox_choice`.
 
     Returns
     -------
@@ -359,10 +469,11 @@ def grade_class(
         raise ValueError(f"notebook_timeout must be > 0 seconds, got {notebook_timeout!r}")
     if call_timeout is not None and not call_timeout > 0:
         raise ValueError(f"call_timeout must be > 0 seconds or None, got {call_timeout!r}")
+    jailed, _ = sandbox_choice(sandbox)
     _warm_up()
-    tasks = [(str(f), e, float(notebook_timeout), call_timeout) for f in folders for e in ids]
-    grades = list(_run_tasks(tasks, jobs, progress))
-    order = {(Path(t[0]).name, t[1]): i for i, t in enumerate(tasks)}
+    tasks = [(str(f), tuple(ids), float(notebook_timeout), call_timeout, jailed) for f in folders]
+    grades = [g for own in _run_tasks(tasks, jobs, progress) for g in own]
+    order = {(f.name, e): i for i, (f, e) in enumerate((f, e) for f in folders for e in ids)}
     return sorted(grades, key=lambda g: order[(g.student, g.exercise)])
 
 
@@ -379,21 +490,37 @@ def _check_folders(folders: list[Path]) -> None:
 
 
 def _run_tasks(
-    tasks: list[tuple[str, str, float, float | None]],
+    tasks: list[tuple[str, tuple[str, ...], float, float | None, bool]],
     jobs: int,
     progress: Callable[[Grade], None] | None,
-) -> Iterable[Grade]:
-    def done(grade: Grade) -> Grade:
-        if progress is not None:
-            progress(grade)
-        return grade
+) -> Iterable[list[Grade]]:
+    def done(grades: list[Grade]) -> list[Grade]:
+        for grade in grades:
+            if progress is not None:
+                progress(grade)
+        return grades
 
-    if jobs == 1:
+    if jobs == 1 or len(tasks) == 1:
         for task in tasks:
-            yield done(_grade_task(task))
+            yield done(_grade_student(task))
         return
     context = multiprocessing.get_context(START_METHOD)
     with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=context) as pool:
-        futures = [pool.submit(_grade_task, task) for task in tasks]
+        futures = {pool.submit(_grade_student, task): task for task in tasks}
         for future in concurrent.futures.as_completed(futures):
-            yield done(future.result())
+            try:
+                grades = future.result()
+            except Exception as exc:  # a worker that died: its student's rows say so
+                grades = _lost(futures[future], exc)
+            yield done(grades)
+
+
+def _lost(
+    task: tuple[str, tuple[str, ...], float, float | None, bool], exc: Exception
+) -> list[Grade]:
+    folder, ids = task[0], task[1]
+    message = f"the grader's worker failed on this student: {type(exc).__name__}"
+    return [
+        Grade(Path(folder).name, e, 0.0, _max_score(_exercises()[e]), "error", message, message)
+        for e in ids
+    ]

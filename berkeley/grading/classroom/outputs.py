@@ -1,10 +1,19 @@
-"""The class's grades written out: a CSV, a feedback page per student, Gradescope's file."""
+"""The class's grades written out: a CSV, a feedback page per student, Gradescope's file.
+
+Nothing is lost: :class:`RowLog` appends each row to ``<csv>.partial`` as soon as it is
+known, and the CSV, the pages and ``results.json`` are each written atomically at the
+end (to a temporary file, then renamed). A student's text is escaped, never fatal.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import html
+import io
 import json
+import os
+import tempfile
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -13,19 +22,63 @@ from ..registry import EXERCISES
 from ..runner import verdict_html
 from .grading import STATUSES, Grade, _number
 
-CSV_COLUMNS = ("student", "exercise", "score", "max_score", "status", "message")
+CSV_COLUMNS = ("student", "exercise", "score", "max_score", "status", "message", "notebook")
+
+
+def write_atomically(path: Path | str, text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary file renamed over it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8", errors="backslashreplace", newline="") as f:
+            f.write(text)
+        os.replace(temporary, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise
+    return path
+
+
+def csv_text(grades: Iterable[Grade]) -> str:
+    """The grades as CSV text: :data:`CSV_COLUMNS`, one row per grade."""
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=CSV_COLUMNS)
+    writer.writeheader()
+    for grade in grades:
+        writer.writerow(grade.row())
+    return out.getvalue()
 
 
 def write_csv(grades: Iterable[Grade], path: Path | str) -> Path:
-    """The grades as a CSV: ``student, exercise, score, max_score, status, message``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="", encoding="utf-8") as file:
-        writer = csv.DictWriter(file, fieldnames=CSV_COLUMNS)
-        writer.writeheader()
-        for grade in grades:
-            writer.writerow(grade.row())
-    return path
+    """The grades as a CSV (:data:`CSV_COLUMNS`), written atomically."""
+    return write_atomically(path, csv_text(grades))
+
+
+class RowLog:
+    """``<csv>.partial``: each grade's row appended (and flushed) as soon as it is known.
+
+    What a grader that is stopped half-way has done stays there; :meth:`finish` removes
+    it once the final CSV is written.
+    """
+
+    def __init__(self, csv_path: Path | str) -> None:
+        self.path = Path(str(csv_path) + ".partial")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.file = self.path.open("w", newline="", encoding="utf-8", errors="backslashreplace")
+        self.writer = csv.DictWriter(self.file, fieldnames=CSV_COLUMNS)
+        self.writer.writeheader()
+        self.file.flush()
+
+    def __call__(self, grade: Grade) -> None:
+        self.writer.writerow(grade.row())
+        self.file.flush()
+
+    def finish(self) -> None:
+        self.file.close()
+        with contextlib.suppress(OSError):
+            self.path.unlink()
 
 
 def by_student(grades: Iterable[Grade]) -> dict[str, list[Grade]]:
@@ -81,9 +134,7 @@ def write_feedback(grades: Iterable[Grade], folder: Path | str) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     written = []
     for student, own in by_student(grades).items():
-        path = folder / f"{student}.html"
-        path.write_text(feedback_page(student, own), encoding="utf-8")
-        written.append(path)
+        written.append(write_atomically(folder / f"{student}.html", feedback_page(student, own)))
     return written
 
 
@@ -92,7 +143,9 @@ def gradescope_results(grades: Sequence[Grade], execution_time: float | None = N
 
     Two tests per exercise: its visible cases (shown to the student at once) and its
     hidden ones (``after_published``: shown once the instructor publishes the grades).
-    A missing or broken notebook is one test worth the exercise's points.
+    A missing or broken notebook is one test worth the exercise's points. Nothing shown
+    before publication (the top-level output, the visible tests) tells the hidden
+    points; there is no top-level ``score``, so Gradescope adds up the tests'.
     """
     ex = EXERCISES
     tests = []
@@ -106,9 +159,15 @@ def gradescope_results(grades: Sequence[Grade], execution_time: float | None = N
         tests.append(
             _test(f"{title}: hidden cases", *grade.hidden, hidden_output, "after_published")
         )
-    total, most = sum(g.score for g in grades), sum(g.max_score for g in grades)
+    shown = [t for t in tests if t["visibility"] == "visible"]
+    score, most = sum(t["score"] for t in shown), sum(t["max_score"] for t in shown)
     results: dict[str, Any] = {
-        "output": f"{_number(total)} of {_number(most)} points (berkeley grade).",
+        "output": (
+            f"Visible cases: {_number(score)} of {_number(most)} points (berkeley grade). "
+            "The hidden cases' points are shown once the grades are published."
+        ),
+        "output_format": "text",
+        "test_output_format": "text",
         "visibility": "visible",
         "stdout_visibility": "hidden",
         "tests": tests,
@@ -139,10 +198,9 @@ def write_gradescope(
             f"gradescope results are for one student at a time, got {len(students)}: "
             "give one SUBMISSION (Gradescope grades each submission on its own)"
         )
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(gradescope_results(grades, execution_time), indent=2) + "\n")
-    return path
+    return write_atomically(
+        path, json.dumps(gradescope_results(grades, execution_time), indent=2) + "\n"
+    )
 
 
 def summary_line(grades: Sequence[Grade], seconds: float) -> str:

@@ -31,6 +31,28 @@ def notebook_name(exercise_id: str) -> str:
     return f"{ids.index(exercise_id) + 1:02d}_{exercise_id}.ipynb"
 
 
+def find_notebook(folder: Path, exercise_id: str) -> tuple[Path | None, list[Path]]:
+    """The notebook of ``exercise_id`` in a student's folder: (the one, or None; candidates).
+
+    The notebook is found by the exercise's name anywhere in the folder (nested folders,
+    ``03_pearson_r (1).ipynb``, ``pearson_r.ipynb``), hidden folders and Jupyter's
+    checkpoints left out. The name handed out (``03_pearson_r.ipynb``) at the top wins;
+    otherwise one candidate is the one, and two or more are returned, not guessed.
+    """
+    name = notebook_name(exercise_id)
+    if (folder / name).is_file():
+        return folder / name, [folder / name]
+    word = re.compile(rf"(?<![a-z]){re.escape(exercise_id)}(?![a-z])")
+    candidates = sorted(
+        path
+        for path in folder.rglob("*.ipynb")
+        if path.is_file()
+        and not any(part.startswith((".", "__")) for part in path.relative_to(folder).parts)
+        and word.search(path.stem.lower())
+    )
+    return (candidates[0] if len(candidates) == 1 else None), candidates
+
+
 def is_check_cell(source: str) -> bool:
     """Whether a code cell is an exercise's check, ``check("id", func)``."""
     return source.lstrip().startswith("check(")

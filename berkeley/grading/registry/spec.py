@@ -26,6 +26,8 @@ from ..sandbox.protocol import (  # noqa: F401 (Raised, fresh: for the exercise 
     fresh,
 )
 
+DEFAULT_MAX_SCORE = 10.0  # points an exercise is worth in ``berkeley grade``
+
 
 class MalformedError(Exception):
     """The learner's answer has the wrong form; the message says what was expected."""
@@ -35,7 +37,8 @@ class MalformedError(Exception):
 class Case:
     """One input of an exercise: the positional arguments of the learner's function.
 
-    ``points`` is what the case is worth when a class is graded (``berkeley grade``).
+    ``points`` is the case's weight among its exercise's cases when a class is graded
+    (``berkeley grade``): the cases share the exercise's :attr:`Exercise.max_score`.
     """
 
     args: tuple[Any, ...]
@@ -122,6 +125,9 @@ class Exercise:
         Dotted names of the library's answer to this exercise (e.g.
         ``"berkeley.selection.pearson_r"``): switched off while the learner's function
         runs. The functions of earlier exercises are not listed, and stay available.
+    max_score : float
+        What the exercise is worth when a class is graded; its visible and hidden cases
+        share it in proportion to their ``points``.
     """
 
     id: str
@@ -144,6 +150,7 @@ class Exercise:
     make_hidden: Callable[[], list[Case]] | None = None
     own: tuple[str, ...] = ()
     optional: bool = False
+    max_score: float = DEFAULT_MAX_SCORE
     _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property

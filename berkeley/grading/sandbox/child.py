@@ -22,9 +22,11 @@ import io
 import linecache
 import os
 import pickle
+import random
 import signal
 import sys
 import traceback
+import zlib
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -37,10 +39,13 @@ FILE_SIZE_LIMIT = 16 << 20  # bytes any one file the child writes may reach
 _GRADING_DIR = str(Path(__file__).resolve().parents[1])
 
 
-def child_main(job: Job, conn: Any, out_path: str, limits: Limits, first: int) -> None:
-    """The child: isolate, load the function, answer the cases from ``first`` on."""
+def child_main(job: Job, conn: Any, out: str | int, limits: Limits, first: int) -> None:
+    """The child: isolate, load the function, answer the cases from ``first`` on.
+
+    ``out`` is where its output goes: a file descriptor it inherited, or a file's path.
+    """
     try:
-        _isolate(limits, out_path)
+        _isolate(limits, out)
         block(job.blocked, job.name)
         send = functools.partial(_send, conn)
         try:
@@ -60,6 +65,7 @@ def child_main(job: Job, conn: Any, out_path: str, limits: Limits, first: int) -
 
 def _answer(send: Callable[[Any], None], job: Job, func: Any, index: int) -> None:
     args = fresh(job.args[index])
+    seed_globals(job.name, index)
     send(("begin", index))
     try:
         raw = job.call(func, args)
@@ -81,6 +87,22 @@ def _answer(send: Callable[[Any], None], job: Job, func: Any, index: int) -> Non
     send(payload)
 
 
+def seed_globals(name: str, index: int) -> None:
+    """Seed Python's and NumPy's global generators from the case, before each call.
+
+    A function that draws from ``random`` or ``np.random`` instead of the ``rng`` it is
+    given then gets the same draws, and the same score, every time it is graded.
+    """
+    seed = zlib.crc32(f"{name}:{index}".encode())
+    random.seed(seed)
+    try:
+        import numpy as np
+
+        np.random.seed(seed)  # noqa: NPY002 (the global generator the learner may use)
+    except Exception:  # the learner may have replaced numpy's module; its own problem
+        pass
+
+
 def _send(conn: Any, message: tuple[Any, ...] | bytes) -> None:
     """Send one message (a tuple, or one already pickled)."""
     conn.send_bytes(message if isinstance(message, bytes) else _dumps(message))
@@ -96,7 +118,7 @@ def _reading_error(exc: BaseException) -> str:
     return f"{type_name(exc)} while reading it ({safe_text(exc)})"
 
 
-def _isolate(limits: Limits, out_path: str) -> None:
+def _isolate(limits: Limits, out: str | int) -> None:
     """Cut the child off from its parent's session: group, limits, output, caches."""
     os.setpgrp()
     if sys.platform.startswith("linux"):
@@ -106,7 +128,7 @@ def _isolate(limits: Limits, out_path: str) -> None:
             pass
     signal.signal(signal.SIGINT, signal.default_int_handler)
     _limit_resources(limits)
-    _redirect_output(out_path, limits)
+    _redirect_output(out, limits)
     from ..registry.spec import forget_expected
 
     forget_expected()
@@ -164,11 +186,12 @@ class _CappedWriter(io.TextIOBase):
         return self.fd
 
 
-def _redirect_output(out_path: str, limits: Limits) -> None:
-    target = os.open(out_path, os.O_WRONLY | os.O_APPEND)
+def _redirect_output(out: str | int, limits: Limits) -> None:
+    target = out if isinstance(out, int) else os.open(out, os.O_WRONLY | os.O_APPEND)
     os.dup2(target, 1)
     os.dup2(target, 2)
-    os.close(target)
+    if target not in (1, 2):
+        os.close(target)
     sys.stdout = sys.__stdout__ = _CappedWriter(1, 4 * limits.output_bytes)  # type: ignore[misc]
     sys.stderr = sys.__stderr__ = _CappedWriter(2, 4 * limits.output_bytes)  # type: ignore[misc]
 

@@ -22,6 +22,7 @@ the child runs as the same user (it could, say, signal its parent or delete file
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import io
 import multiprocessing
@@ -83,8 +84,8 @@ class Sandbox:
     :class:`Outcome`, or None) and ``printed`` the start of what the child printed.
     """
 
-    def __init__(self, job: Job, limits: Limits) -> None:
-        self.job, self.limits = job, limits
+    def __init__(self, job: Job, limits: Limits, jail: Any = None) -> None:
+        self.job, self.limits, self.jail = job, limits, jail
         self.notes: list[str] = []
         self.found = True
         self.load_failure: Outcome | None = None
@@ -104,7 +105,7 @@ class Sandbox:
         deadline: float | None = None
         while first < n:
             try:
-                child = _Child(self.job, self.limits, first)
+                child = _Child(self.job, self.limits, first, self.jail)
             except Exception as exc:  # e.g. a function cloudpickle cannot send, or no fork
                 message = f"the check could not start its process: {exc}"
                 self.load_failure = Outcome(error=Raised(type(exc).__name__, (), message))
@@ -159,8 +160,24 @@ class _EndedError(Exception):
 class _Child:
     """One child process, and the parent's reading of its messages under deadlines."""
 
-    def __init__(self, job: Job, limits: Limits, first: int) -> None:
+    def __init__(self, job: Job, limits: Limits, first: int, jail: Any = None) -> None:
         self.limits = limits
+        # the output goes to a file the parent reads through its own descriptor, opened
+        # before the child starts: a child that replaces the file (or puts a FIFO in its
+        # place) changes nothing the parent reads
+        handle, out_path = tempfile.mkstemp(prefix="berkeley-check-", suffix=".txt")
+        self.out_fd = os.open(out_path, os.O_RDONLY)
+        if jail is not None:
+            os.unlink(out_path)
+            reader, writer = os.pipe()
+            try:
+                self.process = jail.run(job, limits, first, writer, handle)
+            finally:
+                os.close(writer)
+                os.close(handle)
+            self.reader: Any = _FdReader(reader)
+            self.fd, self.buffer, self.dead = reader, bytearray(), False
+            return
         if START_METHOD == "fork":  # import them here once, not in every child
             for name in job.blocked:
                 try:
@@ -169,18 +186,23 @@ class _Child:
                     pass
         context = multiprocessing.get_context(START_METHOD)
         self.reader, writer = context.Pipe(duplex=False)
-        handle, self.out_path = tempfile.mkstemp(prefix="berkeley-check-", suffix=".txt")
-        os.close(handle)
+        out: str | int = handle if START_METHOD == "fork" else out_path
         self.process = context.Process(
             target=child_main,
-            args=(job, writer, self.out_path, limits, first),
+            args=(job, writer, out, limits, first),
             name="berkeley-grading-child",
             daemon=True,
         )
-        with warnings.catch_warnings():  # Python 3.12+ warns about fork with threads
-            warnings.simplefilter("ignore", DeprecationWarning)
-            self.process.start()
-        writer.close()
+        try:
+            with warnings.catch_warnings():  # Python 3.12+ warns about fork with threads
+                warnings.simplefilter("ignore", DeprecationWarning)
+                self.process.start()
+        finally:
+            writer.close()
+            os.close(handle)
+            if START_METHOD == "fork":
+                os.unlink(out_path)
+        self.out_path = None if START_METHOD == "fork" else out_path
         self.fd = self.reader.fileno()
         self.buffer = bytearray()
         self.dead = False
@@ -196,7 +218,8 @@ class _Child:
             remaining = deadline - time.monotonic()
             if remaining <= 0:
                 return None
-            waiting = [self.fd] if self.dead else [self.fd, self.process.sentinel]
+            sentinel = self.process.sentinel
+            waiting = [self.fd] if self.dead or sentinel is None else [self.fd, sentinel]
             ready, _, _ = select.select(waiting, [], [], remaining)
             if self.fd in ready:
                 chunk = os.read(self.fd, 1 << 20)
@@ -295,17 +318,41 @@ class _Child:
 
     def stop(self) -> tuple[str, int]:
         """Kill the child and all it started; return (start of its output, its size)."""
-        pid = self.process.pid
-        if pid is not None:
-            for kill in (functools.partial(os.killpg, pid), functools.partial(os.kill, pid)):
-                try:
-                    kill(signal.SIGKILL)
-                except (ProcessLookupError, PermissionError, OSError):
-                    continue
-                break
+        if isinstance(self.process, multiprocessing.process.BaseProcess):
+            _kill_group(self.process.pid)
             self.process.join(5.0)
+        else:
+            self.process.kill()
         self.reader.close()
-        return _read_output(self.out_path, self.limits.output_bytes)
+        printed = _read_output(self.out_fd, self.limits.output_bytes)
+        os.close(self.out_fd)
+        if getattr(self, "out_path", None):
+            with contextlib.suppress(OSError):
+                os.unlink(self.out_path)
+        return printed
+
+
+class _FdReader:
+    """The parent's end of a pipe, closed once."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd: int | None = fd
+
+    def close(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+
+def _kill_group(pid: int | None) -> None:
+    if pid is None:
+        return
+    for kill in (functools.partial(os.killpg, pid), functools.partial(os.kill, pid)):
+        try:
+            kill(signal.SIGKILL)
+        except (ProcessLookupError, PermissionError, OSError):
+            continue
+        break
 
 
 _UNREADABLE_MESSAGE = "(its message could not be shown: str() of it did not finish within {:g} s)"
@@ -336,12 +383,11 @@ def describe_exit(code: int | None) -> str:
     return f"ended the process with {name}"
 
 
-def _read_output(path: str, limit: int) -> tuple[str, int]:
+def _read_output(fd: int, limit: int) -> tuple[str, int]:
+    """The first ``limit`` bytes of the child's output, and its size, through our own fd."""
     try:
-        with open(path, "rb") as file:
-            head = file.read(limit)
-            size = os.fstat(file.fileno()).st_size
-        os.unlink(path)
+        head = os.pread(fd, limit, 0)
+        size = os.fstat(fd).st_size
     except OSError:
         return "", 0
     return head.decode("utf-8", errors="replace"), size
