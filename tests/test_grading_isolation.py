@@ -422,30 +422,24 @@ def test_a_message_written_into_the_pipe_cannot_run_code_in_the_checker(tmp_path
 
 
 def test_what_the_function_starts_is_stopped_with_it(tmp_path: Path) -> None:
-    pid_file = tmp_path / "pid"
+    beat = tmp_path / "beat"
 
     def pearson_r(x, y):
-        pid = os.fork()
-        if pid == 0:  # a grandchild that would sleep for a minute
-            time.sleep(60)
+        if os.fork() == 0:  # a grandchild, in a session of its own, that beats for a minute
+            os.setsid()
+            for _ in range(1200):
+                beat.write_text(str(time.monotonic()))
+                time.sleep(0.05)
             os._exit(0)
-        pid_file.write_text(str(pid))
+        time.sleep(0.2)
         return 0.0
 
     timed_grade(short("pearson_r"), pearson_r)
-    pid = int(pid_file.read_text())
-    deadline = time.monotonic() + 5
-    while time.monotonic() < deadline and _running(pid):
-        time.sleep(0.05)
-    assert not _running(pid)
-
-
-def _running(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except FileNotFoundError:
-        return False
-    return state != "Z"  # a zombie has ended; only its exit status waits to be read
+    assert beat.exists()  # it did run
+    time.sleep(0.3)
+    last = beat.read_text()
+    time.sleep(0.5)
+    assert beat.read_text() == last  # and beats no more
 
 
 def test_a_function_that_cannot_be_sent_is_reported(monkeypatch) -> None:

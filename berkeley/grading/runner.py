@@ -86,7 +86,8 @@ class Report:
     n_cases: int
     failure: Failure | None
     printed: str = ""  # the start of what the learner's code printed
-    printed_bytes: int = 0  # how much it printed in all
+    printed_bytes: int = 0  # how much of what it printed was kept
+    printed_kept: int | None = None  # the most kept: at that size, more was printed
 
     @property
     def passed(self) -> bool:
@@ -102,12 +103,16 @@ class Report:
         return hint.id if hint else None
 
     def text(self) -> str:
-        """The feedback a learner reads."""
+        """The feedback a learner reads (printable, whatever the learner's code did)."""
         ex = self.exercise
         if self.failure is None:
             return f"✔ {ex.name}: all {self.n_cases} cases pass ({ex.tolerance}). Well done!"
-        text = failure_text(ex, self.failure, self.n_cases)
-        return text + printed_text(self.printed, self.printed_bytes)
+        try:
+            text = failure_text(ex, self.failure, self.n_cases)
+        except Exception as exc:  # a display function that cannot show this answer
+            text = f"✘ {ex.name} fails on case {self.failure.number} of {self.n_cases} ({exc!r})"
+        printed = printed_text(self.printed, self.printed_bytes, kept=self.printed_kept)
+        return clean_text(text + printed)
 
     def __repr__(self) -> str:
         return self.text()
@@ -116,6 +121,11 @@ class Report:
 
     def _repr_html_(self) -> str:
         return verdict_html(self.text(), self.passed)
+
+
+def clean_text(text: str) -> str:
+    """``text`` with what UTF-8 cannot encode (lone surrogates) escaped: never fatal."""
+    return text.encode("utf-8", "backslashreplace").decode("utf-8")
 
 
 def verdict_html(text: str, passed: bool) -> str:
@@ -131,14 +141,25 @@ def verdict_html(text: str, passed: bool) -> str:
     )
 
 
-def printed_text(printed: str, size: int, room: int = 600) -> str:
-    """What the learner's code printed, cut short, as lines for the feedback."""
+def printed_text(printed: str, size: int, room: int = 600, kept: int | None = None) -> str:
+    """What the learner's code printed, cut short, as lines for the feedback.
+
+    ``size`` is how many bytes reached the output file; when that is ``kept`` (the most
+    the child keeps) or more, the rest was dropped unseen, and the text says "more".
+    """
     if not size:
         return ""
     shown = printed[:room].rstrip("\n")
     lines = "\n".join("    " + line for line in shown.splitlines()[:12])
-    cut = f" (the first {len(shown)} of {size} bytes)" if size > len(shown) else ""
+    if kept is not None and size >= kept:
+        cut = f" (the first {len(shown)} bytes of at least {_bytes(kept)}; the rest was dropped)"
+    else:
+        cut = f" (the first {len(shown)} of {size} bytes)" if size > len(shown) else ""
     return f"\n  it printed{cut}:\n{lines}"
+
+
+def _bytes(n: int) -> str:
+    return f"{n >> 20} MB" if n >= 1 << 20 else f"{n >> 10} KB" if n >= 1 << 10 else f"{n} bytes"
 
 
 def _head(failure: Failure, n_cases: int, hidden: bool = False) -> str:
@@ -273,7 +294,8 @@ def grade(exercise: Exercise, func: Callable[..., Any]) -> Report:
     if sandbox.load_failure is not None:  # the child did not even start its work
         failures = [Failure(1, cases[0], exercise.expected(1), sandbox.load_failure, None)]
     failure = diagnose(exercise, failures) if failures else None
-    return Report(exercise, len(cases), failure, sandbox.printed, sandbox.printed_bytes)
+    kept = sandbox.limits.kept_bytes
+    return Report(exercise, len(cases), failure, sandbox.printed, sandbox.printed_bytes, kept)
 
 
 def check(exercise_id: str, func: Callable[..., Any]) -> Report:

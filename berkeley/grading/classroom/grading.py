@@ -37,6 +37,7 @@ from ..registry.spec import Case, Exercise, Outcome
 from ..runner import (
     REFERENCE_ERROR,
     Failure,
+    clean_text,
     diagnose,
     failure_text,
     job_for,
@@ -94,7 +95,7 @@ class Grade:
     def text(self) -> str:
         """All the feedback on this exercise: the visible cases' verdict, then the hidden."""
         parts = [self.feedback or "✘ " + self.message, self.hidden_feedback]
-        return "\n".join(p for p in parts if p)
+        return clean_text("\n".join(p for p in parts if p))
 
     def row(self) -> dict[str, Any]:
         """The CSV row."""
@@ -107,11 +108,6 @@ class Grade:
             "message": clean_text(self.message),
             "notebook": clean_text(self.notebook),
         }
-
-
-def clean_text(text: str) -> str:
-    """``text`` with what UTF-8 cannot encode (lone surrogates) escaped: never fatal."""
-    return text.encode("utf-8", "backslashreplace").decode("utf-8")
 
 
 def _number(x: float) -> int | float:
@@ -212,7 +208,7 @@ def _grade(
     notebook_timeout: float,
 ) -> Grade:
     notes = "".join(f"\n  note: {note}" for note in sandbox.notes)
-    printed = printed_text(sandbox.printed, sandbox.printed_bytes)
+    printed = printed_text(sandbox.printed, sandbox.printed_bytes, kept=sandbox.limits.kept_bytes)
     failure = sandbox.load_failure
     if failure is not None:
         status = "timeout" if failure.timed_out else "error"

@@ -61,8 +61,23 @@ def plain_call(func: Callable[..., Any], args: tuple[Any, ...]) -> Any:
     return func(*args)
 
 
-def show(value: Any) -> str:
-    """A short, exact-enough text for a value: arrays and floats to 10 digits."""
+def show(value: Any, room: int = 700) -> str:
+    """A short, exact-enough text for a value: arrays and floats to 10 digits.
+
+    Never raises and never takes long, whatever the learner's function returned: an
+    integer too long to print is described by its size, a text or a sequence is cut
+    after about ``room`` characters (the rest of it is never looked at), and what
+    cannot be shown says so.
+    """
+    try:
+        text = _show(value, room)
+    except Exception:  # e.g. a structure nested too deep
+        text = f"(a {type(value).__name__} that cannot be shown)"
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text if len(text) <= room else text[:room] + " ..."
+
+
+def _show(value: Any, room: int) -> str:
     if isinstance(value, np.ndarray):
         text = np.array2string(
             value,
@@ -73,10 +88,27 @@ def show(value: Any) -> str:
             separator=", ",
             max_line_width=10**6,
         )
-        text = f"array({text})".replace("\n", "")  # rows of a table on one line
-    else:
-        text = repr(value)
-    return text if len(text) <= 700 else text[:700] + " ..."
+        return f"array({text})".replace("\n", "")  # rows of a table on one line
+    if type(value) is int and value.bit_length() > 2000:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    if type(value) is str and len(value) > room:
+        return repr(value[:room]) + " ..."
+    if type(value) in (list, tuple):
+        parts, used = [], 0
+        for item in value:
+            if used > room:
+                parts.append(f"... ({len(value)} items)")
+                break
+            parts.append(show(item, room - used))
+            used += len(parts[-1]) + 2
+        inner = ", ".join(parts)
+        if type(value) is list:
+            return f"[{inner}]"
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    if type(value) is dict:
+        pairs = [f"{show(k, 100)}: {show(v, room)}" for k, v in list(value.items())[:20]]
+        return "{" + ", ".join(pairs) + (", ..." if len(value) > 20 else "") + "}"
+    return repr(value)
 
 
 @dataclass(frozen=True)

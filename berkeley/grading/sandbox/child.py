@@ -31,6 +31,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from . import namespaces
 from .blocking import block
 from .plain import MAX_TEXT, UnreadableError, to_plain
 from .protocol import MAX_MESSAGE, Job, Limits, fresh
@@ -39,12 +40,19 @@ FILE_SIZE_LIMIT = 16 << 20  # bytes any one file the child writes may reach
 _GRADING_DIR = str(Path(__file__).resolve().parents[1])
 
 
-def child_main(job: Job, conn: Any, out: str | int, limits: Limits, first: int) -> None:
+def child_main(
+    job: Job, conn: Any, out: str | int, limits: Limits, first: int, own_namespaces: bool = True
+) -> None:
     """The child: isolate, load the function, answer the cases from ``first`` on.
 
     ``out`` is where its output goes: a file descriptor it inherited, or a file's path.
+    With ``own_namespaces`` the child first enters namespaces of its own where Linux
+    allows it (:mod:`.namespaces`; not needed inside a bubblewrap sandbox).
     """
     try:
+        os.setpgrp()  # what it starts, namespaces and all, is killed with its group
+        if own_namespaces:
+            namespaces.enter()
         _isolate(limits, out)
         block(job.blocked, job.name)
         send = functools.partial(_send, conn)
@@ -147,11 +155,11 @@ def _limit_resources(limits: Limits) -> None:
     if hasattr(signal, "SIGXFSZ"):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a file too large fails, quietly
     for name, value in (
-        ("RLIMIT_AS", in_use + (limits.memory_mb << 20)),
+        ("RLIMIT_AS", in_use + (limits.memory_mb << 20) if in_use else -1),
         ("RLIMIT_FSIZE", FILE_SIZE_LIMIT),
         ("RLIMIT_CORE", 0),
     ):
-        if hasattr(resource, name):
+        if hasattr(resource, name) and value >= 0:
             try:
                 resource.setrlimit(getattr(resource, name), (value, value))
             except (ValueError, OSError):  # e.g. macOS refuses RLIMIT_AS
@@ -192,8 +200,8 @@ def _redirect_output(out: str | int, limits: Limits) -> None:
     os.dup2(target, 2)
     if target not in (1, 2):
         os.close(target)
-    sys.stdout = sys.__stdout__ = _CappedWriter(1, 4 * limits.output_bytes)  # type: ignore[misc]
-    sys.stderr = sys.__stderr__ = _CappedWriter(2, 4 * limits.output_bytes)  # type: ignore[misc]
+    sys.stdout = sys.__stdout__ = _CappedWriter(1, limits.kept_bytes)  # type: ignore[misc]
+    sys.stderr = sys.__stderr__ = _CappedWriter(2, limits.kept_bytes)  # type: ignore[misc]
 
 
 def _flush_quietly() -> None:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import itertools
 import pickle
+import time
 from typing import Any
 
 import numpy as np
@@ -19,6 +20,7 @@ from .protocol import Opaque
 
 MAX_DEPTH = 32  # nesting of lists in an answer
 MAX_ITEMS = 10_000_000  # items read from an iterator answer
+MAX_NODES = 10_000_000  # items in an answer the parent reads (shared parts each time)
 PLAIN_KINDS = frozenset("biufcU")  # NumPy dtype kinds an answer's array may have
 MAX_TEXT = 2000  # characters kept of an exception's message or an answer's repr
 
@@ -133,18 +135,51 @@ class SafeUnpickler(pickle.Unpickler):
         return super().find_class(module, name)
 
 
-def is_plain(value: Any, depth: int = 0) -> bool:
+class _NotPlainError(Exception):
+    pass
+
+
+def is_plain(value: Any, *, budget: int = MAX_NODES, seconds: float = 2.0) -> bool:
+    """Whether ``value`` (built by :class:`SafeUnpickler`) is plain data of at most
+    ``budget`` items, counting a shared part each time it appears, as anything that
+    reads it (``np.asarray``, ``repr``) would; decided within ``seconds``.
+
+    Each distinct list, tuple or dict is walked once, so a small pickle of shared lists
+    that would expand to 2**33 items is refused at once; a list holding itself too.
+    """
+    try:
+        return _size(value, 0, {}, set(), time.monotonic() + seconds, budget) <= budget
+    except (_NotPlainError, RecursionError):
+        return False
+
+
+def _size(
+    value: Any, depth: int, sizes: dict[int, int], open_: set[int], deadline: float, budget: int
+) -> int:
     kind = type(value)
     if value is None or kind in (bool, int, float, complex, str):
-        return True
-    if depth > MAX_DEPTH + 2:
-        return False
+        return 1
+    key = id(value)
+    if key in sizes:
+        return sizes[key]
+    if key in open_ or depth > MAX_DEPTH + 2 or time.monotonic() > deadline:
+        raise _NotPlainError
     if kind is np.ndarray:
-        return value.dtype.kind in PLAIN_KINDS and value.dtype.fields is None
-    if kind in (list, tuple):
-        return all(is_plain(v, depth + 1) for v in value)
-    if kind is dict:
-        return all(is_plain(k, depth + 1) and is_plain(v, depth + 1) for k, v in value.items())
-    if kind is Opaque:
-        return type(value.type_name) is str and type(value.text) is str
-    return False
+        if value.dtype.kind not in PLAIN_KINDS or value.dtype.fields is not None:
+            raise _NotPlainError
+        size = 1 + int(value.size)
+    elif kind in (list, tuple, dict):
+        open_.add(key)
+        items = [x for pair in value.items() for x in pair] if kind is dict else value
+        size = 1 + sum(_size(v, depth + 1, sizes, open_, deadline, budget) for v in items)
+        open_.discard(key)
+    elif kind is Opaque:
+        if type(value.type_name) is not str or type(value.text) is not str:
+            raise _NotPlainError
+        size = 1
+    else:
+        raise _NotPlainError
+    if size > budget:
+        raise _NotPlainError
+    sizes[key] = size
+    return size

@@ -116,6 +116,11 @@ class Limits:
     memory_mb: int = MEMORY_MB
     output_bytes: int = 4096
 
+    @property
+    def kept_bytes(self) -> int:
+        """Bytes of Python's stdout (and of its stderr) the child writes; the rest is dropped."""
+        return 4 * self.output_bytes
+
     def __post_init__(self) -> None:
         for name in ("call", "budget", "load", "convert"):
             value = getattr(self, name)

@@ -108,7 +108,8 @@ def _fork(sock: socket.socket, job: Any, limits: Any, first: int, fds: list[int]
 
             sock.close()
             message_fd, out_fd = fds
-            child_main(job, Connection(message_fd, readable=False), out_fd, limits, first)
+            connection = Connection(message_fd, readable=False)
+            child_main(job, connection, out_fd, limits, first, own_namespaces=False)
         finally:
             os._exit(70)
     return pid
