@@ -1,7 +1,7 @@
 """What an exercise is: its cases, its reference answer, how to compare, what to hint.
 
-An :class:`Exercise` is data, not code to read: the checks in :mod:`.runner` send its
-cases to the learner's function in a child process (:mod:`.sandbox`), which answers
+An :class:`Exercise` is data, not code to read: the checks in :mod:`..runner` send its
+cases to the learner's function in a child process (:mod:`..sandbox`), which answers
 with plain data; the checking process computes the library's reference on the same
 inputs, compares the two answers within the exercise's tolerance and, on a mismatch,
 asks each :class:`Hint` whether it recognises the mistake.
@@ -11,16 +11,22 @@ from __future__ import annotations
 
 import copy
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-# How long one call of the learner's function may take, and all the calls of one check,
-# in seconds.
-DEFAULT_TIME_LIMIT = 2.0
-DEFAULT_BUDGET = 20.0
+from ..sandbox.protocol import (  # noqa: F401 (Raised, fresh: for the exercise modules)
+    DEFAULT_BUDGET,
+    DEFAULT_TIME_LIMIT,
+    Opaque,
+    Outcome,
+    Raised,
+    fresh,
+)
+
+DEFAULT_MAX_SCORE = 10.0  # points an exercise is worth in ``berkeley grade``
 
 
 class MalformedError(Exception):
@@ -31,84 +37,13 @@ class MalformedError(Exception):
 class Case:
     """One input of an exercise: the positional arguments of the learner's function.
 
-    ``points`` is what the case is worth when a class is graded (``berkeley grade``).
+    ``points`` is the case's weight among its exercise's cases when a class is graded
+    (``berkeley grade``): the cases share the exercise's :attr:`Exercise.max_score`.
     """
 
     args: tuple[Any, ...]
     label: str = ""  # what this case is about, e.g. "an empty class"
     points: float = 1.0
-
-
-@dataclass(frozen=True)
-class Raised:
-    """An exception the learner's code raised, as plain text (the object stays in the child).
-
-    ``kinds`` names the built-in exception classes it derives from, so that a hint can
-    ask ``raised.is_a(ZeroDivisionError)`` of a learner's own subclass too.
-    """
-
-    name: str  # its class's name, e.g. "ZeroDivisionError"
-    kinds: tuple[str, ...]
-    message: str
-    where: str = ""  # the line of the learner's code that raised
-
-    def is_a(self, *classes: type[BaseException]) -> bool:
-        """Whether it is an instance of one of the built-in exception ``classes``."""
-        return any(cls.__name__ in self.kinds for cls in classes)
-
-    def __str__(self) -> str:
-        return self.message
-
-
-@dataclass(frozen=True)
-class Opaque:
-    """An answer that is not plain data (no number, sequence or array): its type and repr."""
-
-    type_name: str
-    text: str
-
-    def __repr__(self) -> str:
-        return self.text or f"<a {self.type_name} object>"
-
-
-@dataclass(frozen=True)
-class Outcome:
-    """What the learner's function did on one case.
-
-    Exactly one holds: ``value`` (the normalised answer; ``plain`` is what the child sent
-    before normalising), ``error`` (an exception it raised), ``malformed`` (why its answer
-    has the wrong form or could not be read), ``timed_out`` (the call, or with
-    ``over_budget`` the whole check, ran past its limit), ``ended`` (how the process
-    running it ended) or ``skipped`` (why the case was not tried). ``stuck`` marks an
-    error or a malformed answer after which the process could not go on (it was still
-    turning the exception or the answer into text when its time ran out).
-    """
-
-    value: Any = None
-    plain: Any = None
-    error: Raised | None = None
-    malformed: str = ""
-    timed_out: bool = False
-    over_budget: bool = False
-    ended: str = ""
-    skipped: str = ""
-    stuck: bool = False
-
-    @property
-    def answered(self) -> bool:
-        """Whether the function returned an answer of the right form."""
-        return (
-            self.error is None
-            and not self.malformed
-            and not self.timed_out
-            and not self.ended
-            and not self.skipped
-        )
-
-    @property
-    def stopped(self) -> bool:
-        """Whether the run could not go on in the same process (a timeout, an ending, stuck)."""
-        return self.timed_out or bool(self.ended) or self.stuck
 
 
 @dataclass(frozen=True)
@@ -126,8 +61,23 @@ def plain_call(func: Callable[..., Any], args: tuple[Any, ...]) -> Any:
     return func(*args)
 
 
-def show(value: Any) -> str:
-    """A short, exact-enough text for a value: arrays and floats to 10 digits."""
+def show(value: Any, room: int = 700) -> str:
+    """A short, exact-enough text for a value: arrays and floats to 10 digits.
+
+    Never raises and never takes long, whatever the learner's function returned: an
+    integer too long to print is described by its size, a text or a sequence is cut
+    after about ``room`` characters (the rest of it is never looked at), and what
+    cannot be shown says so.
+    """
+    try:
+        text = _show(value, room)
+    except Exception:  # e.g. a structure nested too deep
+        text = f"(a {type(value).__name__} that cannot be shown)"
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text if len(text) <= room else text[:room] + " ..."
+
+
+def _show(value: Any, room: int) -> str:
     if isinstance(value, np.ndarray):
         text = np.array2string(
             value,
@@ -138,10 +88,27 @@ def show(value: Any) -> str:
             separator=", ",
             max_line_width=10**6,
         )
-        text = f"array({text})".replace("\n", "")  # rows of a table on one line
-    else:
-        text = repr(value)
-    return text if len(text) <= 700 else text[:700] + " ..."
+        return f"array({text})".replace("\n", "")  # rows of a table on one line
+    if type(value) is int and value.bit_length() > 2000:
+        return f"an integer of about {int(value.bit_length() * 0.30103) + 1} digits"
+    if type(value) is str and len(value) > room:
+        return repr(value[:room]) + " ..."
+    if type(value) in (list, tuple):
+        parts, used = [], 0
+        for item in value:
+            if used > room:
+                parts.append(f"... ({len(value)} items)")
+                break
+            parts.append(show(item, room - used))
+            used += len(parts[-1]) + 2
+        inner = ", ".join(parts)
+        if type(value) is list:
+            return f"[{inner}]"
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    if type(value) is dict:
+        pairs = [f"{show(k, 100)}: {show(v, room)}" for k, v in list(value.items())[:20]]
+        return "{" + ", ".join(pairs) + (", ..." if len(value) > 20 else "") + "}"
+    return repr(value)
 
 
 @dataclass(frozen=True)
@@ -190,6 +157,9 @@ class Exercise:
         Dotted names of the library's answer to this exercise (e.g.
         ``"berkeley.selection.pearson_r"``): switched off while the learner's function
         runs. The functions of earlier exercises are not listed, and stay available.
+    max_score : float
+        What the exercise is worth when a class is graded; its visible and hidden cases
+        share it in proportion to their ``points``.
     """
 
     id: str
@@ -212,6 +182,7 @@ class Exercise:
     make_hidden: Callable[[], list[Case]] | None = None
     own: tuple[str, ...] = ()
     optional: bool = False
+    max_score: float = DEFAULT_MAX_SCORE
     _cache: dict[str, Any] = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -269,11 +240,6 @@ def forget_expected() -> None:
 
 
 # --- helpers shared by the exercise modules -------------------------------------------
-
-
-def fresh(args: Sequence[Any]) -> tuple[Any, ...]:
-    """Deep copies of ``args``, so no call sees what another call did to its inputs."""
-    return tuple(copy.deepcopy(list(args)))
 
 
 def as_number(raw: Any, what: str = "a number") -> float:

@@ -11,117 +11,51 @@ holding any of the exercise notebooks under their names in ``exercises/`` (e.g.
    student's check runs) and the hidden ones (other seeds and edge cases, defined in
    the package, never written into a notebook), in the same child, which is started
    again (running the notebook again) after a call that timed out or ended it;
-3. each case that agrees with the reference earns its points.
+3. each case that agrees with the reference earns its share of the exercise's maximum
+   (:attr:`~..registry.spec.Exercise.max_score`, shared in proportion to the cases'
+   ``points``).
 
 The result is one :class:`Grade` per student and exercise, with a status (one of
-:data:`STATUSES`), written as a CSV (:func:`write_csv`), a feedback page per student
-(:func:`write_feedback`) and, for Gradescope, its ``results.json``
-(:func:`write_gradescope`).
+:data:`STATUSES`), written as a CSV (:func:`~.outputs.write_csv`), a feedback page per student
+(:func:`~.outputs.write_feedback`) and, for Gradescope, its ``results.json``
+(:func:`~.outputs.write_gradescope`).
 """
 
 from __future__ import annotations
 
 import concurrent.futures
-import csv
+import contextlib
 import dataclasses
-import html
-import json
-import linecache
 import multiprocessing
-import os
-import re
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .runner import (
+from ..registry import EXERCISES
+from ..registry.spec import Case, Exercise, Outcome
+from ..runner import (
     REFERENCE_ERROR,
     Failure,
+    clean_text,
     diagnose,
     failure_text,
     job_for,
     limits_for,
     printed_text,
     settle,
-    verdict_html,
 )
-from .sandbox import START_METHOD, Sandbox, describe_exit, safe_text, type_name
-from .spec import Case, Exercise, Outcome
+from ..sandbox import START_METHOD, Sandbox, describe_exit, safe_text
+from ..sandbox.bwrap import Jail
+from ..sandbox.bwrap import status as bwrap_status
+from .submissions import NotebookLoader, find_notebook, notebook_name
 
 STATUSES = ("passed", "failed", "error", "timeout", "missing")
 NOTEBOOK_TIMEOUT = 60.0  # seconds a notebook's own code may run
-CSV_COLUMNS = ("student", "exercise", "score", "max_score", "status", "message")
-_MAGIC = re.compile(r"^\s*[%!]")
 
 
 def _exercises() -> dict[str, Exercise]:
-    from . import EXERCISES
-
     return EXERCISES
-
-
-def notebook_name(exercise_id: str) -> str:
-    """The file name of an exercise's notebook, as in ``exercises/``: ``NN_<id>.ipynb``."""
-    ids = list(_exercises())
-    if exercise_id not in ids:
-        raise ValueError(f"exercise_id must be one of {ids}, got {exercise_id!r}")
-    return f"{ids.index(exercise_id) + 1:02d}_{exercise_id}.ipynb"
-
-
-def is_check_cell(source: str) -> bool:
-    """Whether a code cell is an exercise's check, ``check("id", func)``."""
-    return source.lstrip().startswith("check(")
-
-
-def code_cells(notebook: dict[str, Any]) -> list[tuple[int, str]]:
-    """(number, source) of each code cell to run: check cells left out, magics commented.
-
-    ``number`` counts all of the notebook's cells from 1, as JupyterLab shows them.
-    """
-    cells = []
-    for number, cell in enumerate(notebook.get("cells", []), start=1):
-        if cell.get("cell_type") != "code":
-            continue
-        source = cell.get("source", "")
-        source = "".join(source) if isinstance(source, list) else str(source)
-        if is_check_cell(source):
-            continue
-        lines = ["# " + line if _MAGIC.match(line) else line for line in source.split("\n")]
-        cells.append((number, "\n".join(lines)))
-    return cells
-
-
-class NotebookLoader:
-    """The child's loader: run a notebook's code cells, return its function ``name``.
-
-    A cell that raises is noted and the next cell runs, as when a student runs every
-    cell of a notebook in turn.
-    """
-
-    def __init__(self, path: str, name: str) -> None:
-        self.path, self.name = path, name
-
-    def __call__(self) -> tuple[Callable[..., Any] | None, list[str]]:
-        path = Path(self.path)
-        notebook = json.loads(path.read_text(encoding="utf-8"))
-        os.chdir(path.parent)
-        namespace: dict[str, Any] = {"__name__": "__main__"}
-        notes = []
-        for number, source in code_cells(notebook):
-            filename = f"<{path.name}, cell {number}>"
-            linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
-            try:
-                exec(compile(source, filename, "exec"), namespace)
-            except BaseException as exc:  # the student's code may raise anything at all
-                if type_name(exc) != REFERENCE_ERROR:  # a demonstration cell calls the library
-                    notes.append(_cell_note(number, exc))
-        func = namespace.get(self.name)
-        return (func if callable(func) else None), notes
-
-
-def _cell_note(number: int, exc: BaseException) -> str:
-    return f"cell {number} raised {type_name(exc)}: {safe_text(exc)}"
 
 
 @dataclass(frozen=True)
@@ -134,10 +68,11 @@ class CaseResult:
     expected: Any
     outcome: Outcome
     passed: bool
+    worth: float  # its share of the exercise's maximum
 
     @property
     def points(self) -> float:
-        return self.case.points if self.passed else 0.0
+        return self.worth if self.passed else 0.0
 
 
 @dataclass(frozen=True)
@@ -154,12 +89,13 @@ class Grade:
     visible: tuple[float, float] = (0.0, 0.0)  # (score, max) on the visible cases
     hidden: tuple[float, float] = (0.0, 0.0)
     hidden_feedback: str = ""  # which hidden cases fail (by their label, not their input)
+    notebook: str = ""  # the file graded, relative to the student's folder
 
     @property
     def text(self) -> str:
         """All the feedback on this exercise: the visible cases' verdict, then the hidden."""
         parts = [self.feedback or "✘ " + self.message, self.hidden_feedback]
-        return "\n".join(p for p in parts if p)
+        return clean_text("\n".join(p for p in parts if p))
 
     def row(self) -> dict[str, Any]:
         """The CSV row."""
@@ -169,16 +105,28 @@ class Grade:
             "score": _number(self.score),
             "max_score": _number(self.max_score),
             "status": self.status,
-            "message": self.message,
+            "message": clean_text(self.message),
+            "notebook": clean_text(self.notebook),
         }
 
 
 def _number(x: float) -> int | float:
-    return int(x) if float(x).is_integer() else round(x, 3)
+    return int(x) if float(x).is_integer() else round(x, 2)
+
+
+def points(x: float) -> str:
+    """``x`` points, in words: "1 point", "2.5 points"."""
+    return f"{_number(x)} point" + ("" if x == 1 else "s")
 
 
 def _max_score(exercise: Exercise) -> float:
-    return float(sum(c.points for c in exercise.cases + exercise.hidden_cases))
+    return float(exercise.max_score)
+
+
+def _scale(exercise: Exercise) -> float:
+    """Points of the exercise's maximum per point of case weight."""
+    weight = sum(c.points for c in exercise.cases + exercise.hidden_cases)
+    return exercise.max_score / weight if weight else 0.0
 
 
 def grade_notebook(
@@ -187,6 +135,7 @@ def grade_notebook(
     *,
     notebook_timeout: float = NOTEBOOK_TIMEOUT,
     call_timeout: float | None = None,
+    jail: Jail | None = None,
 ) -> Grade:
     """Grade one student's notebook for one exercise (see the module's docstring).
 
@@ -200,19 +149,29 @@ def grade_notebook(
         Seconds the notebook's own code may run.
     call_timeout : float or None
         Seconds one call of the function may take (None: the exercise's own limit).
+    jail : Jail or None
+        The student's bubblewrap sandbox (:mod:`..sandbox.bwrap`) to run the notebook
+        in; None: a child process of this one.
     """
     exercise = _exercises()[exercise_id]
     folder = Path(folder)
     student, most = folder.name, _max_score(exercise)
-    path = folder / notebook_name(exercise_id)
-    if not path.is_file():
-        message = f"no {path.name} in the folder"
+    found, candidates = find_notebook(folder, exercise_id)
+    if found is None:
+        if candidates:
+            names = ", ".join(str(c.relative_to(folder)) for c in candidates)
+            message = f"{len(candidates)} notebooks could be this exercise's ({names}): keep one"
+            return Grade(student, exercise_id, 0.0, most, "error", message, "✘ " + message)
+        message = f"no {notebook_name(exercise_id)} (nor a notebook named after {exercise_id})"
         return Grade(student, exercise_id, 0.0, most, "missing", message, "✘ " + message)
+    path, shown = found, str(found.relative_to(folder))
     if call_timeout is not None:
         exercise = _with_time_limit(exercise, call_timeout)
     cases = exercise.cases + exercise.hidden_cases
     limits = limits_for(exercise, load=notebook_timeout)
-    sandbox = Sandbox(job_for(exercise, NotebookLoader(str(path), exercise.name), cases), limits)
+    where = jail.inside(path) if jail is not None else str(path)
+    job = job_for(exercise, NotebookLoader(where, exercise.name), cases)
+    sandbox = Sandbox(job, limits, jail)
     results = []
     n_visible = len(exercise.cases)
     for index, outcome in sandbox.outcomes(keep_going=True):
@@ -220,8 +179,20 @@ def grade_notebook(
         number = index - n_visible + 1 if hidden else index + 1
         expected = exercise.expected(number, hidden=hidden)
         outcome, passed = settle(exercise, cases[index], expected, outcome)
-        results.append(CaseResult(number, hidden, cases[index], expected, outcome, passed))
-    return _grade(student, exercise, most, sandbox, results, notebook_timeout)
+        worth = cases[index].points * _scale(exercise)
+        results.append(CaseResult(number, hidden, cases[index], expected, outcome, passed, worth))
+    grade = _grade(student, exercise, most, sandbox, results, notebook_timeout)
+    return _graded_file(grade, shown, exercise_id)
+
+
+def _graded_file(grade: Grade, shown: str, exercise_id: str) -> Grade:
+    """The grade, saying which file was graded when it is not the one handed out."""
+    if shown == notebook_name(exercise_id):
+        return dataclasses.replace(grade, notebook=shown)
+    note = f"graded {shown}: "
+    return dataclasses.replace(
+        grade, notebook=shown, message=note + grade.message, feedback=note + "\n" + grade.feedback
+    )
 
 
 def _with_time_limit(exercise: Exercise, seconds: float) -> Exercise:
@@ -237,7 +208,7 @@ def _grade(
     notebook_timeout: float,
 ) -> Grade:
     notes = "".join(f"\n  note: {note}" for note in sandbox.notes)
-    printed = printed_text(sandbox.printed, sandbox.printed_bytes)
+    printed = printed_text(sandbox.printed, sandbox.printed_bytes, kept=sandbox.limits.kept_bytes)
     failure = sandbox.load_failure
     if failure is not None:
         status = "timeout" if failure.timed_out else "error"
@@ -251,7 +222,8 @@ def _grade(
         return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + notes)
     visible = [r for r in results if not r.hidden]
     hidden = [r for r in results if r.hidden]
-    score = sum(r.points for r in results)
+    shown, unseen = _shares(exercise, visible, hidden)
+    score = shown[0] + unseen[0]
     status = _status(results)
     message = _summary(exercise, results, score, most)
     return Grade(
@@ -262,10 +234,27 @@ def _grade(
         status,
         message,
         _visible_feedback(exercise, visible) + notes + printed,
-        (sum(r.points for r in visible), sum(r.case.points for r in visible)),
-        (sum(r.points for r in hidden), sum(r.case.points for r in hidden)),
+        shown,
+        unseen,
         _hidden_feedback(exercise, hidden),
     )
+
+
+def _shares(
+    exercise: Exercise, visible: list[CaseResult], hidden: list[CaseResult]
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(score, max) on the visible and on the hidden cases, to 0.01 point, adding up.
+
+    The two maxima add up to the exercise's, and the two scores to the student's.
+    """
+    weight = sum(r.case.points for r in visible + hidden) or 1.0
+    most = exercise.max_score
+    seen_max = round(most * sum(r.case.points for r in visible) / weight, 2)
+    seen = round(most * sum(r.case.points for r in visible if r.passed) / weight, 2)
+    unseen = round(most * sum(r.case.points for r in hidden if r.passed) / weight, 2)
+    if all(r.passed for r in hidden):
+        unseen = round(most - seen_max, 2)
+    return (seen, seen_max), (unseen, round(most - seen_max, 2))
 
 
 def _load_message(failure: Outcome, notebook_timeout: float) -> str:
@@ -311,7 +300,7 @@ def _what_happened(exercise: Exercise, outcome: Outcome) -> str:
 
 def _summary(exercise: Exercise, results: list[CaseResult], score: float, most: float) -> str:
     passed = sum(r.passed for r in results)
-    head = f"{passed} of {len(results)} cases pass ({_number(score)} of {_number(most)} points)"
+    head = f"{passed} of {len(results)} cases pass ({_number(score)} of {points(most)})"
     failing = [r for r in results if not r.passed]
     if not failing:
         return head
@@ -343,7 +332,7 @@ def _hidden_feedback(exercise: Exercise, hidden: list[CaseResult]) -> str:
         for r in missed[:8]:
             label = f" ({r.case.label})" if r.case.label else ""
             text += (
-                f"\n  - hidden case {r.number}{label}, {_number(r.case.points)} points: "
+                f"\n  - hidden case {r.number}{label}, {points(r.worth)}: "
                 f"{_what_happened(exercise, r.outcome)}"
             )
         if len(missed) > 8:
@@ -379,15 +368,56 @@ def _warm_up() -> None:
                 exercise.expected(number, hidden=hidden)
 
 
-def _grade_task(task: tuple[str, str, float, float | None]) -> Grade:
-    folder, exercise_id, notebook_timeout, call_timeout = task
+SANDBOXES = ("auto", "bwrap", "process")
+
+
+def sandbox_choice(sandbox: str = "auto") -> tuple[bool, str]:
+    """(whether to use bubblewrap, a line saying how submissions are isolated).
+
+    ``sandbox`` is ``"auto"`` (bubblewrap where it can run), ``"bwrap"`` (bubblewrap or
+    a ValueError) or ``"process"`` (child processes of the grader only).
+    """
+    if sandbox not in SANDBOXES:
+        raise ValueError(f"sandbox must be one of {SANDBOXES}, got {sandbox!r}")
+    ok, why = bwrap_status() if sandbox != "process" else (False, "--sandbox process")
+    if ok:
+        return True, "sandbox: bubblewrap (one per student: no network, no other files)"
+    if sandbox == "bwrap":
+        raise ValueError(f"sandbox bwrap cannot run here: {why}")
+    return False, (
+        f"sandbox: child processes only ({why}): a submission's code runs as this user, "
+        "and could read other submissions, signal the grader or change its outputs"
+    )
+
+
+def _grade_student(task: tuple[str, tuple[str, ...], float, float | None, bool]) -> list[Grade]:
+    """One student's grades on every exercise, in one sandbox (or none)."""
+    folder, ids, notebook_timeout, call_timeout, jailed = task
+    grades = []
+    with Jail(folder) if jailed else contextlib.nullcontext() as jail:
+        for exercise_id in ids:
+            grades.append(_grade_one(folder, exercise_id, notebook_timeout, call_timeout, jail))
+    return grades
+
+
+def _grade_one(
+    folder: str,
+    exercise_id: str,
+    notebook_timeout: float,
+    call_timeout: float | None,
+    jail: Jail | None,
+) -> Grade:
     try:
         return grade_notebook(
-            folder, exercise_id, notebook_timeout=notebook_timeout, call_timeout=call_timeout
+            folder,
+            exercise_id,
+            notebook_timeout=notebook_timeout,
+            call_timeout=call_timeout,
+            jail=jail,
         )
     except Exception as exc:  # a fault of the grader itself: this row says so, the rest go on
         most = _max_score(_exercises()[exercise_id])
-        message = f"the grader failed on this notebook: {type(exc).__name__}: {exc}"
+        message = f"the grader failed on this notebook: {type(exc).__name__}: {safe_text(exc)}"
         return Grade(Path(folder).name, exercise_id, 0.0, most, "error", message, message)
 
 
@@ -399,6 +429,7 @@ def grade_class(
     notebook_timeout: float = NOTEBOOK_TIMEOUT,
     call_timeout: float | None = None,
     progress: Callable[[Grade], None] | None = None,
+    sandbox: str = "auto",
 ) -> list[Grade]:
     """Grade every student folder on every exercise; one :class:`Grade` per pair.
 
@@ -409,11 +440,14 @@ def grade_class(
     exercises : sequence of str or None
         The exercise ids to grade (None: all of them).
     jobs : int
-        Worker processes grading notebooks side by side.
+        Worker processes grading students side by side.
     notebook_timeout, call_timeout : float
         See :func:`grade_notebook`.
     progress : callable or None
-        Called with each grade as it is ready (in no particular order).
+        Called with each grade as it is ready (a student's grades together, students
+        in no particular order).
+    sandbox : str
+        How each student's notebooks are isolated, see :func:`sandbox_choice`.
 
     Returns
     -------
@@ -431,10 +465,11 @@ def grade_class(
         raise ValueError(f"notebook_timeout must be > 0 seconds, got {notebook_timeout!r}")
     if call_timeout is not None and not call_timeout > 0:
         raise ValueError(f"call_timeout must be > 0 seconds or None, got {call_timeout!r}")
+    jailed, _ = sandbox_choice(sandbox)
     _warm_up()
-    tasks = [(str(f), e, float(notebook_timeout), call_timeout) for f in folders for e in ids]
-    grades = list(_run_tasks(tasks, jobs, progress))
-    order = {(Path(t[0]).name, t[1]): i for i, t in enumerate(tasks)}
+    tasks = [(str(f), tuple(ids), float(notebook_timeout), call_timeout, jailed) for f in folders]
+    grades = [g for own in _run_tasks(tasks, jobs, progress) for g in own]
+    order = {(f.name, e): i for i, (f, e) in enumerate((f, e) for f in folders for e in ids)}
     return sorted(grades, key=lambda g: order[(g.student, g.exercise)])
 
 
@@ -451,164 +486,37 @@ def _check_folders(folders: list[Path]) -> None:
 
 
 def _run_tasks(
-    tasks: list[tuple[str, str, float, float | None]],
+    tasks: list[tuple[str, tuple[str, ...], float, float | None, bool]],
     jobs: int,
     progress: Callable[[Grade], None] | None,
-) -> Iterable[Grade]:
-    def done(grade: Grade) -> Grade:
-        if progress is not None:
-            progress(grade)
-        return grade
+) -> Iterable[list[Grade]]:
+    def done(grades: list[Grade]) -> list[Grade]:
+        for grade in grades:
+            if progress is not None:
+                progress(grade)
+        return grades
 
-    if jobs == 1:
+    if jobs == 1 or len(tasks) == 1:
         for task in tasks:
-            yield done(_grade_task(task))
+            yield done(_grade_student(task))
         return
     context = multiprocessing.get_context(START_METHOD)
     with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=context) as pool:
-        futures = [pool.submit(_grade_task, task) for task in tasks]
+        futures = {pool.submit(_grade_student, task): task for task in tasks}
         for future in concurrent.futures.as_completed(futures):
-            yield done(future.result())
+            try:
+                grades = future.result()
+            except Exception as exc:  # a worker that died: its student's rows say so
+                grades = _lost(futures[future], exc)
+            yield done(grades)
 
 
-# --------------------------------------------------------------------------------------
-# outputs
-# --------------------------------------------------------------------------------------
-
-
-def write_csv(grades: Iterable[Grade], path: Path | str) -> Path:
-    """The grades as a CSV: ``student, exercise, score, max_score, status, message``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="", encoding="utf-8") as file:
-        writer = csv.DictWriter(file, fieldnames=CSV_COLUMNS)
-        writer.writeheader()
-        for grade in grades:
-            writer.writerow(grade.row())
-    return path
-
-
-def by_student(grades: Iterable[Grade]) -> dict[str, list[Grade]]:
-    """The grades grouped by student, in their order."""
-    groups: dict[str, list[Grade]] = {}
-    for grade in grades:
-        groups.setdefault(grade.student, []).append(grade)
-    return groups
-
-
-_PAGE_STYLE = """
-body { font-family: system-ui, sans-serif; max-width: 60em; margin: 2em auto; color: #1b1b1b; }
-table { border-collapse: collapse; margin: 1em 0; }
-th, td { border: 1px solid #ccc; padding: 0.3em 0.6em; text-align: left; vertical-align: top; }
-td.score { text-align: right; white-space: nowrap; }
-.passed { color: #2e7d32; } .failed, .error, .timeout, .missing { color: #c62828; }
-h2 { margin-top: 1.6em; font-size: 1.15em; }
-"""
-
-
-def feedback_page(student: str, grades: Sequence[Grade]) -> str:
-    """One student's feedback page, in HTML: a table of scores, then each verdict."""
-    ex = _exercises()
-    total, most = sum(g.score for g in grades), sum(g.max_score for g in grades)
-    rows = "".join(
-        f'<tr><td><a href="#{g.exercise}">{html.escape(ex[g.exercise].title)}</a></td>'
-        f'<td class="score">{_number(g.score)} / {_number(g.max_score)}</td>'
-        f'<td class="{g.status}">{g.status}</td><td>{html.escape(g.message)}</td></tr>'
-        for g in grades
-    )
-    sections = "".join(
-        f'<h2 id="{g.exercise}">{html.escape(ex[g.exercise].title)}: '
-        f"{_number(g.score)} of {_number(g.max_score)} points</h2>"
-        + verdict_html(g.text, g.status == "passed")
-        for g in grades
-    )
-    name = html.escape(student)
-    return (
-        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-        f"<title>Feedback for {name}</title><style>{_PAGE_STYLE}</style></head><body>"
-        f"<h1>Feedback for {name}</h1>"
-        f"<p>{_number(total)} of {_number(most)} points over {len(grades)} exercises. Each "
-        "exercise runs your function on the cases your notebook's check runs (visible) "
-        "and on more that it does not show (hidden: other random inputs and edge cases).</p>"
-        "<table><tr><th>exercise</th><th>score</th><th>status</th><th>summary</th></tr>"
-        f"{rows}</table>{sections}</body></html>\n"
-    )
-
-
-def write_feedback(grades: Iterable[Grade], folder: Path | str) -> list[Path]:
-    """One HTML feedback page per student, ``<folder>/<student>.html``."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    written = []
-    for student, own in by_student(grades).items():
-        path = folder / f"{student}.html"
-        path.write_text(feedback_page(student, own), encoding="utf-8")
-        written.append(path)
-    return written
-
-
-def gradescope_results(grades: Sequence[Grade], execution_time: float | None = None) -> dict:
-    """Gradescope's ``results.json`` for one student's grades.
-
-    Two tests per exercise: its visible cases (shown to the student at once) and its
-    hidden ones (``after_published``: shown once the instructor publishes the grades).
-    A missing or broken notebook is one test worth the exercise's points.
-    """
-    ex = _exercises()
-    tests = []
-    for grade in grades:
-        title = ex[grade.exercise].title
-        if grade.visible[1] == 0:  # nothing ran: the notebook is missing or broken
-            tests.append(_test(title, grade.score, grade.max_score, grade.message, "visible"))
-            continue
-        tests.append(_test(f"{title}: visible cases", *grade.visible, grade.feedback, "visible"))
-        hidden_output = grade.hidden_feedback
-        tests.append(
-            _test(f"{title}: hidden cases", *grade.hidden, hidden_output, "after_published")
-        )
-    total, most = sum(g.score for g in grades), sum(g.max_score for g in grades)
-    results: dict[str, Any] = {
-        "output": f"{_number(total)} of {_number(most)} points (berkeley grade).",
-        "visibility": "visible",
-        "stdout_visibility": "hidden",
-        "tests": tests,
-    }
-    if execution_time is not None:
-        results["execution_time"] = round(execution_time)
-    return results
-
-
-def _test(name: str, score: float, most: float, output: str, visibility: str) -> dict[str, Any]:
-    return {
-        "name": name,
-        "score": _number(score),
-        "max_score": _number(most),
-        "status": "passed" if score == most else "failed",
-        "output": output,
-        "visibility": visibility,
-    }
-
-
-def write_gradescope(
-    grades: Sequence[Grade], path: Path | str, execution_time: float | None = None
-) -> Path:
-    """Write :func:`gradescope_results` of one student's grades to ``path``."""
-    students = {g.student for g in grades}
-    if len(students) != 1:
-        raise ValueError(
-            f"gradescope results are for one student at a time, got {len(students)}: "
-            "give one SUBMISSION (Gradescope grades each submission on its own)"
-        )
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(gradescope_results(grades, execution_time), indent=2) + "\n")
-    return path
-
-
-def summary_line(grades: Sequence[Grade], seconds: float) -> str:
-    """A line for the terminal: how many students, exercises and statuses, and the time."""
-    counts = {s: sum(g.status == s for g in grades) for s in STATUSES}
-    shown = ", ".join(f"{n} {s}" for s, n in counts.items() if n)
-    students = len(by_student(grades))
-    per_student = len(grades) // max(students, 1)
-    return f"graded {students} students x {per_student} exercises in {seconds:.1f} s: {shown}"
+def _lost(
+    task: tuple[str, tuple[str, ...], float, float | None, bool], exc: Exception
+) -> list[Grade]:
+    folder, ids = task[0], task[1]
+    message = f"the grader's worker failed on this student: {type(exc).__name__}"
+    return [
+        Grade(Path(folder).name, e, 0.0, _max_score(_exercises()[e]), "error", message, message)
+        for e in ids
+    ]
