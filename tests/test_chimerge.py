@@ -1,7 +1,10 @@
 """ChiMerge, eq. (2): against the paper's Table 4, scipy, and the exact plain reference.
 
 The reference (``berkeley/_chimerge_reference.py``) is checked against hand-computed
-cases and scipy here too; the fast engine is then checked against it, merge by merge.
+cases and scipy here too; the fast engine is then checked against it, merge by merge,
+with its compiled loop and without (the compiled loop's tests fail where a C compiler
+could have built it and skip only where none is). The transformer ``ChiMerge`` runs
+scikit-learn's own estimator checks.
 """
 
 from __future__ import annotations
