@@ -4,11 +4,13 @@
     berkeley exercises [--solutions DIR]
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
                    [--gradescope results.json] [--jobs N] [--timeout S]
+    berkeley book [--serve [--port P]] [--zip [PATH]] [--no-build]
 
 ``reproduce`` runs the paper end to end (see :mod:`berkeley.reproduce`); ``exercises``
 regenerates the student notebooks (and the solutions, for instructors) from their
 sources (see :mod:`berkeley.grading.generate`); ``grade`` grades a class's notebooks
-(see :mod:`berkeley.grading.classroom`).
+(see :mod:`berkeley.grading.classroom`); ``book`` builds the static book, serves it
+or writes it as one archive that opens from disk (see :mod:`berkeley.book`).
 """
 
 from __future__ import annotations
@@ -76,7 +78,42 @@ def _parser() -> argparse.ArgumentParser:
     gr.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
     gr.add_argument("--timeout", type=_positive_float, default=60.0,
                     help="seconds a notebook's own code may run (60)")  # fmt: skip
+    _book_parser(commands)
     return parser
+
+
+def _book_parser(commands: argparse._SubParsersAction) -> None:
+    bk = commands.add_parser("book", help="build the static book; serve it or zip it")
+    bk.add_argument("--serve", action="store_true", help="then serve it on localhost")
+    bk.add_argument("--port", type=_int_at_least(0), default=8000,
+                    help="the port --serve listens on (8000; 0: a free one)")  # fmt: skip
+    bk.add_argument("--zip", nargs="?", type=Path, const=True, default=None, metavar="PATH",
+                    help="then write the site as one archive that opens from disk "
+                    "(book/_build/berkeley-book.zip)")  # fmt: skip
+    bk.add_argument("--no-build", action="store_true",
+                    help="serve or zip the last build as it is")  # fmt: skip
+
+
+def _book(args: argparse.Namespace) -> int:
+    """``berkeley book``: build (unless --no-build), then zip and/or serve."""
+    import sys
+
+    from berkeley import book
+
+    try:
+        if not args.no_build:
+            code = book.build()
+            if code != 0:
+                return code
+        if args.zip is not None:
+            out = book.zip_site(out=None if args.zip is True else args.zip)
+            print(f"wrote {out}: unpack it and open berkeley-book/index.html")
+        if args.serve:
+            book.serve(port=args.port)
+    except book.BookError as exc:
+        print(f"berkeley book: {exc}", file=sys.stderr)
+        return 2
+    return 0
 
 
 def _positive_float(text: str) -> float:
@@ -145,6 +182,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return generate([] if args.solutions is None else ["--solutions", str(args.solutions)])
     elif args.command == "grade":
         return _grade(args)
+    elif args.command == "book":
+        return _book(args)
     return 0
 
 

@@ -11,10 +11,16 @@ right, past the header. So in each cell a ``|`` is written ``\\|``, the escape o
 GitHub-flavoured Markdown that JupyterLab, MyST (the book) and GitHub all read (a
 backslash already in front of a ``|`` is doubled, so it stays a backslash), and a line
 break becomes a space.
+
+:func:`html_table` writes the same table as HTML, for outputs that no Markdown reader
+sees: a widget's ``Output`` on a page drawn by the ipywidgets HTML manager shows Markdown
+as raw text in a code box, HTML as a table. :class:`Table` carries both, so JupyterLab,
+the book and the widget manager each pick one they render.
 """
 
 from __future__ import annotations
 
+import html
 import re
 from collections.abc import Iterable, Sequence
 
@@ -92,6 +98,75 @@ def markdown_table(
             )
         lines.append(_line(cells))
     return "\n".join(lines)
+
+
+_CSS_ALIGN = {"l": "left", "r": "right", "c": "center"}
+
+
+def html_table(
+    header: Sequence[object], rows: Iterable[Sequence[object]], *, align: str | None = None
+) -> str:
+    """The table of :func:`markdown_table` as HTML; every cell escaped.
+
+    Same arguments and checks as :func:`markdown_table` (so both show one table). Cells
+    are ``str(cell)`` with ``<``, ``>``, ``&`` and quotes escaped; ``None`` is empty.
+
+    >>> print(html_table(["f", "why"], [["f3", "r < 0.5"]], align="lr"))
+    <table class="table">
+    <thead><tr><th style="text-align:left">f</th><th style="text-align:right">why</th></tr></thead>
+    <tbody>
+    <tr><td style="text-align:left">f3</td><td style="text-align:right">r &lt; 0.5</td></tr>
+    </tbody>
+    </table>
+    """
+    header = list(header)
+    rows = [list(row) for row in rows]
+    markdown_table(header, rows, align=align)  # the same checks, the same messages
+    align = "l" * len(header) if align is None else align
+
+    def line(tag: str, cells: Sequence[object]) -> str:
+        return (
+            "<tr>"
+            + "".join(
+                f'<{tag} style="text-align:{_CSS_ALIGN[a]}">'
+                f"{html.escape('' if c is None else str(c))}</{tag}>"
+                for a, c in zip(align, cells, strict=True)
+            )
+            + "</tr>"
+        )
+
+    body = [line("td", row) for row in rows]
+    return "\n".join(
+        ['<table class="table">', f"<thead>{line('th', header)}</thead>", "<tbody>", *body]
+        + ["</tbody>", "</table>"]
+    )
+
+
+class Table:
+    """A table to ``display()``: Markdown (:func:`markdown_table`) and HTML
+    (:func:`html_table`) of the same cells, so every front end renders it as a table.
+
+    >>> Table(["a"], [[1]])._repr_markdown_()
+    '| a |\\n|---|\\n| 1 |'
+    """
+
+    def __init__(
+        self,
+        header: Sequence[object],
+        rows: Iterable[Sequence[object]],
+        *,
+        align: str | None = None,
+    ) -> None:
+        self.header = list(header)
+        self.rows = [list(row) for row in rows]
+        self.align = align
+        markdown_table(self.header, self.rows, align=align)  # bad input fails here
+
+    def _repr_markdown_(self) -> str:
+        return markdown_table(self.header, self.rows, align=self.align)
+
+    def _repr_html_(self) -> str:
+        return html_table(self.header, self.rows, align=self.align)
 
 
 def _line(cells: Sequence[object]) -> str:

@@ -1,11 +1,13 @@
 # The static book of the course (jupyter-book 1.x; 2.x cannot build offline).
-# Build it with `python scripts/build_book.py` from the repository root: that script
-# fetches the JavaScript below from the npm registry (`npm ci`), copies it into
-# book/vendor/, then runs `jupyter-book build -W --keep-going --all book`.
+# Build it with `berkeley book` (or `python scripts/build_book.py`, the same code,
+# berkeley/book.py): it fetches the JavaScript below from the npm registry (`npm ci`),
+# copies it into book/vendor/, then runs `jupyter-book build -W --keep-going --all book`.
+# `berkeley book --serve` serves the site, `berkeley book --zip` writes it as one archive
+# that opens from disk.
 
 title: "Touch teaches vision"
 author: The berkeley authors
-copyright: "2024"
+copyright: "2026"
 logo: ""
 
 # Only the pages the table of contents lists; never the exercise solutions.
@@ -14,6 +16,7 @@ exclude_patterns:
   - _build
   - node_modules
   - vendor
+  - extra
   - "exercises/source"
   - "exercises/source/**"
   - "exercises/_build"
@@ -22,6 +25,9 @@ exclude_patterns:
 
 execute:
   # Every notebook runs top to bottom at every build: a page never shows stale output.
+  # This is the one execution of the course's notebooks in a test run: nbmake leaves
+  # them to the book (conftest.py), and tests/test_book.py reads how each one went from
+  # _build/execution.json (book/_ext/execution.py).
   execute_notebooks: force
   # Seconds one cell may take before the build fails.
   timeout: 300
@@ -67,10 +73,15 @@ sphinx:
   recursive_update: true
   local_extensions:
     offline: _ext
+    execution: _ext
+    live: _ext
   config:
     # jupyter-book's extensions without sphinx_thebe, whose pages name a CDN copy of
     # thebe (no launch button here uses it), plus `offline` (book/_ext/offline.py),
-    # which keeps cell outputs from loading anything from another host.
+    # which keeps cell outputs from loading anything from another host, `execution`
+    # (book/_ext/execution.py: how each notebook ran, _build/execution.json) and `live`
+    # (book/_ext/live.py: a widget on a page without a kernel becomes one line saying
+    # where its live version runs, next to the player that works without one).
     extensions:
       - sphinx_togglebutton
       - sphinx_copybutton
@@ -81,10 +92,15 @@ sphinx:
       - sphinx_design
       - sphinx_book_theme
       - offline
+      - execution
+      - live
     # book/vendor/ (filled by scripts/build_book.py from node_modules) is copied into
     # _build/html/_static/, so the pages load every script from the site itself.
     # book/assets/ holds the book's own small scripts.
     html_static_path: [vendor, assets]
+    # Copied as they are to the site's top folder: 404.html (GitHub Pages serves it for
+    # a missing page; self-contained, so it works at any depth and offline).
+    html_extra_path: [extra]
     # Cells print their tables as Markdown (IPython.display.Markdown); myst-nb's default
     # for such outputs is plain CommonMark, which has no tables: parse them as MyST.
     nb_render_markdown_format: myst

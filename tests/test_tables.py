@@ -8,6 +8,7 @@ markdown-it-py, the parser behind MyST and so behind the book.
 from __future__ import annotations
 
 import re
+from html.parser import HTMLParser
 
 import numpy as np
 import pytest
@@ -19,7 +20,7 @@ from berkeley.chimerge import chimerge
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.selection import paper_scales, select_features, select_from_summary
 from berkeley.stimulus import discounted_stimulus
-from berkeley.tables import escape_cell, interval_table, markdown_table
+from berkeley.tables import Table, escape_cell, html_table, interval_table, markdown_table
 
 # --- the helper ---------------------------------------------------------------------------
 
@@ -188,3 +189,58 @@ def test_an_unknown_variation_is_said_so_and_does_not_reject(read_markdown_table
         row = rows[FEATURE_IDS.index(f)]
         assert row[header.index("variation")] == "unknown"
         assert row[header.index("selected")] == "yes" and "variation unknown" in row[-1]
+
+
+# --- the same table as HTML (widget outputs, which no Markdown reader sees) --------------
+
+
+class _Cells(HTMLParser):
+    """The text of each row's cells, as a browser's parser reads an HTML table."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.rows: list[list[str]] = []
+        self.tables = 0
+        self.in_cell = False
+
+    def handle_endtag(self, tag: str) -> None:
+        self.in_cell = self.in_cell and tag not in ("td", "th")
+
+    def handle_starttag(self, tag: str, attrs: list) -> None:
+        if tag == "table":
+            self.tables += 1
+        elif tag == "tr":
+            self.rows.append([])
+        elif tag in ("td", "th"):
+            self.rows[-1].append("")
+            self.in_cell = True
+
+    def handle_data(self, data: str) -> None:
+        if self.in_cell:
+            self.rows[-1][-1] += data
+
+
+def test_html_table_reads_back_as_the_same_cells_with_markup_as_text() -> None:
+    header = ["feature", "why"]
+    rows = [["f3", "|r| = 0.60 >= 0.5"], ["<b>x</b>", 'a & "b"'], [None, "x\ny"]]
+    parser = _Cells()
+    parser.feed(html_table(header, rows, align="lr"))
+    assert parser.tables == 1
+    assert parser.rows == [header, rows[0], rows[1], ["", "x\ny"]]
+
+
+def test_html_table_checks_like_markdown_table() -> None:
+    with pytest.raises(ValueError, match="rows\\[0\\] must have one cell per column"):
+        html_table(["a", "b"], [["only one"]])
+    with pytest.raises(ValueError, match="align must be"):
+        html_table(["a"], [["x"]], align="q")
+
+
+def test_table_displays_as_markdown_and_html_of_the_same_cells() -> None:
+    table = Table(["a", "b"], [["1", "<2>"]], align="rl")
+    assert table._repr_markdown_() == markdown_table(["a", "b"], [["1", "<2>"]], align="rl")
+    parser = _Cells()
+    parser.feed(table._repr_html_())
+    assert parser.rows == [["a", "b"], ["1", "<2>"]]
+    with pytest.raises(ValueError, match="header must name"):
+        Table([], [])
