@@ -148,22 +148,77 @@ def threshold_player(
     *,
     figsize: tuple[float, float] = (8, 3.5),
     interval_ms: int = 700,
+    table: Callable[[float], tuple[Sequence[object], Sequence[Sequence[object]]]] | None = None,
 ) -> str:
     """A self-contained HTML player with one frame per threshold value.
 
-    ``draw(ax, value)`` draws the frame for one value on a cleared ``ax``. The result is
-    HTML (matplotlib's ``to_jshtml``): display it with ``IPython.display.HTML``. It needs
-    no kernel, so the static book shows each threshold's effect as a scrubbable frame.
+    ``draw(ax, value)`` draws the frame for one value on a cleared ``ax``. With ``table``,
+    ``table(value)`` returns ``(header, rows)`` of a table drawn under the plot in the
+    same frame (:func:`draw_table`), so the frame shows the table the live widget prints
+    (a frame is an image: the table is drawn, never raw Markdown); ``figsize`` is then
+    the plot's, and the figure grows by the table's height. The result is HTML
+    (matplotlib's ``to_jshtml``): display it with ``IPython.display.HTML``. It needs no
+    kernel, so the static book shows each threshold's effect as a scrubbable frame.
     """
     if len(values) == 0:
         raise ValueError("values must hold at least one threshold")
-    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    if table is None:
+        fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+        below = None
+    else:
+        n_rows = len(table(values[0])[1]) + 1
+        table_height = 0.25 * n_rows + 0.3
+        fig, (ax, below) = plt.subplots(
+            2,
+            1,
+            figsize=(figsize[0], figsize[1] + table_height),
+            height_ratios=(figsize[1], table_height),
+            layout="constrained",
+        )
 
     def frame(i: int) -> None:
         ax.clear()
         draw(ax, values[i])
+        if below is not None:
+            below.clear()
+            draw_table(below, *table(values[i]))
 
     return frame_player(fig, frame, len(values), interval_ms=interval_ms)
+
+
+def draw_table(
+    ax: plt.Axes,
+    header: Sequence[object],
+    rows: Sequence[Sequence[object]],
+    *,
+    fontsize: float = 8,
+) -> plt.Axes:
+    """Draw a table (the cells of :func:`berkeley.tables.markdown_table`) on ``ax``.
+
+    The axes is turned off and filled by the table; the header row is bold on grey.
+    Cells are ``str(cell)`` (``None`` empty). Raises ``ValueError`` for a row with
+    another number of cells than ``header``.
+    """
+    header = [str(h) for h in header]
+    cells = []
+    for i, row in enumerate(rows):
+        row = ["" if c is None else str(c) for c in row]
+        if len(row) != len(header):
+            raise ValueError(
+                f"rows[{i}] must have one cell per column of the header ({len(header)}), "
+                f"got {len(row)}: {row!r}"
+            )
+        cells.append(row)
+    ax.axis("off")
+    drawn = ax.table(cellText=cells or None, colLabels=header, loc="upper center", cellLoc="left")
+    drawn.auto_set_font_size(False)
+    drawn.set_fontsize(fontsize)
+    drawn.auto_set_column_width(list(range(len(header))))
+    for (row, _), cell in drawn.get_celld().items():
+        if row == 0:
+            cell.set_text_props(fontweight="bold")
+            cell.set_facecolor("0.9")
+    return ax
 
 
 # The stylesheet link that matplotlib's HTML animation template starts with.

@@ -31,6 +31,34 @@ def test_threshold_player_has_one_frame_per_value_and_loads_nothing_from_elsewhe
     assert "fa-play" in html  # the buttons keep their icons (the host's Font Awesome)
 
 
+def test_draw_table_shows_every_cell_in_its_place() -> None:
+    fig, ax = plt.subplots()
+    plotting.draw_table(ax, ["feature", "why"], [["f3", "r = +0.60 >= 0.5"], ["f2", None]])
+    cells = {key: cell.get_text().get_text() for key, cell in ax.tables[0].get_celld().items()}
+    plt.close(fig)
+    assert cells == {
+        (0, 0): "feature", (0, 1): "why",
+        (1, 0): "f3", (1, 1): "r = +0.60 >= 0.5",
+        (2, 0): "f2", (2, 1): "",
+    }  # fmt: skip
+    with pytest.raises(ValueError, match=r"rows\[0\] must have one cell per column"):
+        plotting.draw_table(plt.subplots()[1], ["a", "b"], [["only"]])
+    plt.close("all")
+
+
+def test_threshold_player_with_a_table_draws_each_values_table_in_its_frame() -> None:
+    asked = []
+
+    def table(value: float) -> tuple[list[str], list[list[str]]]:
+        asked.append(value)
+        return ["value"], [[f"{value:g}"]]
+
+    html = plotting.threshold_player(lambda ax, v: ax.plot([0, v]), [0.1, 0.5], table=table)
+    frames = re.findall(r"frames\[\d+\] = \"data:image/png;base64,([^\"]+)\"", html)
+    assert len(frames) == 2 and frames[0] != frames[1]
+    assert {0.1, 0.5} <= set(asked)  # every frame asked for its own value's table
+
+
 def test_matplotlib_still_links_font_awesome_so_the_filter_is_needed() -> None:
     # If matplotlib stops linking a CDN, frame_player's filter can go.
     from matplotlib.animation import FuncAnimation
