@@ -32,7 +32,29 @@ os.environ.setdefault(
 KERNEL_TESTS = {"test_book.py", "test_exercises.py", "test_jupyterlab.py"}
 
 
+# A course notebook is executed once per run: by the book build when
+# tests/test_book.py::test_course_notebook_runs_in_the_book_build covers it in this run
+# (that test reads the build's record), else by nbmake, as when one notebook is run alone.
+BOOK_RUNS_NOTEBOOK = "test_course_notebook_runs_in_the_book_build"
+
+
+@pytest.hookimpl(trylast=True)  # after -k / -m have deselected what they deselect
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    in_book = {
+        item.callspec.params["notebook"]
+        for item in items
+        if getattr(item, "originalname", None) == BOOK_RUNS_NOTEBOOK
+    }
+    left_to_book = [
+        item
+        for item in items
+        if item.path.suffix == ".ipynb"
+        and item.path.parent.name == "notebooks"
+        and item.path.stem in in_book
+    ]
+    if left_to_book:
+        config.hook.pytest_deselected(items=left_to_book)
+        items[:] = [item for item in items if item not in left_to_book]
     for item in items:
         if item.path.suffix == ".ipynb" or item.path.name in KERNEL_TESTS:
             item.add_marker(pytest.mark.xdist_group("kernels"))
