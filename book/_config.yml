@@ -58,7 +58,11 @@ html:
   use_edit_page_button: false
   use_repository_button: false
   use_issues_button: false
-  extra_footer: ""
+  # The paper's one title (its abstract's words), as in README, ARCHITECTURE, 00 and
+  # the references.
+  extra_footer: >-
+    <p>A course that rebuilds <em>An architecture for a cognitive robot based on
+    tactile and visual information</em>, a RoboCup paper (see the references).</p>
 
 launch_buttons:
   notebook_interface: jupyterlab

@@ -1,8 +1,11 @@
 # The book's pages, in reading order. tests/test_book.py opens every page listed here.
 # Entries go through the symlinks book/notebooks -> ../notebooks and
 # book/exercises -> ../exercises: a toc entry outside book/ is silently dropped.
-# Only the student versions of the exercises are listed; exercises/source/ (with the
-# solutions) and exercises/_build/ are excluded in _config.yml as well.
+# Titles: chapters "NN · Title" (their notebooks' own headings), exercises
+# "Exercise N · Title" (the same style; the exercises' own headings still read
+# "Exercise N: title"). Only the student versions of the exercises are listed;
+# exercises/source/ (with the solutions) and exercises/_build/ are excluded in
+# _config.yml as well.
 format: jb-book
 root: intro
 parts:
@@ -18,13 +21,21 @@ parts:
   - caption: Exercises
     chapters:
       - file: exercises/01_discounted_stimulus
+        title: "Exercise 1 · The discounted tactile stimulus"
       - file: exercises/02_stimulus_class
+        title: "Exercise 2 · The ten classes of the stimulus"
       - file: exercises/03_pearson_r
+        title: "Exercise 3 · Pearson's r and feature selection"
       - file: exercises/04_pair_chi2
+        title: "Exercise 4 · Chi2 of two adjacent intervals"
       - file: exercises/05_chimerge
+        title: "Exercise 5 · ChiMerge"
       - file: exercises/06_q_update
+        title: "Exercise 6 · The Q-learning update"
       - file: exercises/07_epsilon_greedy
+        title: "Exercise 7 · Epsilon-greedy exploration"
       - file: exercises/08_blob_features
+        title: "Exercise 8 · Blob features with OpenCV"
   - caption: For instructors
     chapters:
       - file: instructors
