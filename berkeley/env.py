@@ -23,7 +23,6 @@ after every step; the experiment looks only at the frames of the series it keeps
 
 from __future__ import annotations
 
-from dataclasses import fields
 from typing import Any
 
 import cv2
@@ -171,11 +170,12 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         self._started = True
         self._terminated = self._warned_terminated = False
         self._steps = 0
-        self._trajectory = [self.world.pose]
-        observation = self._observe()
+        pose, ball_xy = self.world.pose, self.world.ball_xy
+        self._trajectory = [pose]
+        observation = self._observe(pose, ball_xy)
         if self.render_mode == "human":
             self.render()
-        return observation, self._where()
+        return observation, {"pose": pose, "ball_xy": ball_xy}
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if not self._started:
@@ -188,15 +188,17 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
             self._warned_terminated = True
         result = self.world.step(action)  # checks the action
         self._steps += 1
-        self._trajectory.append(self.world.pose)
+        pose, ball_xy = self.world.pose, self.world.ball_xy
+        if self.render_mode is not None:  # the path is drawn only in a rendered frame
+            self._trajectory.append(pose)
         terminated = result.touched_ball
         self._terminated |= terminated
         truncated = self.max_steps is not None and self._steps >= self.max_steps and not terminated
         reward = 1.0 if terminated else 0.0
-        observation = self._observe()
+        observation = self._observe(pose, ball_xy)
         if self.render_mode == "human":
             self.render()
-        return observation, reward, terminated, truncated, self._info(result)
+        return observation, reward, terminated, truncated, _info(result, pose, ball_xy)
 
     def render(self) -> np.ndarray | None:
         """The field from above (``"rgb_array"``), or show it (``"human"``); see the class."""
@@ -222,17 +224,12 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         super().close()
 
     # ------------------------------------------------------------------ helpers
-    def _observe(self) -> np.ndarray:
+    def _observe(
+        self, pose: tuple[float, float, float], ball_xy: tuple[float, float]
+    ) -> np.ndarray:
         if self.observation == "image":
-            image = self.camera.render(self.world.pose, self.world.ball_xy)
-            return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-        return look(self.camera, self.world.pose, self.world.ball_xy).astype(np.float32)
-
-    def _where(self) -> dict[str, Any]:
-        return {"pose": self.world.pose, "ball_xy": self.world.ball_xy}
-
-    def _info(self, result: StepResult) -> dict[str, Any]:
-        return {f.name: getattr(result, f.name) for f in fields(result)} | self._where()
+            return cv2.cvtColor(self.camera.render(pose, ball_xy), cv2.COLOR_BGR2RGB)
+        return look(self.camera, pose, ball_xy).astype(np.float32)
 
 
 class _Window:
@@ -277,6 +274,13 @@ class _Window:
 
             plt.close(self._image.figure)
             self._image = None
+
+
+def _info(
+    result: StepResult, pose: tuple[float, float, float], ball_xy: tuple[float, float]
+) -> dict[str, Any]:
+    """A step's ``info``: every field of ``result``, then ``pose`` and ``ball_xy``."""
+    return {**vars(result), "pose": pose, "ball_xy": ball_xy}
 
 
 def _interactive_backends() -> list[str]:

@@ -229,12 +229,17 @@ class QLearner:
         one included); otherwise a greedy one, ties broken uniformly at random. All
         draws come from the learner's generator.
         """
-        s = check_int("s", s, minimum=0, maximum=self.n_states - 1)
-        if self.rng.random() < self._epsilon:
-            return int(self.rng.integers(self.n_actions))
-        row = self.q[s]
-        best = np.flatnonzero(row == row.max())
-        return int(best[0] if best.size == 1 else self.rng.choice(best))
+        return self._act(check_int("s", s, minimum=0, maximum=self.n_states - 1))
+
+    def _act(self, s: int) -> int:
+        """:meth:`act` on a state already checked (the training loop's own call)."""
+        rng = self.rng
+        if rng.random() < self._epsilon:
+            return int(rng.integers(self.n_actions))
+        row = self.q[s].tolist()
+        top = max(row)
+        best = [a for a, value in enumerate(row) if value == top]
+        return best[0] if len(best) == 1 else int(rng.choice(best))
 
     def greedy(self, s: int) -> int:
         """The greedy action in state ``s``; ties go to the lowest action index."""
@@ -383,17 +388,39 @@ def train(
     lengths = np.zeros(episodes, dtype=np.int64)
     successes = np.zeros(episodes, dtype=bool)
     for k in _progress(range(episodes), progress, "Q-learning"):
-        s, _ = env.reset(seed=int(seeds[k]))
-        terminated = truncated = False
-        while not (terminated or truncated) and lengths[k] < limit:
-            a = learner.act(s)
-            s_next, r, terminated, truncated, _ = env.step(a)
-            learner.update(s, a, float(r), s_next, done=bool(terminated))
-            returns[k] += r
-            lengths[k] += 1
-            s = s_next
-        successes[k] = terminated
+        returns[k], lengths[k], successes[k] = _train_episode(env, learner, int(seeds[k]), limit)
     return LearningCurve(returns, lengths, successes, seeds)
+
+
+def _train_episode(
+    env: gymnasium.Env, learner: QLearner, seed: int, limit: float
+) -> tuple[float, int, bool]:
+    """One episode of :func:`train`: ``(return, length, terminated)``.
+
+    The spaces were checked once by :func:`train`; here each state the env gives is
+    checked against the table (a cheap range test), the rest is eq. (3) unchecked.
+    """
+    n_states, update = learner.n_states, _apply_update
+    q, alpha, gamma = learner.q, learner.alpha, learner.gamma
+    s = _state(env.reset(seed=seed)[0], n_states)
+    total, length, terminated, truncated = 0.0, 0, False, False
+    while not (terminated or truncated) and length < limit:
+        a = learner._act(s)
+        s_next, r, terminated, truncated, _ = env.step(a)
+        s_next, r, terminated = _state(s_next, n_states), float(r), bool(terminated)
+        update(q, s, a, r, s_next, alpha, gamma, terminated)
+        total += r
+        length += 1
+        s = s_next
+    return total, length, terminated
+
+
+def _state(s: Any, n_states: int) -> int:
+    """An env's state as an int index into the table, checked (a clear error, not a
+    wrong row: numpy would read ``Q[-1]`` for a state of -1)."""
+    if type(s) is not int or not 0 <= s < n_states:
+        s = check_int("state", s, minimum=0, maximum=n_states - 1)
+    return s
 
 
 @dataclass(frozen=True)

@@ -11,6 +11,17 @@ The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 
 ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2,
 epsilon 0.1, episodes of at most 100 actions. Success is reaching the ball within 100
 actions from each of a fixed set of start seeds, under the greedy policy.
+
+The direct path
+---------------
+Training and evaluation step a private twin of ``make_env(config, space, max_steps)``
+(:class:`_ReachTask`): the same world and draws, stepped the experiment's way
+(:meth:`berkeley.world.World.step`, then :func:`berkeley.env.look`, as
+:func:`berkeley.experiment.run_life`), the state worked out straight from the features
+as the wrapper works it out, without a ``Box`` observation, a wrapper or an ``info``
+dict per step. The tests hold it equal to the environment path bit for bit (the same
+Q table, the same evaluation). The random baseline does not look at all: its policy
+ignores what it would see.
 """
 
 from __future__ import annotations
@@ -18,7 +29,9 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
+import gymnasium
 import numpy as np
 from joblib import Parallel, delayed
 
@@ -29,10 +42,13 @@ from berkeley._validate import (
     check_seed,
     check_unit_interval,
 )
+from berkeley.camera import make_camera
 from berkeley.config import ACTIONS, WorldConfig
+from berkeley.env import look
 from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train
-from berkeley.states import StateSpace, make_env
+from berkeley.states import StateSpace, _space_code
 from berkeley.stimulus import GAMMA
+from berkeley.world import World
 
 
 @dataclass(frozen=True)
@@ -114,6 +130,55 @@ class Episode:
     touched: bool
 
 
+class _ReachTask(gymnasium.Env[int, int]):
+    """``make_env(config, space, max_steps)`` stepped without the round trip.
+
+    The same task step for step: ``reset(seed=...)`` seeds ``np_random`` and places
+    robot and ball from it as :class:`berkeley.env.BallReachEnv` does; a step is
+    :meth:`berkeley.world.World.step`, reward 1 and ``terminated`` on a ball touch,
+    ``truncated`` at ``max_steps``; the state is that of the features rounded to
+    float32 (the env's observation) by the wrapper's own arithmetic
+    (:class:`berkeley.states._StateCode`). No ``Box`` observation, wrapper, trajectory
+    or ``info`` is made per step (``info`` is empty).
+
+    With ``sees=False`` nothing is drawn and the state is always 0: for a policy that
+    ignores its state (the random baseline).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self, config: WorldConfig, space: StateSpace, max_steps: int, *, sees: bool = True
+    ) -> None:
+        self._code, self.n_states = _space_code(space)
+        self.max_steps = check_int("max_steps", max_steps, minimum=1)
+        self.world = World(check_instance("config", config, WorldConfig))
+        self.camera = make_camera(config) if sees else None
+        self.action_space = gymnasium.spaces.Discrete(len(ACTIONS))
+        self.observation_space = gymnasium.spaces.Discrete(self.n_states)
+        self._steps = 0
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.world.reset(self.np_random)
+        self._steps = 0
+        return self._state(), {}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        terminated = self.world.step(action).touched_ball  # checks the action
+        self._steps += 1
+        truncated = self._steps >= self.max_steps and not terminated
+        return self._state(), 1.0 if terminated else 0.0, terminated, truncated, {}
+
+    def _state(self) -> int:
+        if self.camera is None:
+            return 0
+        features = look(self.camera, self.world.pose, self.world.ball_xy)
+        return self._code(features.astype(np.float32).tolist())  # as the env observes
+
+
 def learn_to_reach(
     config: WorldConfig, name: str, space: StateSpace, seed: int, settings: ReachSettings
 ) -> ReachResult:
@@ -138,17 +203,17 @@ def learn_to_reach(
     """
     seed = check_seed("seed", seed)
     settings = check_instance("settings", settings, ReachSettings)
-    env = make_env(config, space, settings.max_steps)
+    task = _ReachTask(config, space, settings.max_steps)  # one world: training, then the test
     learner = QLearner(
-        env.n_states,
+        task.n_states,
         len(ACTIONS),
         alpha=settings.alpha,
         gamma=settings.gamma,
         epsilon=settings.epsilon,
         seed=seed,
     )
-    curve = train(env, learner, settings.episodes, seed=seed)
-    evaluation = evaluate(env, learner.policy(), settings.starts(), max_steps=settings.max_steps)
+    curve = train(task, learner, settings.episodes, seed=seed)
+    evaluation = evaluate(task, learner.policy(), settings.starts(), max_steps=settings.max_steps)
     return ReachResult(
         name=name,
         seed=seed,
@@ -182,21 +247,22 @@ def greedy_episode(
     -------
     Episode
     """
-    env = make_env(config, space, max_steps)
+    task = _ReachTask(config, space, max_steps)
     start = check_seed("start", start)
     q = np.asarray(q)
-    if q.shape != (env.n_states, len(ACTIONS)) or not np.issubdtype(q.dtype, np.number):
+    if q.shape != (task.n_states, len(ACTIONS)) or not np.issubdtype(q.dtype, np.number):
         raise ValueError(
-            f"q must be a table of numbers of shape ({env.n_states}, {len(ACTIONS)}) "
+            f"q must be a table of numbers of shape ({task.n_states}, {len(ACTIONS)}) "
             f"(states x actions), got {q.dtype} array of shape {q.shape}"
         )
-    state, info = env.reset(seed=start)
-    episode = Episode([info["pose"]], [info["ball_xy"]], [], touched=False)
+    state, _ = task.reset(seed=start)
+    world = task.world
+    episode = Episode([world.pose], [world.ball_xy], [], touched=False)
     for _ in range(max_steps):
         action = int(np.argmax(q[state]))
-        state, _, terminated, truncated, info = env.step(action)
-        episode.poses.append(info["pose"])
-        episode.balls.append(info["ball_xy"])
+        state, _, terminated, truncated, _ = task.step(action)
+        episode.poses.append(world.pose)
+        episode.balls.append(world.ball_xy)
         episode.actions.append(action)
         if terminated or truncated:
             return dataclasses.replace(episode, touched=bool(terminated))
@@ -226,13 +292,15 @@ def random_baseline(
     -------
     Evaluation
         ``.success_rate`` and, per start, ``.lengths`` (a start that never reaches the
-        ball counts ``max_steps``).
+        ball counts ``max_steps``). The policy never looks, so no camera frame is drawn
+        and the records carry no states (``record.states == ()``).
     """
     seed = check_seed("seed", seed)
     settings = check_instance("settings", settings, ReachSettings)
-    env = make_env(config, space, settings.max_steps)
+    task = _ReachTask(config, space, settings.max_steps, sees=False)
     policy = random_policy(len(ACTIONS), seed)
-    return evaluate(env, policy, settings.starts(), max_steps=settings.max_steps)
+    walk = evaluate(task, policy, settings.starts(), max_steps=settings.max_steps)
+    return Evaluation(tuple(dataclasses.replace(r, states=()) for r in walk.records))
 
 
 def mean_actions(lengths: Sequence[int]) -> float:

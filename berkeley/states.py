@@ -15,8 +15,10 @@ Q-learning (eq. 3, :mod:`berkeley.qlearning`) learns to reach the ball. Here:
 A *state space* (:data:`StateSpace`) maps feature ids to the ascending lower bounds of
 their intervals, e.g. ``{"f3": table4.bounds}``. A value ``v`` lies in interval ``i``
 when ``bounds[i] <= v < bounds[i + 1]``, the convention of
-:meth:`berkeley.chimerge.ChiMergeResult.interval_of`, which does the lookup for both;
-a value below the first bound (unseen while the bounds were learned) joins interval 0.
+:meth:`berkeley.chimerge.ChiMergeResult.interval_of` (the tests hold the two lookups
+equal); a value below the first bound (unseen while the bounds were learned) joins
+interval 0. The lookup runs at every step of every episode, so it is written once,
+unchecked, in :class:`_StateCode`, which the wrapper calls after its checks.
 Notebook ``05_qlearning`` trains on these states.
 
 References
@@ -33,6 +35,7 @@ References
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -40,7 +43,7 @@ import gymnasium
 import numpy as np
 
 from berkeley._validate import check_instance, check_int
-from berkeley.chimerge import ChiMergeResult, _interval_index
+from berkeley.chimerge import ChiMergeResult
 from berkeley.config import WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.features import FEATURE_IDS
@@ -180,6 +183,7 @@ class IntervalStates(gymnasium.ObservationWrapper, gymnasium.utils.RecordConstru
         self.bounds: tuple[np.ndarray, ...] = tuple(b for _, b in parsed)
         self.dims: tuple[int, ...] = tuple(b.size for b in self.bounds)
         self.observation_space = gymnasium.spaces.Discrete(self.n_states)
+        self._code = _StateCode(self.features, self.bounds)
 
     @property
     def n_states(self) -> int:
@@ -194,13 +198,13 @@ class IntervalStates(gymnasium.ObservationWrapper, gymnasium.utils.RecordConstru
             raise TypeError(f"features must be numbers, got {features!r}") from None
         if x.shape != (len(self.feature_ids),):
             raise ValueError(f"features must have shape ({len(self.feature_ids)},), got {x.shape}")
-        digits = []
-        for index, bounds in zip(self.features, self.bounds, strict=True):
-            value = x[index]
-            if not math.isfinite(value):
-                raise ValueError(f"feature {self.feature_ids[index]} is {value}, not finite")
-            digits.append(_interval_index(bounds, value))
-        return int(np.ravel_multi_index(digits, self.dims))
+        values = x.tolist()
+        for index in self.features:
+            if not math.isfinite(values[index]):
+                raise ValueError(
+                    f"feature {self.feature_ids[index]} is {values[index]}, not finite"
+                )
+        return self._code(values)
 
     def decode(self, state: int) -> tuple[int, ...]:
         """The interval index of each chosen feature in ``state`` (inverse of the product)."""
@@ -210,6 +214,45 @@ class IntervalStates(gymnasium.ObservationWrapper, gymnasium.utils.RecordConstru
     def observation(self, observation: np.ndarray) -> int:
         """Gymnasium's hook: the wrapped env's feature vector -> its state."""
         return self.state_of(observation)
+
+
+class _StateCode:
+    """The state of a feature vector, unchecked: the arithmetic of :class:`IntervalStates`.
+
+    Interval ``i`` of a feature holds ``bounds[i] <= v < bounds[i + 1]`` (a value below
+    the first bound joins interval 0), and the state is the mixed-radix number of the
+    features' interval indices, the first feature the most significant digit. Built
+    once and called per step by :class:`IntervalStates` (after its checks) and by the
+    reaching task's direct path (:mod:`berkeley.reaching`), so both compute the state
+    the same way.
+
+    Parameters
+    ----------
+    features : sequence of int
+        The index of each chosen feature in the feature vector, in digit order.
+    bounds : sequence of 1-D arrays
+        Each chosen feature's strictly increasing lower bounds.
+
+    Examples
+    --------
+    >>> code = _StateCode((2, 0), ([0.0, 10.0, 50.0], [0.0, 80.0]))
+    >>> code([100.0, 0.0, 20.0])  # f3 in interval 1 of 3, f1 in interval 1 of 2
+    3
+    """
+
+    def __init__(self, features: Sequence[int], bounds: Sequence[Sequence[float]]) -> None:
+        lists = [np.asarray(b, dtype=float).tolist() for b in bounds]
+        dims = [len(b) for b in lists]
+        strides = [math.prod(dims[k + 1 :]) for k in range(len(dims))]
+        self._digits = tuple(zip(features, lists, strides, strict=True))
+
+    def __call__(self, values: Sequence[float]) -> int:
+        """The state of ``values`` (indexable by feature index; finite where chosen)."""
+        state = 0
+        for index, bounds, stride in self._digits:
+            interval = bisect_right(bounds, values[index]) - 1
+            state += stride * (interval if interval > 0 else 0)
+        return state
 
 
 def state_spaces(
@@ -243,6 +286,16 @@ def state_spaces(
     paper_state = {chosen: bounds.tolist()}
     with_side = {**paper_state, "f1": [0.0, width / 3, 2 * width / 3]}
     return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
+
+
+def _space_code(space: StateSpace) -> tuple[_StateCode, int]:
+    """A state space's coder and its number of states, checked as :class:`IntervalStates`
+    checks them (the same parse, the same errors)."""
+    if not isinstance(space, Mapping):
+        raise TypeError(f"space must be a mapping of feature id to bounds, got {space!r}")
+    parsed = _parse_bounds(dict(space), FEATURE_IDS)
+    bounds = [b for _, b in parsed]
+    return _StateCode([index for index, _ in parsed], bounds), math.prod(b.size for b in bounds)
 
 
 def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:

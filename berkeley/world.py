@@ -73,6 +73,11 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
+try:  # chipmunk's own step, without pymunk's per-call bookkeeping (see World._substeps)
+    from pymunk._chipmunk import lib as _chipmunk
+except ImportError:  # pragma: no cover - a pymunk laid out otherwise: its public step
+    _chipmunk = None
+
 from berkeley._validate import as_floats
 from berkeley.bumper import Bumper, Pose, Touch, to_robot_frame
 from berkeley.config import ACTIONS, DEFAULT, WorldConfig
@@ -338,28 +343,29 @@ class World:
             If ``action`` is not an int in 0..4.
         """
         action = check_action(action)
-        self._touches = []
-        ball_before = self.ball_xy
+        self._touches = touches = []
+        ball_before = self._ball_body.position
         self._run(self._motions[action])
-        reflex = any(touch.kind == "wall" for touch in self._touches)
+        reflex = any(touch.kind == "wall" for touch in touches)
         if reflex:
             for part in reflex_motions(self.config.robot, self._need_rng()):
                 self._run(part)
         ball_sensors, wall_sensors = self._sensor_masks()
-        touched_ball = any(touch.kind == "ball" for touch in self._touches)
-        moved = max(
-            math.dist(ball_before, self.ball_xy),
-            abs(self._ball_body.velocity) * self._max_dt,
-        )
+        touched_ball = any(touch.kind == "ball" for touch in touches)
         return StepResult(
             action=action,
             ball_sensors=ball_sensors,
             wall_sensors=wall_sensors,
             touched_ball=touched_ball,
             touched_wall=reflex,  # a wall touch is what sets off the reflex
-            ball_gave_way=touched_ball and moved > GIVE_WAY,
+            ball_gave_way=touched_ball and self._ball_moved(ball_before) > GIVE_WAY,
             reflex=reflex,
         )
+
+    def _ball_moved(self, before: tuple[float, float]) -> float:
+        """How far the ball moved since ``before``, or is moving per substep (GIVE_WAY)."""
+        ball = self._ball_body
+        return max(math.dist(before, ball.position), abs(ball.velocity) * self._max_dt)
 
     def _run(self, motion: Motion) -> None:
         """Integrate one motion in substeps no longer than action_duration / substeps."""
@@ -368,9 +374,29 @@ class World:
         self._aim_guide(motion, dt)
         body = self._robot_body
         body.velocity, body.angular_velocity = (0.0, 0.0), 0.0  # at rest for the first substep
-        step = self._space.step
-        for _ in range(n + 1):
-            step(dt)
+        self._substeps(n + 1, dt)
+
+    def _substeps(self, n: int, dt: float) -> None:
+        """``n`` pymunk steps of ``dt``: chipmunk's own step while nothing awaits pymunk.
+
+        ``pymunk.Space.step`` wraps chipmunk's ``cpSpaceStep`` in bookkeeping for bodies
+        added, removed or queued by callbacks (as much time again as the step itself at
+        this world's size). The world adds nothing once built and its callbacks only
+        read, so while none of that is pending the bare step is the same computation;
+        otherwise, or on a pymunk without it, the public step runs.
+        """
+        space = self._space
+        if not _bare_step_is_same(space):
+            for _ in range(n):
+                space.step(dt)
+            return
+        step, raw = _chipmunk.cpSpaceStep, space._space
+        space._locked = True  # as pymunk.Space.step: callbacks see a space being stepped
+        try:
+            for _ in range(n):
+                step(raw, dt)
+        finally:
+            space._locked = False
 
     def _aim_guide(self, motion: Motion, dt: float) -> None:
         """Place and spin the guide so the robot drives ``motion`` in substeps of ``dt``.
@@ -419,6 +445,22 @@ class World:
         for touch in self._touches:
             (ball if touch.kind == "ball" else wall)[touch.first : touch.last + 1] = True
         return ball, wall
+
+
+def _bare_step_is_same(space: pymunk.Space) -> bool:
+    """Whether chipmunk's bare step does all that ``space.step`` would do now."""
+    try:
+        pending = (
+            space.threaded
+            or space._bodies_to_check
+            or space._add_later
+            or space._remove_later
+            or space._removed_shapes
+            or space._post_step_callbacks
+        )
+    except AttributeError:  # pragma: no cover - another pymunk's insides
+        return False
+    return _chipmunk is not None and not pending
 
 
 def motor_force(config: WorldConfig) -> tuple[float, float]:
