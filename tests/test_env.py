@@ -9,6 +9,7 @@ metre, 0.1 m of surround, rows flipped) puts the ball and the robot on known pix
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import subprocess
 import sys
@@ -27,7 +28,7 @@ from berkeley.env import ENV_ID, BallReachEnv, _Window
 from berkeley.experiment import run_life
 from berkeley.features import blob_features
 from berkeley.topdown import ROBOT, render_topdown
-from berkeley.world import World
+from berkeley.world import StepResult, World
 
 A1, A3 = 0, 2
 NO_DISPLAY = "interactive matplotlib backend"  # what human mode says on a headless machine
@@ -190,6 +191,24 @@ def test_touching_the_ball_rewards_and_terminates(centre_pose, ball_touching) ->
     assert info["touched_ball"] and info["ball_sensors"][7:9].any()
     assert info["ball_sensors"].shape == (16,)
     assert info["pose"] == env.world.pose and info["ball_xy"] == env.world.ball_xy
+    fields = [f.name for f in dataclasses.fields(StepResult)]
+    assert list(info) == [*fields, "pose", "ball_xy"]  # every field of the step, as documented
+
+
+def test_the_path_is_kept_only_for_a_rendered_frame() -> None:
+    walks = {}
+    for mode in ("rgb_array", None):
+        env = BallReachEnv(render_mode=mode)
+        _, start = env.reset(seed=2)
+        steps = [env.step(action) for action in (A1, A3, A3, A1)]
+        walks[mode] = (env, start, steps)
+    drawn, start, steps = walks["rgb_array"]
+    assert drawn._trajectory == [start["pose"], *[info["pose"] for *_, info in steps]]
+    plain, _, plain_steps = walks[None]
+    assert plain._trajectory == [start["pose"]]  # nothing is drawn, so no path is kept
+    # the render mode changes nothing of the walk itself
+    assert [s[0].tobytes() for s in plain_steps] == [s[0].tobytes() for s in steps]
+    assert [s[4]["pose"] for s in plain_steps] == [s[4]["pose"] for s in steps]
 
 
 def test_step_after_terminated_warns_once_an_episode(centre_pose, ball_touching) -> None:

@@ -2,17 +2,21 @@
 
 Independent facts used: greedy episodes stepped one by one on the env (not through
 ``evaluate``); a random walk written out by hand on the bare ``BallReachEnv``; Fisher's
-exact test of two success counts.
+exact test of two success counts; Q-learning written out by hand (the learner's checked
+``act`` and ``update``) on the registered, checked env ``gymnasium.make(ENV_ID)`` seen
+through ``IntervalStates``, which the direct path must match bit for bit.
 """
 
 from __future__ import annotations
 
+import gymnasium
 import numpy as np
 import pytest
 from scipy import stats
 
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.env import BallReachEnv
+from berkeley.env import ENV_ID, BallReachEnv
+from berkeley.qlearning import QLearner
 from berkeley.reaching import (
     ReachSettings,
     compare_state_spaces,
@@ -21,6 +25,7 @@ from berkeley.reaching import (
     mean_actions,
     random_baseline,
 )
+from berkeley.states import IntervalStates, make_env
 
 CONFIG = WorldConfig()
 SPACE = {"f3": [0.0, 1.0, 100.0, 300.0]}
@@ -34,6 +39,82 @@ def test_learning_is_deterministic_given_its_seed() -> None:
     assert a.success_rate == b.success_rate
     assert a.q.shape == (len(SPACE["f3"]), 5)
     assert not np.array_equal(a.q, learn_to_reach(CONFIG, "f3", SPACE, 1, SMALL).q)
+
+
+def _env_path(space: dict, seed: int, settings: ReachSettings) -> dict:
+    """learn_to_reach by hand on the checked env: gymnasium.make (its env checker, order
+    enforcing and time limit), IntervalStates, the learner's checked act and update, one
+    env for training and then the greedy test, as learn_to_reach documents."""
+    env = gymnasium.make(ENV_ID, max_steps=settings.max_steps, max_episode_steps=settings.max_steps)
+    env = IntervalStates(env, space)
+    learner = QLearner(
+        env.n_states,
+        len(ACTIONS),
+        alpha=settings.alpha,
+        gamma=settings.gamma,
+        epsilon=settings.epsilon,
+        seed=seed,
+    )
+    reset_seeds = np.random.SeedSequence(seed).generate_state(settings.episodes)
+    lengths = []
+    for reset_seed in reset_seeds:
+        s, _ = env.reset(seed=int(reset_seed))
+        steps, terminated, truncated = 0, False, False
+        while not (terminated or truncated):
+            a = learner.act(s)
+            s_next, r, terminated, truncated, _ = env.step(a)
+            learner.update(s, a, r, s_next, done=terminated)
+            s, steps = s_next, steps + 1
+        lengths.append(steps)
+    policy = learner.policy()
+    tests = []
+    for start in settings.starts():
+        s, info = env.reset(seed=start)
+        poses, terminated, truncated = [info["pose"]], False, False
+        while not (terminated or truncated):
+            s, _, terminated, truncated, info = env.step(int(policy[s]))
+            poses.append(info["pose"])
+        tests.append((bool(terminated), poses))
+    return {"q": learner.q, "lengths": lengths, "tests": tests}
+
+
+@pytest.mark.parametrize("space", [SPACE, {**SPACE, "f1": [0.0, 20.0, 40.0]}])
+def test_the_direct_path_learns_what_the_env_path_learns(space) -> None:
+    """learn_to_reach steps World and look itself, the state from the features; the
+    checked env path must give the same Q table bit for bit and the same evaluation."""
+    settings = ReachSettings(episodes=25, eval_starts=8, max_steps=50)
+    run = learn_to_reach(CONFIG, "direct", space, 4, settings)
+    by_env = _env_path(space, 4, settings)
+    assert run.q.tobytes() == by_env["q"].tobytes()  # bit for bit
+    assert run.episode_lengths.tolist() == by_env["lengths"]
+    assert run.success_rate == np.mean([touched for touched, _ in by_env["tests"]])
+    assert run.eval_lengths.tolist() == [len(poses) - 1 for _, poses in by_env["tests"]]
+    assert 0 < run.successes_during_training.sum() < settings.episodes  # both ends occur
+    assert len(np.unique(run.q)) > len(space)  # the table learned, it is not still zeros
+    start = settings.starts()[0]
+    episode = greedy_episode(CONFIG, space, run.q, start, settings.max_steps)
+    assert episode.poses == by_env["tests"][0][1]  # the same walk, pose for pose
+
+
+def test_the_direct_path_sees_the_wrappers_states_step_by_step() -> None:
+    """The direct task's state after every step of a random walk is the state that
+    make_env's wrapper computes from the env's float32 observation."""
+    from berkeley.reaching import _ReachTask
+
+    # f1 (the ball's x, a centroid) cut finely, so a rounding slip would show
+    space = {"f1": np.arange(0.0, CONFIG.camera.width_px, 0.75).tolist(), "f3": [0.0, 1.0, 30.0]}
+    task, env = _ReachTask(CONFIG, space, 40), make_env(CONFIG, space, 40)
+    rng = np.random.default_rng(2)
+    seen = set()
+    for start in range(4):
+        assert task.reset(seed=start)[0] == env.reset(seed=start)[0]
+        for action in rng.integers(len(ACTIONS), size=40):
+            ours, theirs = task.step(int(action)), env.step(int(action))
+            assert ours[:4] == theirs[:4]
+            seen.add(ours[0])
+            if ours[2] or ours[3]:
+                break
+    assert len(seen) > 20  # many states were met
 
 
 def test_the_success_rate_is_that_of_the_greedy_episodes() -> None:
@@ -66,6 +147,7 @@ def test_the_random_baseline_repeats_and_its_lengths_say_when_it_touched() -> No
     np.testing.assert_array_equal(walk.successes[walk.lengths < 60], True)
     np.testing.assert_array_equal(walk.lengths[~walk.successes], 60)
     assert mean_actions(walk.lengths) == np.mean(walk.lengths)
+    assert {r.states for r in walk.records} == {()}  # it never looks, so it records no state
 
 
 def test_mean_actions_by_hand() -> None:

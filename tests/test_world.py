@@ -221,6 +221,49 @@ def test_same_seed_same_trajectory() -> None:
     assert first != run(6)
 
 
+def _trace(world: World, seed: int, n: int) -> list:
+    """Poses, balls, touches and the flags of every result, on a seeded random walk."""
+    rng = np.random.default_rng(seed)
+    world.reset(rng)
+    trace = []
+    for action in rng.integers(5, size=n):
+        result = world.step(int(action))
+        if result.touched_ball:
+            world.respawn_ball()
+        flags = (result.touched_ball, result.touched_wall, result.ball_gave_way, result.reflex)
+        trace.append(
+            (world.pose, world.ball_xy, world.touches, result.ball_sensors.tobytes(), flags)
+        )
+    return trace
+
+
+def test_chipmunks_bare_step_is_pymunks_public_step(monkeypatch) -> None:
+    """World steps chipmunk's cpSpaceStep itself while pymunk has nothing pending; the
+    same walk through pymunk's public Space.step must be the same walk, bit for bit."""
+    import berkeley.world as world_module
+
+    bare = _trace(World(), 8, 400)
+    monkeypatch.setattr(world_module, "_bare_step_is_same", lambda space: False)
+    public = _trace(World(), 8, 400)
+    assert bare == public
+    flags = np.array([t[-1] for t in bare])
+    assert flags.any(axis=0).all()  # touches, walls, a ball giving way and reflexes all ran
+
+
+def test_the_bare_step_waits_for_pymunks_pending_work() -> None:
+    from berkeley.world import _bare_step_is_same
+
+    world = World()
+    space = world._space
+    assert not _bare_step_is_same(space)  # bodies added, not yet checked by a public step
+    world.step(0)
+    assert _bare_step_is_same(space)
+    space.add_post_step_callback(lambda s, key: None, "key")
+    assert not _bare_step_is_same(space)
+    world.step(0)  # the public step ran and cleared it
+    assert _bare_step_is_same(space)
+
+
 def test_wall_reflex_backs_off_and_turns(world: World) -> None:
     config = world.config
     front = config.robot.length / 2
