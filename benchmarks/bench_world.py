@@ -23,7 +23,17 @@ CPU time (``time.process_time``) with OpenCV on one thread, so that other jobs o
 shared machine distort it less; the load average is printed beside it. Target: >= 10,000
 actions/s for the experiment (the paper's 58,223 actions in under 6 s).
 
-Run: ``python benchmarks/bench_world.py [n_actions]``.
+Then the environment (issue 21): steps/s of ``gymnasium.make("berkeley/BallReach-v0")``
+(with Gymnasium's checker, order and time-limit wrappers), of the unwrapped
+:class:`berkeley.env.BallReachEnv`, and of the learner's direct path
+(:class:`berkeley.reaching._ReachTask`), each beside a plain pymunk loop with an equally
+sized frame measured in the same run (:class:`_PlainLoop`: the same bodies and solver
+settings, velocities set every substep through pymunk's public API, the panorama
+ray-cast pixel by pixel, one ``cv2.moments`` per colour). Target: ``gym.make`` at least
+3.5x the plain loop. ``/proc/loadavg`` is printed before and after.
+
+Run: ``python benchmarks/bench_world.py [n_actions] [--env-only] [--profile]``;
+``--profile`` prints cProfile's top of 2,000 unwrapped env steps.
 """
 
 from __future__ import annotations
@@ -33,15 +43,24 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy is imported
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
+import cProfile  # noqa: E402
+import io  # noqa: E402
+import math  # noqa: E402
+import pstats  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 from collections.abc import Callable  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import cv2  # noqa: E402
+import gymnasium  # noqa: E402
 import numpy as np  # noqa: E402
+import pymunk  # noqa: E402
 
+from berkeley import ENV_ID  # noqa: E402
 from berkeley.camera import make_camera  # noqa: E402
-from berkeley.config import ACTIONS, GREEN, RED, WHITE, WorldConfig  # noqa: E402
+from berkeley.config import ACTIONS, BACKGROUND, GREEN, RED, WHITE, WorldConfig  # noqa: E402
+from berkeley.env import BallReachEnv  # noqa: E402
 from berkeley.experiment import run_life  # noqa: E402
 from berkeley.features import blob_features  # noqa: E402
 from berkeley.paper import RANDOM_ACTIONS  # noqa: E402
@@ -116,6 +135,184 @@ def _walk(n_actions: int, features: Callable[[np.ndarray], np.ndarray] | None) -
             world.respawn_ball()
 
 
+# ------------------------------------------------------------------ the environment
+class _PlainLoop:
+    """The task as a plain pymunk prototype would run it: the reference of the env's rate.
+
+    The world's bodies (walls, ball, robot; masses, solver iterations and substeps of
+    the default config) in one pymunk space; an action sets the robot's velocity and
+    turn rate before every substep through pymunk's public API (no guide joints, no
+    bumper, no reflex); a ball touch (a contact callback) respawns the ball. After every
+    action an equally sized frame: the default camera's panorama ray-cast pixel by pixel
+    (floor, wall or sky per pixel from its ray, the ball by each ray's miss distance),
+    coloured, then one mask and ``cv2.moments`` per colour, as a first version would.
+    """
+
+    def __init__(self, config: WorldConfig, seed: int) -> None:
+        self.config, self.rng = config, np.random.default_rng(seed)
+        field, physics, robot = config.field, config.physics, config.robot
+        self.space = space = pymunk.Space()
+        space.iterations, space.damping = physics.iterations, 1.0 - config.ball.damping
+        t = physics.wall_thickness
+        for a, b in (
+            ((0, -t), (field.length, -t)),
+            ((0, field.width + t), (field.length, field.width + t)),
+            ((-t, 0), (-t, field.width)),
+            ((field.length + t, 0), (field.length + t, field.width)),
+        ):
+            space.add(pymunk.Segment(space.static_body, a, b, t))
+        self.robot = pymunk.Body(
+            robot.mass, pymunk.moment_for_box(robot.mass, (robot.length, robot.width))
+        )
+        box = pymunk.Poly.create_box(self.robot, (robot.length, robot.width))
+        box.collision_type = 1
+        ball = config.ball
+        self.ball = pymunk.Body(ball.mass, pymunk.moment_for_circle(ball.mass, 0, ball.radius))
+        disc = pymunk.Circle(self.ball, ball.radius)
+        disc.collision_type = 2
+        space.add(self.robot, box, self.ball, disc)
+        self.touched = False
+        space.on_collision(1, 2, begin=self._touch)
+        self.robot.position = (field.length / 2, field.width / 2)
+        self.ball.position = (field.length / 4, field.width / 4)
+        self.dt = robot.action_duration / physics.substeps
+        self.steps = physics.substeps + 1
+        speed = robot.max_wheel_speed
+        self.motions = [
+            ((left + right) / 2 * speed, (right - left) * speed / robot.width)
+            for left, right in ACTIONS
+        ]
+        cam = config.camera
+        w, h = cam.width_px, cam.height_px
+        azimuth = (2 * math.pi / w) * ((w - 1) / 2 - np.arange(w))
+        elevation = math.radians(cam.vfov_deg) / h * ((h - 1) / 2 - np.arange(h)) - math.radians(
+            cam.tilt_deg
+        )
+        self.azimuth, self.elevation = np.meshgrid(azimuth, elevation)  # per pixel
+        self.palette = np.array([GREEN, WHITE, BACKGROUND, RED], dtype=np.uint8)
+
+    def _touch(self, arbiter: object, space: object, data: object) -> None:
+        self.touched = True
+
+    def step(self, action: int) -> np.ndarray:
+        speed, turn = self.motions[action]
+        robot = self.robot
+        for _ in range(self.steps):
+            angle = robot.angle
+            robot.velocity = (speed * math.cos(angle), speed * math.sin(angle))
+            robot.angular_velocity = turn
+            self.space.step(self.dt)
+        if self.touched:
+            self.touched = False
+            field = self.config.field
+            self.ball.position = tuple(
+                self.rng.uniform(0.2, 1.0, 2) * (field.length - 0.4, field.width - 0.4)
+            )
+            self.ball.velocity = (0.0, 0.0)
+        return self.features(self.frame())
+
+    def frame(self) -> np.ndarray:
+        """The panorama, every pixel's ray on its own."""
+        field, cam, ball = self.config.field, self.config.camera, self.config.ball
+        x, y = self.robot.position
+        theta = self.robot.angle
+        ox, oy, oz = (
+            x + cam.forward * math.cos(theta),
+            y + cam.forward * math.sin(theta),
+            cam.height,
+        )
+        heading = self.azimuth + theta
+        c, s = np.cos(heading), np.sin(heading)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tx = np.where(c > 0, (field.length - ox) / c, np.where(c < 0, -ox / c, np.inf))
+            ty = np.where(s > 0, (field.width - oy) / s, np.where(s < 0, -oy / s, np.inf))
+        wall = np.minimum(tx, ty)
+        z = oz + wall * np.tan(self.elevation)
+        labels = np.where(z < 0, 0, np.where(z < field.wall_height, 1, 2))
+        bx, by = self.ball.position
+        vx, vy, vz = bx - ox, by - oy, ball.radius - oz
+        dx, dy, dz = np.cos(self.elevation) * c, np.cos(self.elevation) * s, np.sin(self.elevation)
+        along = vx * dx + vy * dy + vz * dz
+        miss2 = vx * vx + vy * vy + vz * vz - along * along
+        labels[(along > 0) & (miss2 < ball.radius**2)] = 3
+        return self.palette[labels]
+
+    @staticmethod
+    def features(image: np.ndarray) -> np.ndarray:
+        features = np.empty(9)
+        for k, colour in enumerate((RED, GREEN, WHITE)):
+            m = cv2.moments(np.all(image == colour, axis=2).astype(np.uint8))
+            area = m["m00"]
+            features[3 * k : 3 * k + 3] = (
+                (m["m10"] / area, m["m01"] / area, area) if area else (0, 0, 0)
+            )
+        return features
+
+
+def _env_steps(env: gymnasium.Env, n_steps: int) -> None:
+    """Seeded random actions; a new episode when one terminates or truncates."""
+    rng = np.random.default_rng(SEED)
+    env.reset(seed=SEED)
+    for action in rng.integers(len(ACTIONS), size=n_steps):
+        _, _, terminated, truncated, _ = env.step(int(action))
+        if terminated or truncated:
+            env.reset()
+
+
+def _plain_steps(n_steps: int) -> None:
+    loop = _PlainLoop(WorldConfig(), SEED)
+    for action in np.random.default_rng(SEED).integers(len(ACTIONS), size=n_steps):
+        loop.step(int(action))
+
+
+def _loadavg() -> str:
+    return Path("/proc/loadavg").read_text().strip()
+
+
+def env_rates(n_steps: int = 2_000, repeats: int = 5) -> None:
+    """The env's steps/s beside the plain pymunk loop's, best of ``repeats``, interleaved."""
+    width = WorldConfig().camera.width_px
+    space = {"f3": [0.0, 3.0, 10.0, 30.0], "f1": [0.0, width / 3, 2 * width / 3]}
+    variants: dict[str, Callable[[], object]] = {
+        "gymnasium.make (checked)": lambda: _env_steps(gymnasium.make(ENV_ID), n_steps),
+        "BallReachEnv, unwrapped": lambda: _env_steps(BallReachEnv(max_steps=100), n_steps),
+        "plain pymunk loop": lambda: _plain_steps(n_steps),
+    }
+    try:  # the learner's direct path (absent before issue 21: the benchmark runs there too)
+        from berkeley.reaching import _ReachTask
+
+        task = lambda: _env_steps(_ReachTask(WorldConfig(), space, 100), n_steps)  # noqa: E731
+        variants = {**dict(list(variants.items())[:2]), "direct path (learner)": task} | variants
+    except ImportError:
+        pass
+    print(f"/proc/loadavg before: {_loadavg()}")
+    best = dict.fromkeys(variants, float("inf"))
+    for _ in range(repeats):
+        for name, work in variants.items():
+            start = time.process_time()
+            work()
+            best[name] = min(best[name], time.process_time() - start)
+    print(f"/proc/loadavg after:  {_loadavg()}")
+    plain = n_steps / best["plain pymunk loop"]
+    print(f"{n_steps:,} env steps, best of {repeats}, CPU time; ratio = steps/s / plain loop's")
+    for name, seconds in best.items():
+        rate = n_steps / seconds
+        print(f"  {name:26s}: {rate:9,.0f} steps/s   {rate / plain:5.2f}x")
+    print("target: gymnasium.make >= 3.50x the plain pymunk loop")
+
+
+def profile_env(n_steps: int = 2_000) -> None:
+    """cProfile's top of ``n_steps`` unwrapped env steps (cumulative time)."""
+    env = BallReachEnv(max_steps=100)
+    _env_steps(env, 200)  # warm
+    profiler = cProfile.Profile()
+    profiler.runcall(_env_steps, env, n_steps)
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).sort_stats("cumulative").print_stats(20)
+    print(f"cProfile of {n_steps:,} unwrapped BallReachEnv steps; /proc/loadavg: {_loadavg()}")
+    print(out.getvalue())
+
+
 def main(n_actions: int = 10_000) -> None:
     cv2.setNumThreads(1)
     config = WorldConfig()
@@ -167,4 +364,12 @@ def main(n_actions: int = 10_000) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 10_000)
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    cv2.setNumThreads(1)
+    if "--profile" in sys.argv:
+        profile_env()
+    elif "--env-only" in sys.argv:
+        env_rates()
+    else:
+        main(int(args[0]) if args else 10_000)
+        env_rates()
