@@ -2,7 +2,7 @@
 
 Prints, for random poses and ball positions in the default world (80 x 60 image),
 
-- ``render``: :meth:`berkeley.camera.Camera.render` alone;
+- ``render``: :meth:`berkeley.cameras.PinholeCamera.render` alone;
 - ``blob_features``: :func:`berkeley.features.blob_features` alone, on rendered images,
   beside the earlier path (one ``cv2.moments`` per colour, a copy kept in
   ``bench_world.py``) and the textbook recipe ``cv2.inRange`` + ``cv2.moments``;
@@ -38,7 +38,7 @@ from pathlib import Path  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from berkeley.camera import Camera, clip_polygon  # noqa: E402
+from berkeley.cameras import PinholeCamera, clip_polygon  # noqa: E402
 from berkeley.config import GREEN, PINHOLE_CAMERA, RED, WHITE, WorldConfig  # noqa: E402
 from berkeley.features import blob_features  # noqa: E402
 
@@ -101,7 +101,7 @@ def best_us(works: dict[str, tuple[Callable, list]]) -> dict[str, float]:
 
 def main(n_scenes: int = 2000) -> None:
     cv2.setNumThreads(1)
-    camera = Camera(WorldConfig(camera=PINHOLE_CAMERA))  # the pinhole's clipper is timed
+    camera = PinholeCamera(WorldConfig(camera=PINHOLE_CAMERA))  # the pinhole's clipper is timed
     cases = scenes(n_scenes)
     images = [camera.render(pose, ball) for pose, ball in cases]
     for image in images[:200]:  # the one-pass sums give the earlier numbers exactly

@@ -40,7 +40,7 @@ from collections.abc import Callable  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from berkeley.camera import make_camera  # noqa: E402
+from berkeley.cameras import make_camera  # noqa: E402
 from berkeley.config import ACTIONS, GREEN, RED, WHITE, WorldConfig  # noqa: E402
 from berkeley.experiment import run_life  # noqa: E402
 from berkeley.features import blob_features  # noqa: E402

@@ -24,11 +24,11 @@ from typing import Any
 
 from berkeley._validate import (
     check_bool,
-    check_choice,
     check_instance,
     check_int,
     check_positive,
     check_range,
+    fail,
     require,
 )
 
@@ -51,9 +51,6 @@ RED: tuple[int, int, int] = (0, 0, 255)  # ball: light, globe
 BLUE: tuple[int, int, int] = (255, 0, 0)  # one goal (not a feature)
 YELLOW: tuple[int, int, int] = (0, 255, 255)  # the other goal (not a feature)
 BACKGROUND: tuple[int, int, int] = (40, 40, 40)  # above the walls: matches no colour
-
-CAMERA_MODELS: tuple[str, ...] = ("pinhole", "panoramic")
-
 
 Check = Callable[[str, Any], Any]
 _fraction: Check = partial(check_range, low=0.0, high=1.0)
@@ -160,19 +157,15 @@ class RobotConfig:
 
 
 @dataclass(frozen=True)
-class CameraConfig:
-    """The robot's camera: a 360-degree panorama (:mod:`berkeley.panorama`, the default)
-    or a forward pinhole (:mod:`berkeley.camera`), rendered in the same colours.
+class _CameraMount:
+    """What every camera model shares: its resolution and where it sits on the robot.
 
-    ``model="panoramic"``: every column an azimuth around the robot (the heading in the
-    middle), every row an elevation, ``vfov_deg`` high, its middle row ``tilt_deg``
-    below the horizontal. ``model="pinhole"``: square pixels, principal point at the
-    image centre ``((W - 1) / 2, (H - 1) / 2)``, no roll, ``hfov_deg`` wide, its axis
-    pitched ``tilt_deg`` down. Either sits ``forward`` ahead of the robot's centre,
-    ``height`` above the ground, below the walls' top (checked by the camera). Height
-    and tilt decide where the horizon and the ball fall in the image, hence which
-    features correlate with touch. :func:`berkeley.camera.make_camera` builds the one
-    ``model`` names.
+    Either model sits ``forward`` ahead of the robot's centre, ``height`` above the
+    ground, below the walls' top (checked by the camera), its middle row (pinhole: its
+    axis) pitched ``tilt_deg`` down. Height and tilt decide where the horizon and the
+    ball fall in the image, hence which features correlate with touch. Not a camera of
+    its own: a world takes a :class:`PinholeConfig` or a :class:`PanoramaConfig`, and
+    :func:`berkeley.cameras.make_camera` builds the one its ``model`` names.
     """
 
     # Defaults: the world search's choice (scripts/search_world.py; notebook 06). Of the
@@ -181,34 +174,71 @@ class CameraConfig:
     # the first version's sweep.
     width_px: int = 64
     height_px: int = 48
-    hfov_deg: float = 90.0  # the pinhole's horizontal field of view
     height: float = 0.1972  # m above the ground: just above the ball's top (0.22 m)
     tilt_deg: float = 1.63  # the middle row's (pinhole: the axis's) downward pitch
     forward: float = 0.14  # m ahead of the robot's centre (its front edge is at 0.15)
-    model: str = "panoramic"  # or "pinhole"
-    vfov_deg: float = 116.24  # the panorama's vertical field of view
 
     def __post_init__(self) -> None:
-        _checked(
-            self,
-            "camera",
-            {
-                "model": partial(check_choice, choices=CAMERA_MODELS),
-                "vfov_deg": partial(check_range, low=0, high=180, low_open=True, high_open=True),
-                "width_px": _count(8),
-                "height_px": _count(8),
-                "hfov_deg": partial(check_range, low=0, high=170, low_open=True, high_open=True),
-                "height": check_positive,
-                "tilt_deg": partial(check_range, low=-80.0, high=89.0),
-                # on the robot: WorldConfig checks it is not ahead of the robot's front edge
-                "forward": partial(check_range, low=0.0),
-            },
-        )
+        _checked(self, "camera", self._checks())
+
+    def _checks(self) -> dict[str, Check]:
+        return {
+            "width_px": _count(8),
+            "height_px": _count(8),
+            "height": check_positive,
+            "tilt_deg": partial(check_range, low=-80.0, high=89.0),
+            # on the robot: WorldConfig checks it is not ahead of the robot's front edge
+            "forward": partial(check_range, low=0.0),
+        }
+
+
+@dataclass(frozen=True)
+class PinholeConfig(_CameraMount):
+    """A forward pinhole camera (:mod:`berkeley.cameras.pinhole`).
+
+    Square pixels, principal point at the image centre ``((W - 1) / 2, (H - 1) / 2)``,
+    no roll, ``hfov_deg`` wide, its axis pitched ``tilt_deg`` down.
+    """
+
+    hfov_deg: float = 90.0  # horizontal field of view
+    model: str = dataclasses.field(default="pinhole", init=False)  # names it in to_dict
+
+    def _checks(self) -> dict[str, Check]:
+        hfov = partial(check_range, low=0, high=170, low_open=True, high_open=True)
+        return super()._checks() | {"hfov_deg": hfov}
 
     @property
     def focal_px(self) -> float:
         """Focal length in pixels, from the horizontal field of view."""
         return (self.width_px / 2) / math.tan(math.radians(self.hfov_deg) / 2)
+
+
+@dataclass(frozen=True)
+class PanoramaConfig(_CameraMount):
+    """A panoramic camera (:mod:`berkeley.cameras.panoramic`, the default).
+
+    Every column an azimuth, every row an elevation: the columns span ``hfov_deg`` of
+    azimuth, a sector centred on the heading (360, the default, is the whole circle
+    around the robot), the rows ``vfov_deg`` of elevation, the middle row ``tilt_deg``
+    below the horizontal.
+    """
+
+    vfov_deg: float = 116.24  # vertical field of view
+    hfov_deg: float = 360.0  # horizontal coverage, centred on the heading
+    model: str = dataclasses.field(default="panoramic", init=False)  # names it in to_dict
+
+    def _checks(self) -> dict[str, Check]:
+        return super()._checks() | {
+            "vfov_deg": partial(check_range, low=0, high=180, low_open=True, high_open=True),
+            "hfov_deg": partial(check_range, low=0, high=360, low_open=True),
+        }
+
+
+CAMERA_CONFIGS: dict[str, type[PinholeConfig] | type[PanoramaConfig]] = {
+    "pinhole": PinholeConfig,
+    "panoramic": PanoramaConfig,
+}
+CAMERA_MODELS: tuple[str, ...] = tuple(CAMERA_CONFIGS)
 
 
 @dataclass(frozen=True)
@@ -247,12 +277,14 @@ class WorldConfig:
     field: FieldConfig = dataclasses.field(default_factory=FieldConfig)
     ball: BallConfig = dataclasses.field(default_factory=BallConfig)
     robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
-    camera: CameraConfig = dataclasses.field(default_factory=CameraConfig)
+    camera: PinholeConfig | PanoramaConfig = dataclasses.field(default_factory=PanoramaConfig)
     physics: PhysicsConfig = dataclasses.field(default_factory=PhysicsConfig)
 
     def __post_init__(self) -> None:
         for name, kind in _PARTS.items():
             check_instance(name, getattr(self, name), kind)
+        if not isinstance(self.camera, (PinholeConfig, PanoramaConfig)):
+            fail("camera", "a PinholeConfig or a PanoramaConfig", self.camera, TypeError)
         free = min(self.field.length, self.field.width) - 2 * self.ball.wall_margin
         margin = self.ball.wall_margin
         require(free > 0, "ball.wall_margin", "less than half the field's width", margin)
@@ -321,7 +353,7 @@ class WorldConfig:
         )
 
     def replace(self, **parts: Any) -> WorldConfig:
-        """A copy with some parts replaced, e.g. ``cfg.replace(camera=CameraConfig(...))``."""
+        """A copy with some parts replaced, e.g. ``cfg.replace(camera=PinholeConfig())``."""
         return dataclasses.replace(self, **parts)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
@@ -333,7 +365,6 @@ _PARTS = {
     "field": FieldConfig,
     "ball": BallConfig,
     "robot": RobotConfig,
-    "camera": CameraConfig,
     "physics": PhysicsConfig,
 }
 
@@ -341,7 +372,7 @@ DEFAULT = WorldConfig()
 
 # The forward pinhole camera of the library's first version (the best pinhole of its
 # world sweep): 80 x 60 px, 90 deg wide, 0.35 m high, pitched 30 deg down.
-PINHOLE_CAMERA = CameraConfig(
-    model="pinhole", width_px=80, height_px=60, hfov_deg=90.0, height=0.35, tilt_deg=30.0,
+PINHOLE_CAMERA = PinholeConfig(
+    width_px=80, height_px=60, hfov_deg=90.0, height=0.35, tilt_deg=30.0,
     forward=0.15,
 )  # fmt: skip

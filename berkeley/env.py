@@ -16,9 +16,10 @@ One stepping path
 -----------------
 The environment and the paper's experiment (:func:`berkeley.experiment.run_life`) move
 the robot the same way, :meth:`berkeley.world.World.step` for an action, and see the
-same way, :func:`look` at the pose and ball position, so an episode's observations are
-the very features the experiment records (here as float32). The environment looks
-after every step; the experiment looks only at the frames of the series it keeps.
+same way, :func:`berkeley.features.look` at the pose and ball position, so an
+episode's observations are the very features the experiment records (here as float32).
+The environment looks after every step; the experiment looks only at the frames of the
+series it keeps.
 """
 
 from __future__ import annotations
@@ -32,42 +33,15 @@ import numpy as np
 from gymnasium import logger, spaces
 
 from berkeley import ENV_ID, MAX_EPISODE_STEPS
-from berkeley.camera import Camera, make_camera
+from berkeley.cameras import make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import blob_features
-from berkeley.panorama import PanoramicCamera
+from berkeley.features import look
 from berkeley.topdown import render_topdown
 from berkeley.world import StepResult, World
 
-__all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATIONS", "BallReachEnv", "look"]
+__all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATIONS", "BallReachEnv"]
 
 OBSERVATIONS = ("features", "image")
-
-
-def look(
-    camera: Camera | PanoramicCamera, pose: tuple[float, float, float], ball_xy: tuple[float, float]
-) -> np.ndarray:
-    """What the robot sees: the nine blob features f1..f9 of its camera image.
-
-    The one way from the world's state to an observation, shared by
-    :class:`BallReachEnv` and the experiment's random walk. The image, and so the
-    features, depend on the robot's pose and the ball's place alone.
-
-    Parameters
-    ----------
-    camera : Camera or PanoramicCamera
-        The robot's camera (:func:`berkeley.camera.make_camera`).
-    pose : (x, y, theta)
-        The robot's pose, e.g. :attr:`berkeley.world.World.pose`.
-    ball_xy : (x, y)
-        The ball's centre, e.g. :attr:`berkeley.world.World.ball_xy`.
-
-    Returns
-    -------
-    ndarray, shape (9,), dtype float64
-        :func:`berkeley.features.blob_features` of ``camera.render(pose, ball_xy)``.
-    """
-    return blob_features(camera.render(pose, ball_xy))
 
 
 class BallReachEnv(gymnasium.Env[np.ndarray, int]):

@@ -56,10 +56,9 @@ from berkeley._validate import (
     check_n_jobs,
     check_seed,
 )
-from berkeley.camera import make_camera
+from berkeley.cameras import make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.env import look
-from berkeley.features import FEATURE_IDS, FEATURE_NAMES
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES, look
 from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
 from berkeley.world import World
 
@@ -71,18 +70,23 @@ AFTER_TOUCH_CHOICES = ("respawn", "leave")
 WALL_POLICY = "keep"
 MEMORY: int | None = 40
 AFTER_TOUCH = "respawn"
-# The modules whose code shapes a dataset: their source is part of the cache key. A module
-# listed here that does not exist (yet) is left out.
+# The modules whose code shapes a dataset: their source is part of the cache key. Every
+# berkeley module this one imports, directly or through another, is here (a test walks the
+# imports), except `cache`, which only stores the result. A module listed here that does
+# not exist (yet) is left out.
 SIMULATION_MODULES = (
-    "config",
-    "world",
-    "robot",
+    "_validate",
     "bumper",
-    "camera",
-    "panorama",
-    "features",
+    "cameras",
+    "cameras.panoramic",
+    "cameras.pinhole",
+    "config",
     "experiment",
+    "features",
+    "paper",
+    "robot",
     "stimulus",
+    "world",
 )
 
 
@@ -380,7 +384,7 @@ def run_life(
 
     It steps the world as :class:`berkeley.env.BallReachEnv` does
     (:meth:`berkeley.world.World.step`) and sees what the environment sees
-    (:func:`berkeley.env.look`). Before each action it notes the robot's pose and the
+    (:func:`berkeley.features.look`). Before each action it notes the robot's pose and the
     ball's place; the features of those frames are worked out when a series is kept,
     at its touch, for the frames the robot still remembers (:func:`remember`). The
     image is a function of pose and ball alone, so these are the features the robot

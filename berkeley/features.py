@@ -49,11 +49,16 @@ stacking many images into one call.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import cv2
 import numpy as np
 
 from berkeley._validate import as_finite_1d
 from berkeley.config import GREEN, RED, WHITE
+
+if TYPE_CHECKING:
+    from berkeley.cameras import PanoramicCamera, PinholeCamera
 
 FEATURE_IDS: tuple[str, ...] = ("f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8", "f9")
 FEATURE_NAMES: tuple[str, ...] = (
@@ -139,7 +144,7 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     Parameters
     ----------
     image_bgr : ndarray, shape (H, W, 3), dtype uint8
-        An OpenCV BGR image, e.g. from :meth:`berkeley.camera.Camera.render`.
+        An OpenCV BGR image, e.g. from :meth:`berkeley.cameras.PinholeCamera.render`.
 
     Returns
     -------
@@ -173,6 +178,35 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     for area, sum_x, sum_y in zip(areas, sums_x, sums_y, strict=True):
         features += (sum_x / area, sum_y / area, area) if area else (*centre, 0)
     return np.array(features, dtype=float)
+
+
+def look(
+    camera: PinholeCamera | PanoramicCamera,
+    pose: tuple[float, float, float],
+    ball_xy: tuple[float, float],
+) -> np.ndarray:
+    """What the robot sees: the nine blob features f1..f9 of its camera image.
+
+    The one way from the world's state to an observation, shared by
+    :class:`berkeley.env.BallReachEnv` and the experiment's random walk
+    (:func:`berkeley.experiment.run_life`). The image, and so the features, depend on
+    the robot's pose and the ball's place alone.
+
+    Parameters
+    ----------
+    camera : PinholeCamera or PanoramicCamera
+        The robot's camera (:func:`berkeley.cameras.make_camera`).
+    pose : (x, y, theta)
+        The robot's pose, e.g. :attr:`berkeley.world.World.pose`.
+    ball_xy : (x, y)
+        The ball's centre, e.g. :attr:`berkeley.world.World.ball_xy`.
+
+    Returns
+    -------
+    ndarray, shape (9,), dtype float64
+        :func:`blob_features` of ``camera.render(pose, ball_xy)``.
+    """
+    return blob_features(camera.render(pose, ball_xy))
 
 
 def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:

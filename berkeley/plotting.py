@@ -196,7 +196,7 @@ def frame_player(
 # Each box: (x, y) of its centre, label, the library object that does it (its module is
 # shown, read from the code), kind ("info" rounded, "process" square, as in the paper).
 FIGURE1_BOXES: dict[str, tuple[float, float, str, str, str]] = {
-    "image": (3.2, 4.0, "camera image", "berkeley.camera.Camera", "info"),
+    "image": (3.2, 4.0, "camera image", "berkeley.cameras.PinholeCamera", "info"),
     "blobs": (6.8, 4.0, "blob features\nf1..f9", "berkeley.features.blob_features", "info"),
     "select": (
         10.4,

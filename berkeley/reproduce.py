@@ -28,7 +28,7 @@ import numpy as np
 
 from berkeley import paper, plotting
 from berkeley._validate import check_instance, check_int, check_seed
-from berkeley.camera import make_camera
+from berkeley.cameras import make_camera
 from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.config import WorldConfig
 from berkeley.experiment import (

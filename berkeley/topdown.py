@@ -4,8 +4,9 @@ The paper shows its simulator from above (Figure 2, left) and one learned action
 reaching the ball (Figure 5). :func:`render_topdown` draws both kinds of picture with
 OpenCV: the green field inside its white walls, the two goals, the red ball, the robot
 as an oriented rectangle with its bumper's sensors marked along the front edge, the
-floor its camera sees (a translucent wedge, :meth:`Camera.ground_footprint`), and an
-optional trajectory of (x, y) points.
+floor a pinhole camera sees (a translucent wedge,
+:meth:`~berkeley.cameras.PinholeCamera.ground_footprint`), and an optional trajectory
+of (x, y) points.
 
 World x runs to the right and world y upwards (the image's rows are flipped), so the
 picture reads like the paper's figures and like a matplotlib plot of the same points.
@@ -19,7 +20,7 @@ import cv2
 import numpy as np
 
 from berkeley._validate import as_floats, check_instance, check_range
-from berkeley.camera import Camera
+from berkeley.cameras import PinholeCamera
 from berkeley.config import BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
 
 MARGIN_M = 0.1  # m of surround drawn outside the walls
@@ -86,7 +87,7 @@ def _draw_walls(image: np.ndarray, canvas: _Canvas, config: WorldConfig) -> None
             cv2.line(image, tuple(ends[0]), tuple(ends[1]), colour, 2 * thick, cv2.LINE_AA, _SHIFT)
 
 
-def _draw_wedge(image: np.ndarray, canvas: _Canvas, camera: Camera, pose: tuple) -> None:
+def _draw_wedge(image: np.ndarray, canvas: _Canvas, camera: PinholeCamera, pose: tuple) -> None:
     footprint = camera.ground_footprint(pose)
     if len(footprint) < 3:
         return
@@ -147,7 +148,7 @@ def render_topdown(
     ground = [(0, 0), (field.length, 0), (field.length, field.width), (0, field.width)]
     cv2.fillConvexPoly(image, canvas.px(ground), GREEN, cv2.LINE_AA, _SHIFT)
     if config.camera.model == "pinhole":  # a panorama sees all round: no wedge to draw
-        _draw_wedge(image, canvas, Camera(config), pose)
+        _draw_wedge(image, canvas, PinholeCamera(config), pose)
     _draw_walls(image, canvas, config)
     if trajectory is not None:
         try:

@@ -20,7 +20,14 @@ import math
 from importlib import resources
 from typing import Any
 
-from berkeley.config import BallConfig, CameraConfig, FieldConfig, RobotConfig, WorldConfig
+from berkeley.config import (
+    BallConfig,
+    FieldConfig,
+    PanoramaConfig,
+    PinholeConfig,
+    RobotConfig,
+    WorldConfig,
+)
 
 # name -> ("float", low, high) | ("choice", options); "camera" parameters depend on the
 # model, so the panoramic and the pinhole camera each have their own.
@@ -73,8 +80,7 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
     )
     height = float(p["camera_share"]) * wall
     if p["model"] == "panoramic":
-        camera = CameraConfig(
-            model="panoramic",
+        camera: PanoramaConfig | PinholeConfig = PanoramaConfig(
             width_px=int(p["width_px"]),
             height_px=int(p["height_px"]),
             vfov_deg=float(p["vfov_deg"]),
@@ -83,8 +89,7 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
             forward=float(p["forward"]),
         )
     else:
-        camera = CameraConfig(  # the pinhole of the library's first version, re-aimed
-            model="pinhole",
+        camera = PinholeConfig(  # the pinhole of the library's first version, re-aimed
             width_px=80,
             height_px=60,
             forward=0.15,

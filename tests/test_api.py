@@ -18,13 +18,12 @@ import pytest
 import berkeley
 from berkeley import plotting
 from berkeley.bumper import Bumper
-from berkeley.camera import Camera, make_camera
+from berkeley.cameras import PanoramicCamera, PinholeCamera, make_camera
 from berkeley.chimerge import ChiMerge, chimerge, pair_chi2
 from berkeley.config import PINHOLE_CAMERA, RobotConfig, WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.experiment import run_experiment
 from berkeley.features import blob_features, colour_masks, feature_table
-from berkeley.panorama import PanoramicCamera
 from berkeley.qlearning import LearningCurve, QLearner, evaluate, q_update, random_policy, train
 from berkeley.reaching import ReachSettings, learn_to_reach
 from berkeley.reproduce import reproduce
@@ -79,10 +78,20 @@ BAD: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ("World.step action", lambda: World().step(7), ValueError, "action must be"),
     ("Bumper robot", lambda: Bumper(None), TypeError, "robot must be a RobotConfig"),
     ("Bumper.sensor_at", lambda: Bumper(RobotConfig()).sensor_at(math.nan), ValueError, "y must"),
-    ("Camera config", lambda: Camera(CFG.camera), TypeError, "config must be a WorldConfig"),
-    ("Camera.render pose", lambda: Camera(PIN).render((1.0, 1.0), BALL), ValueError, "pose"),
-    ("Camera.render ball", lambda: Camera(PIN).render(POSE, (math.inf, 1)), ValueError, "ball_xy"),
-    ("Camera model", lambda: Camera(CFG), ValueError, "make_camera"),
+    ("Pinhole config", lambda: PinholeCamera(CFG.camera), TypeError, "config must be a WorldC"),
+    (
+        "Pinhole.render pose",
+        lambda: PinholeCamera(PIN).render((1.0, 1.0), BALL),
+        ValueError,
+        "pose",
+    ),
+    (
+        "Pinhole.render ball",
+        lambda: PinholeCamera(PIN).render(POSE, (math.inf, 1)),
+        ValueError,
+        "ball_xy",
+    ),
+    ("Pinhole model", lambda: PinholeCamera(CFG), ValueError, "make_camera"),
     (
         "PanoramicCamera.render pose",
         lambda: PanoramicCamera(CFG).render((1.0,), BALL),

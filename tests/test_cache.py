@@ -217,9 +217,14 @@ def test_the_key_holds_the_source_of_every_module_that_simulates() -> None:
     params = _params()
     assert params["code"] == experiment.code_hash()
     here = Path(experiment.__file__).parent
-    present = [m for m in experiment.SIMULATION_MODULES if (here / f"{m}.py").exists()]
-    assert {"world", "camera", "config", "features", "stimulus"} <= set(present)
-    sources = {m: (here / f"{m}.py").read_bytes() for m in present}
+    def path(m: str) -> Path:
+        base = here.joinpath(*m.split("."))
+        package = base / "__init__.py"
+        return package if package.exists() else base.with_suffix(".py")
+
+    present = [m for m in experiment.SIMULATION_MODULES if path(m).exists()]
+    assert {"world", "cameras.pinhole", "config", "features", "stimulus"} <= set(present)
+    sources = {m: path(m).read_bytes() for m in present}
     assert {m: experiment._source(m) for m in present} == sources
     assert experiment._source("no_such_module") is None
 

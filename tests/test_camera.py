@@ -1,4 +1,4 @@
-"""The camera (berkeley.camera) and the top-down view (berkeley.topdown).
+"""The pinhole camera (berkeley.cameras.pinhole) and the top-down view (berkeley.topdown).
 
 The reference for the camera is an independent per-pixel ray caster written here in
 numpy: it shoots one ray through every pixel centre and asks what it hits first (ball,
@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from berkeley.camera import Camera, clip_polygon
+from berkeley.cameras import PinholeCamera, clip_polygon
 from berkeley.config import (
     BACKGROUND,
     BLUE,
@@ -24,8 +24,8 @@ from berkeley.config import (
     WHITE,
     YELLOW,
     BallConfig,
-    CameraConfig,
     FieldConfig,
+    PinholeConfig,
     WorldConfig,
 )
 from berkeley.features import blob_features
@@ -33,8 +33,8 @@ from berkeley.topdown import render_topdown
 
 # The camera these tests' hand-computed numbers were worked out for; the shipped default
 # (berkeley.config) is checked against the ray caster below as well.
-TEST_CAMERA = CameraConfig(
-    model="pinhole", width_px=160, height_px=120, height=0.20, tilt_deg=15.0, forward=0.15
+TEST_CAMERA = PinholeConfig(
+    width_px=160, height_px=120, height=0.20, tilt_deg=15.0, forward=0.15
 )
 CFG = WorldConfig(
     field=FieldConfig(length=3.0, width=2.4, wall_height=0.4),
@@ -43,12 +43,12 @@ CFG = WorldConfig(
 )  # the field of the library's first version, 3.0 x 2.4 m with 0.4 m walls
 
 
-def _camera(**changes: float) -> CameraConfig:
+def _camera(**changes: float) -> PinholeConfig:
     """The test camera with some parameters changed."""
     return dataclasses.replace(TEST_CAMERA, **changes)
 
 
-CAMERA = Camera(CFG)
+CAMERA = PinholeCamera(CFG)
 W, H = CFG.camera.width_px, CFG.camera.height_px
 F = CFG.camera.focal_px  # 80 px: hfov 90 deg over 160 px
 CX, CY = (W - 1) / 2, (H - 1) / 2
@@ -125,7 +125,7 @@ def near_an_edge(labels: np.ndarray) -> np.ndarray:
 
 
 def assert_matches_ray_cast(config: WorldConfig, pose, ball_xy) -> None:
-    rendered = labels_of(Camera(config).render(pose, ball_xy))
+    rendered = labels_of(PinholeCamera(config).render(pose, ball_xy))
     extended = ray_cast(config, pose, ball_xy, border=1)
     expected, edges = extended[1:-1, 1:-1], near_an_edge(extended)
     wrong = rendered != expected
@@ -143,7 +143,7 @@ def test_render_returns_a_bgr_uint8_image_of_the_configured_size():
     image = CAMERA.render((1.0, 1.2, 0.0), (2.0, 1.2))
     assert image.shape == (120, 160, 3)
     assert image.dtype == np.uint8
-    small = Camera(CFG.replace(camera=_camera(width_px=64, height_px=48)))
+    small = PinholeCamera(CFG.replace(camera=_camera(width_px=64, height_px=48)))
     assert small.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape == (48, 64, 3)
 
 
@@ -157,14 +157,14 @@ def test_same_pose_gives_the_identical_image_even_from_a_new_camera():
     first = CAMERA.render(pose, ball)
     CAMERA.render((2.0, 2.0, -1.0), (1.0, 1.0))  # no state carries over
     assert np.array_equal(first, CAMERA.render(pose, ball))
-    assert np.array_equal(first, Camera(CFG).render(pose, ball))
+    assert np.array_equal(first, PinholeCamera(CFG).render(pose, ball))
 
 
 # ------------------------------------------------------------------ the pinhole model
 
 
 def test_project_matches_a_hand_computed_pinhole_without_tilt():
-    camera = Camera(CFG.replace(camera=_camera(tilt_deg=0.0)))
+    camera = PinholeCamera(CFG.replace(camera=_camera(tilt_deg=0.0)))
     pose = (1.0, 1.0, 0.0)  # camera at (1.15, 1.0, 0.2), looking along +x
     points = [
         (2.15, 1.0, 0.2),  # 1 m straight ahead: the principal point
@@ -190,7 +190,7 @@ def test_project_with_tilt_puts_the_ray_at_the_tilt_angle_on_the_principal_point
 
 def test_project_turns_with_the_heading():
     pose = (1.0, 1.0, math.pi / 2)  # facing +y: the camera is at (1, 1.15), right is +x
-    camera = Camera(CFG.replace(camera=_camera(tilt_deg=0.0)))
+    camera = PinholeCamera(CFG.replace(camera=_camera(tilt_deg=0.0)))
     np.testing.assert_allclose(
         camera.project(pose, [(1.0, 2.15, 0.2), (1.5, 2.15, 0.2)]),
         [(79.5, 59.5), (119.5, 59.5)],
@@ -210,7 +210,7 @@ def test_horizon_lies_where_the_tilt_puts_it(tilt_deg):
         field=FieldConfig(length=100.0, width=100.0, goals=False),
         camera=_camera(tilt_deg=tilt_deg),
     )
-    image = Camera(config).render((50.0, 50.0, 0.3), (10.0, 10.0))
+    image = PinholeCamera(config).render((50.0, 50.0, 0.3), (10.0, 10.0))
     column = labels_of(image)[:, W // 2]
     first_green = np.flatnonzero(column == LABELS[GREEN])[0]
     horizon = CY - F * math.tan(math.radians(tilt_deg))
@@ -291,7 +291,7 @@ def test_render_agrees_with_a_ray_caster_for_other_cameras(camera):
 
 def test_goals_can_be_left_out():
     config = CFG.replace(field=dataclasses.replace(CFG.field, goals=False))
-    labels = labels_of(Camera(config).render((1.5, 1.2, 0.0), (0.5, 0.5)))
+    labels = labels_of(PinholeCamera(config).render((1.5, 1.2, 0.0), (0.5, 0.5)))
     assert not np.isin(labels, [LABELS[BLUE], LABELS[YELLOW]]).any()
     assert (labels_of(CAMERA.render((1.5, 1.2, 0.0), (0.5, 0.5))) == LABELS[YELLOW]).any()
 
@@ -391,9 +391,9 @@ def test_bad_pose_or_ball_names_the_argument(pose, ball_xy, name):
 
 def test_bad_config_is_refused():
     with pytest.raises(TypeError, match="config"):
-        Camera(CFG.camera)
+        PinholeCamera(CFG.camera)
     with pytest.raises(ValueError, match="camera.height"):
-        Camera(CFG.replace(camera=_camera(height=0.5)))  # above the 0.4 m walls
+        PinholeCamera(CFG.replace(camera=_camera(height=0.5)))  # above the 0.4 m walls
     with pytest.raises(ValueError, match="points"):
         CAMERA.project((1.0, 1.0, 0.0), [(1.0, 2.0)])
 

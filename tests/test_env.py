@@ -21,7 +21,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import berkeley
-from berkeley.camera import make_camera
+from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
 from berkeley.env import ENV_ID, BallReachEnv, _Window
 from berkeley.experiment import run_life

@@ -14,7 +14,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from berkeley.camera import make_camera
+from berkeley.cameras import make_camera
 from berkeley.config import (
     BACKGROUND,
     BLUE,

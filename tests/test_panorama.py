@@ -1,4 +1,4 @@
-"""The panoramic camera (berkeley.panorama): hand-worked rows and columns, an
+"""The panoramic camera (berkeley.cameras.panoramic): hand-worked rows and columns, an
 independent per-pixel oracle, and invariants of a 360-degree view."""
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from berkeley.camera import Camera, make_camera
+from berkeley.cameras import PanoramicCamera, PinholeCamera, make_camera
 from berkeley.config import (
     BACKGROUND,
     BLUE,
@@ -18,15 +18,15 @@ from berkeley.config import (
     WHITE,
     YELLOW,
     BallConfig,
-    CameraConfig,
     FieldConfig,
+    PanoramaConfig,
+    PinholeConfig,
     WorldConfig,
 )
 from berkeley.features import blob_features
-from berkeley.panorama import PanoramicCamera
 
-PANORAMA = CameraConfig(
-    model="panoramic", width_px=64, height_px=32, vfov_deg=90.0, tilt_deg=0.0, height=0.15,
+PANORAMA = PanoramaConfig(
+    width_px=64, height_px=32, vfov_deg=90.0, tilt_deg=0.0, height=0.15,
     forward=0.1,
 )  # fmt: skip
 CFG = WorldConfig(
@@ -46,10 +46,12 @@ def colour_at(image: np.ndarray, v: int, u: int) -> tuple[int, int, int]:
 def test_make_camera_picks_the_model() -> None:
     assert isinstance(make_camera(CFG), PanoramicCamera)
     assert isinstance(make_camera(WorldConfig()), PanoramicCamera)  # the default
-    pinhole = WorldConfig(camera=dataclasses.replace(PANORAMA, model="pinhole"))
-    assert isinstance(make_camera(pinhole), Camera)
+    pinhole = WorldConfig(camera=PinholeConfig())
+    assert isinstance(make_camera(pinhole), PinholeCamera)
     with pytest.raises(ValueError, match="make_camera"):
-        Camera(CFG)
+        PinholeCamera(CFG)
+    with pytest.raises(ValueError, match="make_camera"):
+        PanoramicCamera(pinhole)
     with pytest.raises(TypeError, match="config must be a WorldConfig"):
         make_camera("panoramic")
 
@@ -177,10 +179,14 @@ def test_walls_are_in_view_from_every_heading() -> None:
 
 
 def test_panoramic_camera_config_is_validated() -> None:
-    with pytest.raises(ValueError, match="camera.model"):
-        CameraConfig(model="fisheye")
+    with pytest.raises(TypeError, match="model"):
+        PanoramaConfig(model="fisheye")  # the config's class is its model
     with pytest.raises(ValueError, match="camera.vfov_deg"):
-        CameraConfig(model="panoramic", vfov_deg=200.0)
+        PanoramaConfig(vfov_deg=200.0)
+    with pytest.raises(ValueError, match=r"camera\.hfov_deg must be in \(0, 360\], got 361"):
+        PanoramaConfig(hfov_deg=361)
+    with pytest.raises(ValueError, match=r"camera\.hfov_deg must be in \(0, 360\], got 0"):
+        PanoramaConfig(hfov_deg=0)
     with pytest.raises(ValueError, match="camera.height must be <"):
         PanoramicCamera(CFG.replace(camera=dataclasses.replace(PANORAMA, height=0.5)))  # walls 0.4
 

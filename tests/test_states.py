@@ -20,7 +20,7 @@ from scipy import stats
 from stand_in_envs import ChainEnv, FeatureEnv
 
 from berkeley.chimerge import chimerge
-from berkeley.config import CameraConfig, WorldConfig
+from berkeley.config import PanoramaConfig, WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.features import FEATURE_IDS
 from berkeley.qlearning import QLearner, train
@@ -137,7 +137,7 @@ def test_the_wrapper_is_recorded_in_the_spec_and_make_rebuilds_it():
 
 
 def test_state_spaces_are_the_papers_and_one_with_the_ball_side():
-    config = WorldConfig().replace(camera=CameraConfig(width_px=90, height_px=60))
+    config = WorldConfig().replace(camera=PanoramaConfig(width_px=90, height_px=60))
     result = chimerge([0.0, 1.0, 5.0, 6.0, 20.0, 21.0], [1, 1, 5, 5, 9, 9], threshold=1.0)
     assert result.bounds.tolist() == [0.0, 5.0, 20.0]
     got = state_spaces("f3", result, config)

@@ -2,7 +2,7 @@
 
 The paper's robot sees the field through one forward camera; section 4.1 reads nine
 colour-blob features off its images (:mod:`berkeley.features`). The paper gives no camera
-model, so this module fixes one, with every number in :class:`berkeley.config.CameraConfig`.
+model, so this module fixes one, with every number in :class:`berkeley.config.PinholeConfig`.
 
 The model
 ---------
@@ -17,10 +17,10 @@ The camera sits ``camera.forward`` ahead of the robot's centre along its heading
 
 with the principal point at the image centre, ``c_x = (W - 1) / 2``, ``c_y = (H - 1) / 2``
 (pixel centres sit at integer coordinates, the top-left pixel's centre at ``(0, 0)``),
-and focal length ``f = (W / 2) / tan(hfov / 2)`` pixels (:attr:`CameraConfig.focal_px`).
+and focal length ``f = (W / 2) / tan(hfov / 2)`` pixels (:attr:`PinholeConfig.focal_px`).
 
 An example, :data:`berkeley.config.PINHOLE_CAMERA` (the library's first default; the
-default is now the panorama of :mod:`berkeley.panorama`): 80 x 60 pixels, horizontal
+default is now the panorama of :mod:`berkeley.cameras.panoramic`): 80 x 60 pixels, horizontal
 field of view 90 deg, so ``f = 40`` px, vertical field of view ``2 atan(30 / 40) =
 73.7`` deg, principal point ``(39.5, 29.5)``. The camera is 0.35 m high and 0.15 m
 ahead of the centre (the robot's front edge), tilted 30 deg down: the horizon lies on
@@ -47,7 +47,7 @@ of radius 3 px covers 38 to 45 pixels, not 28; one of radius 10 px, 341 to 353, 
 area still falls strictly as its object moves away.
 
 The ball is drawn from its exact outline. When it lies wholly in front of the camera,
-its image is an ellipse with closed-form centre and axes (:meth:`Camera.ball_ellipse`),
+its image is an ellipse with closed-form centre and axes (:meth:`PinholeCamera.ball_ellipse`),
 drawn as a 32-gon: the inscribed one, scaled up by 0.3 % so that its area equals the
 ellipse's. When it is partly out of the image or beside the
 camera, the circle along which the grazing rays touch the sphere is clipped to the
@@ -68,8 +68,16 @@ import cv2
 import numpy as np
 
 from berkeley._validate import as_floats
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
-from berkeley.panorama import PanoramicCamera
+from berkeley.config import (
+    BACKGROUND,
+    BLUE,
+    GREEN,
+    RED,
+    WHITE,
+    YELLOW,
+    PinholeConfig,
+    WorldConfig,
+)
 
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
@@ -124,7 +132,7 @@ def clip_polygon(polygon: Polygon, planes: Sequence[Sequence[float]]) -> Polygon
     return polygon
 
 
-class Camera:
+class PinholeCamera:
     """The robot's forward pinhole camera (see the module docstring for the model).
 
     Parameters
@@ -136,7 +144,7 @@ class Camera:
     Examples
     --------
     >>> from berkeley.config import PINHOLE_CAMERA, WorldConfig
-    >>> camera = Camera(WorldConfig(camera=PINHOLE_CAMERA))
+    >>> camera = PinholeCamera(WorldConfig(camera=PINHOLE_CAMERA))
     >>> camera.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape
     (60, 80, 3)
     """
@@ -144,10 +152,10 @@ class Camera:
     def __init__(self, config: WorldConfig) -> None:
         if not isinstance(config, WorldConfig):
             raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-        if config.camera.model != "pinhole":
+        if not isinstance(config.camera, PinholeConfig):
             raise ValueError(
-                f"config.camera.model must be 'pinhole' for Camera, got "
-                f"{config.camera.model!r}: make_camera(config) builds the camera it names"
+                f"config.camera must be a PinholeConfig for PinholeCamera, got a "
+                f"{type(config.camera).__name__}: make_camera(config) builds the camera it names"
             )
         cam, field = config.camera, config.field
         if cam.height >= field.wall_height:
@@ -416,13 +424,3 @@ class Camera:
         self._draw_ball(image, ball.tolist())
         return image
 
-
-def make_camera(config: WorldConfig) -> Camera | PanoramicCamera:
-    """The camera ``config.camera.model`` names: the forward pinhole :class:`Camera` or
-    the 360-degree :class:`berkeley.panorama.PanoramicCamera`. Both render BGR images
-    with the same colours, read by the same :func:`berkeley.features.blob_features`."""
-    if not isinstance(config, WorldConfig):
-        raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-    if config.camera.model == "panoramic":
-        return PanoramicCamera(config)
-    return Camera(config)

@@ -1,4 +1,4 @@
-"""A panoramic camera: the whole circle around the robot, unwrapped into one image.
+"""A panoramic camera: the circle around the robot (or a sector of it), unwrapped.
 
 RoboCup robots of the paper's era often looked at the field through a curved mirror
 above a camera (an *omnidirectional* camera), which sees every heading at once. The
@@ -6,7 +6,8 @@ paper does not say which camera its robot had, but its Table 2 leaves a fingerpr
 one: the white walls' centroid barely moves (var(f7) = 8.0, var(f8) = 0.3 against
 var(f1) = 271.8), which is what happens when the walls are in view all around, and the
 ball is in view in nearly every row of Table 4. This module is that camera, chosen with
-``CameraConfig(model="panoramic")``; :mod:`berkeley.camera` is the forward pinhole.
+:class:`berkeley.config.PanoramaConfig`; :mod:`berkeley.cameras.pinhole` is the forward
+pinhole.
 Notebook 02 shows both, and notebook 06 how the choice changes Tables 2-4.
 
 The model
@@ -17,14 +18,16 @@ azimuth and elevation (an *equirectangular* unwrapping, as a cylinder map):
 
 .. math::
 
-    \\varphi(u) = \\frac{2\\pi}{W} \\left(\\frac{W - 1}{2} - u\\right), \\qquad
+    \\varphi(u) = \\frac{\\mathrm{hfov}}{W} \\left(\\frac{W - 1}{2} - u\\right), \\qquad
     \\epsilon(v) = \\frac{\\mathrm{vfov}}{H} \\left(\\frac{H - 1}{2} - v\\right) - \\mathrm{tilt},
 
 where ``phi`` is counter-clockwise from the heading (so the heading is the centre
-column, the robot's left lies left of it, and the column at the seam looks straight
-back) and ``epsilon`` is above the horizontal. ``W x H`` is ``width_px x height_px``,
-``vfov`` is ``camera.vfov_deg``, and ``tilt`` (``camera.tilt_deg``) lowers the centre
-row's elevation. The direction of a pixel in the world, for a robot heading ``theta``, is
+column and the robot's left lies left of it) and ``epsilon`` is above the horizontal.
+``W x H`` is ``width_px x height_px``, ``hfov`` is ``camera.hfov_deg``, the horizontal
+coverage (360 degrees, the default, is the whole circle: the column at the seam looks
+straight back; less is a sector centred on the heading), ``vfov`` is
+``camera.vfov_deg``, and ``tilt`` (``camera.tilt_deg``) lowers the centre row's
+elevation. The direction of a pixel in the world, for a robot heading ``theta``, is
 
 .. math::
 
@@ -57,7 +60,16 @@ from collections.abc import Sequence
 import numpy as np
 
 from berkeley._validate import as_floats
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
+from berkeley.config import (
+    BACKGROUND,
+    BLUE,
+    GREEN,
+    RED,
+    WHITE,
+    YELLOW,
+    PanoramaConfig,
+    WorldConfig,
+)
 
 _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 # colour codes of the label image, and the BGR colour of each
@@ -66,18 +78,19 @@ _PALETTE = np.array([GREEN, WHITE, BACKGROUND, BLUE, YELLOW, RED], dtype=np.uint
 
 
 class PanoramicCamera:
-    """The robot's 360-degree camera (see the module docstring for the model).
+    """The robot's panoramic camera (see the module docstring for the model).
 
     Parameters
     ----------
     config : WorldConfig
-        The world; ``config.camera`` gives the resolution, ``vfov_deg``, ``tilt_deg``
-        and the mounting, ``config.field`` the room, ``config.ball`` the ball's radius.
+        The world; ``config.camera`` (a :class:`~berkeley.config.PanoramaConfig`) gives
+        the resolution, ``hfov_deg``, ``vfov_deg``, ``tilt_deg`` and the mounting;
+        ``config.field`` the room, ``config.ball`` the ball's radius.
 
     Examples
     --------
-    >>> from berkeley.config import CameraConfig, WorldConfig
-    >>> config = WorldConfig(camera=CameraConfig(model="panoramic", width_px=64, height_px=32))
+    >>> from berkeley.config import PanoramaConfig, WorldConfig
+    >>> config = WorldConfig(camera=PanoramaConfig(width_px=64, height_px=32))
     >>> camera = PanoramicCamera(config)
     >>> camera.render((1.0, 1.2, 0.0), (2.0, 1.2)).shape
     (32, 64, 3)
@@ -88,6 +101,11 @@ class PanoramicCamera:
     def __init__(self, config: WorldConfig) -> None:
         if not isinstance(config, WorldConfig):
             raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
+        if not isinstance(config.camera, PanoramaConfig):
+            raise ValueError(
+                f"config.camera must be a PanoramaConfig for PanoramicCamera, got a "
+                f"{type(config.camera).__name__}: make_camera(config) builds the camera it names"
+            )
         cam, field = config.camera, config.field
         if cam.height >= field.wall_height:
             raise ValueError(
@@ -99,8 +117,10 @@ class PanoramicCamera:
         self.width_px, self.height_px = cam.width_px, cam.height_px
         self.columns = np.arange(cam.width_px, dtype=float)
         self.rows = np.arange(cam.height_px, dtype=float)
+        #: the horizontal coverage, rad (2 pi: the whole circle)
+        self.span = 2 * math.pi * (cam.hfov_deg / 360)
         #: azimuth of each column, rad, counter-clockwise from the heading
-        self.azimuth = (2 * math.pi / cam.width_px) * ((cam.width_px - 1) / 2 - self.columns)
+        self.azimuth = (self.span / cam.width_px) * ((cam.width_px - 1) / 2 - self.columns)
         #: elevation of each row, rad, above the horizontal
         self.elevation = math.radians(cam.vfov_deg) / cam.height_px * (
             (cam.height_px - 1) / 2 - self.rows
@@ -137,10 +157,11 @@ class PanoramicCamera:
         Returns
         -------
         ndarray, shape (2,) or (n, 2)
-            Image x (column) and y (row), pixel centres at integers; ``u`` in
-            ``[-0.5, W - 0.5)``, wrapping at the seam behind the robot. Points straight
-            above or below the camera give NaN; points outside the vertical field of
-            view give rows outside the image.
+            Image x (column) and y (row), pixel centres at integers. With the whole
+            circle in view ``u`` is in ``[-0.5, W - 0.5)``, wrapping at the seam behind
+            the robot; with a sector, points outside it give columns outside the image.
+            Points straight above or below the camera give NaN; points outside the
+            vertical field of view give rows outside the image.
         """
         pts = np.asarray(points, dtype=float)
         if pts.shape[-1:] != (3,) or pts.ndim not in (1, 2) or not np.isfinite(pts).all():
@@ -155,8 +176,9 @@ class PanoramicCamera:
         )
         cam = self.config.camera
         w, h = self.width_px, self.height_px
-        u = (w - 1) / 2 - phi * w / (2 * math.pi)
-        u = np.remainder(u + 0.5, w) - 0.5
+        u = (w - 1) / 2 - phi * w / self.span
+        if cam.hfov_deg == 360:
+            u = np.remainder(u + 0.5, w) - 0.5
         epsilon = np.arctan2(rel[:, 2], ground)
         v = (h - 1) / 2 - (epsilon + math.radians(cam.tilt_deg)) * h / math.radians(cam.vfov_deg)
         uv = np.column_stack((u, v))
