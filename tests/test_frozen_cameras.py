@@ -1,0 +1,94 @@
+"""The cameras give today's features bit for bit: the label-image renderers against a
+frozen copy of the renderers they replaced (tests/frozen_cameras.py).
+
+Independent fact used: the frozen code itself (the library's cameras of commit 1e4da04,
+read by three ``cv2.moments`` calls), run on the same 2,000 random scenes per world. Not
+one pixel and not one bit of the nine features may differ, for both models and several
+worlds: the default panorama, sectors of it, a steep wide panorama (whose rows look past
+the vertical, where the ball's box cannot be bounded), the first version's pinhole, and
+pinholes of other heights and tilts. The scenes mix balls far, near, cut by the image's
+border, behind the camera and around it, and robots pressed against the walls.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from frozen_cameras import frozen_camera, frozen_look
+
+from berkeley.cameras import make_camera
+from berkeley.config import PINHOLE_CAMERA, FieldConfig, PanoramaConfig, PinholeConfig, WorldConfig
+from berkeley.features import look
+
+N_SCENES = 2000
+DEFAULT = WorldConfig()
+SMALL_FIELD = FieldConfig(length=3.0, width=2.4, wall_height=0.4)  # the first version's
+WORLDS = {
+    "default panorama": DEFAULT,
+    "sector 120": DEFAULT.replace(camera=PanoramaConfig(hfov_deg=120.0)),
+    "sector 181.5": DEFAULT.replace(camera=PanoramaConfig(hfov_deg=181.5, width_px=33)),
+    "steep wide panorama": DEFAULT.replace(
+        camera=PanoramaConfig(vfov_deg=170.0, tilt_deg=40.0, width_px=48, height_px=40)
+    ),
+    "small panorama": WorldConfig(
+        field=SMALL_FIELD,
+        camera=PanoramaConfig(width_px=64, height_px=32, vfov_deg=90, tilt_deg=0, height=0.15),
+    ),
+    "first pinhole": DEFAULT.replace(camera=PINHOLE_CAMERA),
+    "default pinhole": DEFAULT.replace(camera=PinholeConfig()),
+    "pinhole 120 deg, 10 deg down": DEFAULT.replace(
+        camera=PinholeConfig(width_px=80, height_px=60, hfov_deg=120, height=0.2, tilt_deg=10)
+    ),
+}
+
+
+def scenes(config: WorldConfig, n: int, seed: int) -> list[tuple[tuple, tuple]]:
+    """Random poses anywhere in the field (walls included) and balls far, near and on top."""
+    rng = np.random.default_rng(seed)
+    field, r = config.field, config.ball.radius
+    out = []
+    for i in range(n):
+        x, y = rng.uniform(0.02, field.length - 0.02), rng.uniform(0.02, field.width - 0.02)
+        theta = rng.uniform(-np.pi, np.pi)
+        if i % 4 == 0:  # near the camera: big, cut by the border, beside it or around it
+            distance, bearing = rng.uniform(0.0, 0.5), rng.uniform(-np.pi, np.pi)
+            bx, by = x + distance * np.cos(bearing), y + distance * np.sin(bearing)
+        else:
+            bx, by = rng.uniform(r, field.length - r), rng.uniform(r, field.width - r)
+        out.append(((x, y, theta), (float(bx), float(by))))
+    return out
+
+
+@pytest.mark.parametrize("name", list(WORLDS))
+def test_the_features_are_todays_bit_for_bit(name: str) -> None:
+    config = WORLDS[name]
+    camera, frozen = make_camera(config), frozen_camera(config)
+    visible = cut = 0
+    for pose, ball in scenes(config, N_SCENES, seed=len(name)):
+        expected = frozen_look(frozen, pose, ball)
+        got = look(camera, pose, ball)
+        assert got.dtype == expected.dtype and got.tobytes() == expected.tobytes(), (pose, ball)
+        visible += expected[2] > 0
+        cut += 0 < expected[2] and (expected[0] < 3 or expected[0] > config.camera.width_px - 4)
+    # the scenes are not all of one kind: the ball is seen and missed, and cut at the border
+    assert visible > N_SCENES / 10 and cut > 10
+
+
+@pytest.mark.parametrize("name", list(WORLDS))
+def test_the_pictures_are_todays_pixel_for_pixel(name: str) -> None:
+    config = WORLDS[name]
+    camera, frozen = make_camera(config), frozen_camera(config)
+    for pose, ball in scenes(config, 200, seed=100 + len(name)):
+        assert np.array_equal(camera.render(pose, ball), frozen.render(pose, ball)), (pose, ball)
+
+
+def test_a_camera_inside_the_ball_is_drawn_as_before() -> None:
+    # the default camera, 0.197 m high, is lower than the ball's top (0.22 m): with the
+    # ball on it, every ray that leaves towards the ball's centre's side is red, the
+    # others are not (the per-pixel test has no box here: every pixel is tested)
+    pose = (1.5, 1.5, 0.3)
+    forward = DEFAULT.camera.forward
+    ball = (1.5 + forward * np.cos(0.3), 1.5 + forward * np.sin(0.3))
+    features = look(make_camera(DEFAULT), pose, ball)
+    expected = frozen_look(frozen_camera(DEFAULT), pose, ball)
+    assert features.tobytes() == expected.tobytes() and features[2] > 64 * 48 / 2
