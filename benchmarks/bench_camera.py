@@ -1,6 +1,14 @@
 """How fast the robot looks: camera renders and blob features per second, on one core.
 
-Prints, for random poses and ball positions in the default world (80 x 60 image),
+First, for each camera model (the default 64 x 48 panorama and the first version's
+80 x 60 pinhole), :func:`berkeley.features.look` (the label image and the nine features
+read off it, what the environment and the experiment do for every frame) and ``render``
+(the BGR picture) beside the renderer they replaced, a frozen copy of it kept in
+``tests/frozen_cameras.py`` and read by :func:`berkeley.features.blob_features`, as
+before. The ratio new / frozen is the figure to watch (target for ``look``: at most
+0.25); the features are checked equal, bit for bit, on every timed scene.
+
+Then, for the pinhole (80 x 60 image),
 
 - ``render``: :meth:`berkeley.cameras.PinholeCamera.render` alone;
 - ``blob_features``: :func:`berkeley.features.blob_features` alone, on rendered images,
@@ -38,12 +46,15 @@ from pathlib import Path  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from berkeley.cameras import PinholeCamera, clip_polygon  # noqa: E402
+from berkeley.cameras import PinholeCamera, clip_polygon, make_camera  # noqa: E402
 from berkeley.config import GREEN, PINHOLE_CAMERA, RED, WHITE, WorldConfig  # noqa: E402
-from berkeley.features import blob_features  # noqa: E402
+from berkeley.features import blob_features, look  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent / "tests"))
 from bench_world import _moments_features  # noqa: E402
+from frozen_cameras import frozen_camera  # noqa: E402
 
 REPEATS = 7
 
@@ -87,20 +98,64 @@ def _numpy_clip(polygon: np.ndarray, planes: np.ndarray) -> np.ndarray:
     return polygon
 
 
-def best_us(works: dict[str, tuple[Callable, list]]) -> dict[str, float]:
-    """Best mean CPU microseconds per item over REPEATS interleaved passes."""
-    best = dict.fromkeys(works, float("inf"))
-    for _ in range(REPEATS):
-        for name, (work, items) in works.items():
-            start = time.process_time()
-            for item in items:
-                work(item)
-            best[name] = min(best[name], (time.process_time() - start) / len(items))
-    return {name: seconds * 1e6 for name, seconds in best.items()}
+def best_us(works: dict[str, tuple[Callable, list]], chunk: int = 50) -> dict[str, float]:
+    """Mean CPU microseconds per item, each chunk of items at its best of REPEATS passes.
+
+    The works run interleaved, chunk by chunk, so a burst of load from other jobs hits
+    them alike; taking each chunk's best pass and summing over the chunks keeps every
+    item in the figure while dropping the passes that another job slowed.
+    """
+    totals = dict.fromkeys(works, 0.0)
+    n_items = len(next(iter(works.values()))[1])
+    for first in range(0, n_items, chunk):
+        best = dict.fromkeys(works, float("inf"))
+        for _ in range(REPEATS):
+            for name, (work, items) in works.items():
+                part = items[first : first + chunk]
+                start = time.process_time()
+                for item in part:
+                    work(item)
+                best[name] = min(best[name], time.process_time() - start)
+        for name in works:
+            totals[name] += best[name]
+    return {name: seconds / n_items * 1e6 for name, seconds in totals.items()}
+
+
+def compare_with_frozen(name: str, config: WorldConfig, n_scenes: int) -> None:
+    """look and render of one camera beside the frozen renderer they replaced."""
+    camera, frozen = make_camera(config), frozen_camera(config)
+    cases = scenes(n_scenes, seed=1)
+    for case in cases:  # the same features, bit for bit, on every timed scene
+        assert look(camera, *case).tobytes() == blob_features(frozen.render(*case)).tobytes()
+    us = best_us(
+        {
+            "look (labels + features)": (lambda case: look(camera, *case), cases),
+            "frozen: render + blob_features": (
+                lambda case: blob_features(frozen.render(*case)),
+                cases,
+            ),
+            "labels": (lambda case: camera.labels(*case), cases),
+            "render (BGR)": (lambda case: camera.render(*case), cases),
+            "frozen: render (BGR)": (lambda case: frozen.render(*case), cases),
+        }
+    )
+    print(f"{name}: {n_scenes} random scenes, best of {REPEATS}, one core, CPU time")
+    for label, value in us.items():
+        print(f"  {label:32s}: {value:7.1f} us  {1e6 / value:9,.0f} /s")
+    look_ratio = us["look (labels + features)"] / us["frozen: render + blob_features"]
+    render_ratio = us["render (BGR)"] / us["frozen: render (BGR)"]
+    print(f"  look / frozen render + features : {look_ratio:.3f}  (target <= 0.25)")
+    print(f"  render / frozen render          : {render_ratio:.3f}")
 
 
 def main(n_scenes: int = 2000) -> None:
     cv2.setNumThreads(1)
+    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
+    print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
+    compare_with_frozen("panorama 64 x 48 (the default)", WorldConfig(), n_scenes)
+    compare_with_frozen(
+        "pinhole 80 x 60 (PINHOLE_CAMERA)", WorldConfig(camera=PINHOLE_CAMERA), n_scenes
+    )
     camera = PinholeCamera(WorldConfig(camera=PINHOLE_CAMERA))  # the pinhole's clipper is timed
     cases = scenes(n_scenes)
     images = [camera.render(pose, ball) for pose, ball in cases]
@@ -135,9 +190,7 @@ def main(n_scenes: int = 2000) -> None:
             "clip in NumPy": (lambda frame: [_numpy_clip(f, plane_array) for f in frame], faces),
         }
     )
-    load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
-    print(f"{n_scenes} random scenes, 80 x 60, best of {REPEATS}, one core, CPU time")
-    print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
+    print(f"pinhole: {n_scenes} random scenes, 80 x 60, best of {REPEATS}, one core, CPU time")
     for name, value in us.items():
         print(f"  {name:26s}: {value:7.1f} us  {1e6 / value:9,.0f} /s")
     print(f"  blob_features / earlier   : {us['earlier: cv2.moments'] / us['blob_features']:.2f}x")

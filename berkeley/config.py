@@ -52,6 +52,13 @@ BLUE: tuple[int, int, int] = (255, 0, 0)  # one goal (not a feature)
 YELLOW: tuple[int, int, int] = (0, 255, 255)  # the other goal (not a feature)
 BACKGROUND: tuple[int, int, int] = (40, 40, 40)  # above the walls: matches no colour
 
+# The label image a camera draws (berkeley.cameras.labels): what each pixel sees, as one
+# code, and the colour each code is painted in. f1..f9 read red as the ball, green as the
+# floor and white as the walls.
+REGIONS: tuple[str, ...] = ("floor", "wall", "sky", "blue goal", "yellow goal", "ball")
+FLOOR, WALL, SKY, BLUE_GOAL, YELLOW_GOAL, BALL = range(len(REGIONS))
+REGION_COLOURS: tuple[tuple[int, int, int], ...] = (GREEN, WHITE, BACKGROUND, BLUE, YELLOW, RED)
+
 Check = Callable[[str, Any], Any]
 _fraction: Check = partial(check_range, low=0.0, high=1.0)
 

@@ -78,6 +78,7 @@ SIMULATION_MODULES = (
     "_validate",
     "bumper",
     "cameras",
+    "cameras.labels",
     "cameras.panoramic",
     "cameras.pinhole",
     "config",

@@ -45,6 +45,16 @@ of each mask, at about half the cost of three such calls. The comparison replace
 three ``cv2.inRange`` calls, which cost more on a 3-channel image. Tried and dropped: a
 float matrix product for the sums (its temporaries cost more than they save) and
 stacking many images into one call.
+
+From a label image
+------------------
+The cameras draw a label image before any colour (:mod:`berkeley.cameras.labels`), and
+:func:`label_features` reads the features off it: one comparison gives the same
+(3, H, W) stack of masks that the colour cells give for the BGR picture, and the same
+sums read it, so the two agree to the last bit (``tests/test_features.py``).
+:func:`look`, the robot's one way of seeing, asks the camera for its frame's features
+(the pinhole reads its labels so; the panorama sums its bands without drawing them), so
+no BGR image is made unless a caller asks for a picture.
 """
 
 from __future__ import annotations
@@ -55,7 +65,7 @@ import cv2
 import numpy as np
 
 from berkeley._validate import as_finite_1d
-from berkeley.config import GREEN, RED, WHITE
+from berkeley.config import BALL, FLOOR, GREEN, RED, WALL, WHITE
 
 if TYPE_CHECKING:
     from berkeley.cameras import PanoramicCamera, PinholeCamera
@@ -106,6 +116,8 @@ def _check_colours(colours: tuple[tuple[int, int, int], ...]) -> None:
 
 _check_colours((RED, GREEN, WHITE))
 _CELLS = np.array([_cell(RED), _cell(GREEN), _cell(WHITE)], dtype=np.uint32)[:, None, None]
+# the codes of the label image that are red, green and white: ball, floor, wall
+_CODES = np.array([BALL, FLOOR, WALL], dtype=np.uint8)[:, None, None]
 
 
 def _check_image(image_bgr: np.ndarray) -> np.ndarray:
@@ -162,9 +174,49 @@ def blob_features(image_bgr: np.ndarray) -> np.ndarray:
     >>> blob_features(image)[:3]
     array([41.5, 14.5, 40. ])
     """
-    image = _check_image(image_bgr)
-    height, width, _ = image.shape
-    stack = _masks(image).reshape(3 * height, width)  # colour k's rows: k H .. k H + H - 1
+    return _from_masks(_masks(_check_image(image_bgr)))
+
+
+def label_features(labels: np.ndarray) -> np.ndarray:
+    """The nine blob features f1..f9 of a label image (:mod:`berkeley.cameras.labels`).
+
+    The same numbers, bit for bit, as :func:`blob_features` of its picture
+    (:func:`berkeley.cameras.labels.paint`): red is the ball, green the floor, white
+    the walls.
+
+    Parameters
+    ----------
+    labels : ndarray, shape (H, W), dtype uint8
+        Codes 0..5, e.g. from :meth:`berkeley.cameras.PanoramicCamera.labels`.
+
+    Returns
+    -------
+    ndarray, shape (9,), dtype float64
+        As :func:`blob_features`.
+
+    Examples
+    --------
+    >>> from berkeley.config import BALL, SKY
+    >>> labels = np.full((120, 160), SKY, np.uint8)
+    >>> labels[10:20, 40:44] = BALL
+    >>> label_features(labels)[:3]
+    array([41.5, 14.5, 40. ])
+    """
+    if not isinstance(labels, np.ndarray) or labels.dtype != np.uint8 or labels.ndim != 2:
+        raise ValueError(
+            f"labels must be a uint8 array of shape (H, W), got "
+            f"{getattr(labels, 'dtype', type(labels).__name__)} of shape "
+            f"{getattr(labels, 'shape', None)}"
+        )
+    if 0 in labels.shape:
+        raise ValueError(f"labels must not be empty, got shape {labels.shape}")
+    return _from_masks((labels == _CODES).view(np.uint8))
+
+
+def _from_masks(masks: np.ndarray) -> np.ndarray:
+    """f1..f9 of a (3, H, W) uint8 stack of 0 / 1 masks (red, green, white)."""
+    _, height, width = masks.shape
+    stack = masks.reshape(3 * height, width)  # colour k's rows: k H .. k H + H - 1
     # pixels per row of each colour: one sum along every row of the stack
     per_row = cv2.reduce(stack, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(3, height)
     # pixels per column of each colour: the same along the rows of the transposed stack
@@ -204,9 +256,12 @@ def look(
     Returns
     -------
     ndarray, shape (9,), dtype float64
-        :func:`blob_features` of ``camera.render(pose, ball_xy)``.
+        ``camera.features(pose, ball_xy)``: :func:`label_features` of
+        ``camera.labels(pose, ball_xy)`` (the panorama reads them off its bands without
+        drawing the labels), the same as :func:`blob_features` of
+        ``camera.render(pose, ball_xy)``, without the picture.
     """
-    return blob_features(camera.render(pose, ball_xy))
+    return camera.features(pose, ball_xy)
 
 
 def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:

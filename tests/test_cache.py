@@ -217,6 +217,7 @@ def test_the_key_holds_the_source_of_every_module_that_simulates() -> None:
     params = _params()
     assert params["code"] == experiment.code_hash()
     here = Path(experiment.__file__).parent
+
     def path(m: str) -> Path:
         base = here.joinpath(*m.split("."))
         package = base / "__init__.py"

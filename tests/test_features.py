@@ -15,12 +15,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from berkeley.cameras import make_camera
+from berkeley.cameras.labels import PALETTE, paint
 from berkeley.config import (
     BACKGROUND,
     BLUE,
     GREEN,
     PINHOLE_CAMERA,
     RED,
+    REGION_COLOURS,
+    REGIONS,
     WHITE,
     YELLOW,
     WorldConfig,
@@ -32,6 +35,7 @@ from berkeley.features import (
     blob_features,
     colour_masks,
     feature_table,
+    label_features,
 )
 
 
@@ -232,3 +236,53 @@ def test_colour_masks_are_the_pixels_blob_features_counts():
         assert features[3 * k] == pytest.approx(xs.mean())
         assert features[3 * k + 1] == pytest.approx(ys.mean())
     assert not (masks["red"] & masks["green"]).any()
+
+
+# --- the label image ---------------------------------------------------------------------
+
+
+def test_each_region_is_painted_in_its_colour():
+    assert dict(zip(REGIONS, REGION_COLOURS, strict=True)) == {
+        "floor": GREEN, "wall": WHITE, "sky": BACKGROUND, "blue goal": BLUE,
+        "yellow goal": YELLOW, "ball": RED,
+    }  # fmt: skip
+    labels = np.arange(6, dtype=np.uint8).reshape(2, 3)
+    assert paint(labels).tolist() == [[list(REGION_COLOURS[3 * i + j]) for j in range(3)]
+                                      for i in range(2)]  # fmt: skip
+    assert not PALETTE.flags.writeable
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(8, 70),
+    st.integers(8, 70),
+    st.integers(0, 2**32 - 1),
+    st.floats(0.0, 1.0),
+)
+def test_label_features_are_blob_features_of_the_picture_bit_for_bit(h, w, seed, ball_share):
+    rng = np.random.default_rng(seed)
+    labels = rng.integers(0, 6, (h, w)).astype(np.uint8)
+    labels[rng.random((h, w)) < ball_share] = REGIONS.index("ball")
+    expected = blob_features(paint(labels))
+    assert label_features(labels).tobytes() == expected.tobytes()
+    # by hand, for the ball: the mean column and row of its pixels, and their count
+    v, u = np.nonzero(labels == REGIONS.index("ball"))
+    if len(v):
+        assert expected[:3].tolist() == [u.sum() / len(u), v.sum() / len(v), len(v)]
+
+
+@pytest.mark.parametrize(
+    "bad",
+    [
+        np.zeros((4, 4), np.int64),
+        np.zeros((4, 4, 3), np.uint8),
+        [[0, 1]],
+        np.zeros((0, 4), np.uint8),
+    ],
+)
+def test_bad_label_images_are_refused_naming_the_argument(bad):
+    with pytest.raises(ValueError, match="labels must"):
+        label_features(bad)
+    if isinstance(bad, np.ndarray) and bad.size and bad.ndim != 2:
+        with pytest.raises(ValueError, match="labels must"):
+            paint(bad)

@@ -18,7 +18,7 @@ from frozen_cameras import frozen_camera, frozen_look
 
 from berkeley.cameras import make_camera
 from berkeley.config import PINHOLE_CAMERA, FieldConfig, PanoramaConfig, PinholeConfig, WorldConfig
-from berkeley.features import look
+from berkeley.features import label_features, look
 
 N_SCENES = 2000
 DEFAULT = WorldConfig()
@@ -92,3 +92,25 @@ def test_a_camera_inside_the_ball_is_drawn_as_before() -> None:
     features = look(make_camera(DEFAULT), pose, ball)
     expected = frozen_look(frozen_camera(DEFAULT), pose, ball)
     assert features.tobytes() == expected.tobytes() and features[2] > 64 * 48 / 2
+
+
+@pytest.mark.parametrize("name", ["default panorama", "sector 181.5"])
+def test_a_column_heading_along_an_axis_is_drawn_as_before(name: str) -> None:
+    # the one heading where a sine is exactly 0: a column looks straight along +x
+    config = WORLDS[name]
+    camera, frozen = make_camera(config), frozen_camera(config)
+    for k in (0, 5, config.camera.width_px // 2):
+        theta = -float(camera.azimuth[k])
+        for pose, ball in scenes(config, 50, seed=k):
+            pose = (pose[0], pose[1], theta)
+            assert look(camera, pose, ball).tobytes() == frozen_look(frozen, pose, ball).tobytes()
+            assert np.array_equal(camera.render(pose, ball), frozen.render(pose, ball))
+
+
+@pytest.mark.parametrize("name", [n for n in WORLDS if "panorama" in n or "sector" in n])
+def test_the_panoramas_features_are_those_of_its_labels(name: str) -> None:
+    # features() sums the bands without drawing them; labels() draws them
+    camera = make_camera(WORLDS[name])
+    for pose, ball in scenes(WORLDS[name], 300, seed=7):
+        expected = label_features(camera.labels(pose, ball))
+        assert camera.features(pose, ball).tobytes() == expected.tobytes()

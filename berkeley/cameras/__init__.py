@@ -19,6 +19,7 @@ from berkeley.config import PanoramaConfig, PinholeConfig, WorldConfig
 
 __all__ = ["PanoramicCamera", "PinholeCamera", "clip_polygon", "make_camera"]
 
+
 def make_camera(config: WorldConfig) -> PinholeCamera | PanoramicCamera:
     """The camera ``config.camera`` configures.
 

@@ -37,8 +37,8 @@ elevation. The direction of a pixel in the world, for a robot heading ``theta``,
 
 How it draws
 ------------
-Each pixel's colour is what its ray meets first, sampled at the pixel's centre (no
-antialiasing, so every pixel has exactly one of the scene's colours):
+Each pixel sees what its ray meets first, sampled at the pixel's centre (no
+antialiasing, so every pixel has exactly one of the scene's regions):
 
 - the red ball, if the ray passes within ``ball.radius`` of its centre in front of the
   camera. The ball stands inside the room, so nothing else can hide it;
@@ -48,33 +48,63 @@ antialiasing, so every pixel has exactly one of the scene's colours):
   first, if ``0 <= z < wall_height`` it meets the white wall (or a goal panel, on the
   short walls below ``goal_height``), and above the walls it sees ``BACKGROUND``.
 
-The robot's own body is not drawn: a mirror on a mast looks out over it. Everything is
-computed for all pixels at once with NumPy (a 64 x 32 image in about 40 us).
+The robot's own body is not drawn: a mirror on a mast looks out over it.
+
+Drawn by what changes
+---------------------
+:meth:`PanoramicCamera.labels` draws the label image (:mod:`berkeley.cameras.labels`)
+without testing every pixel for every region. Along a column the ray's height at the
+wall, ``z = h + D tan(epsilon)``, falls row by row, so the column is four runs, sky |
+wall | goal | floor, whose three boundaries are found by one binary search in the rows'
+``-tan(epsilon)`` (ascending); the image is those runs laid side by side. The ball can
+cover only a box: a ray at azimuth ``phi`` passes within ``r`` of the ball's centre only
+if ``|phi - phi_ball| <= asin(r / rho)`` (``rho`` the horizontal distance to the
+centre), and its elevation lies within ``asin(r / d)`` of the centre's (``d`` the
+distance). Each ray of that box, widened by a column and a row, is tested exactly as
+above; outside it no ray can meet the ball. (Where the box cannot be bounded, a camera
+within the ball's vertical cylinder, or rows looking past the vertical, every pixel is
+tested.) The result is the same image, pixel for pixel, as testing every ray
+(``tests/test_frozen_cameras.py``).
+
+The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
+(a band's area and its sums of x and y are sums of whole runs) and takes the ball's
+pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for,
+at about a third of the time of drawing every pixel and reading its colours
+(``benchmarks/bench_camera.py`` measures both in one run).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 
 from berkeley._validate import as_floats
+from berkeley.cameras.labels import paint
 from berkeley.config import (
-    BACKGROUND,
-    BLUE,
-    GREEN,
-    RED,
-    WHITE,
-    YELLOW,
+    BALL,
+    BLUE_GOAL,
+    FLOOR,
+    SKY,
+    WALL,
+    YELLOW_GOAL,
     PanoramaConfig,
     WorldConfig,
 )
 
 _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
-# colour codes of the label image, and the BGR colour of each
-_FLOOR, _WALL, _SKY, _BLUE_GOAL, _YELLOW_GOAL, _BALL = range(6)
-_PALETTE = np.array([GREEN, WHITE, BACKGROUND, BLUE, YELLOW, RED], dtype=np.uint8)
+_SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
+
+
+class _Scene(NamedTuple):
+    """One frame's parts: what :meth:`PanoramicCamera.labels` draws and ``features`` reads."""
+
+    edges: np.ndarray  # (3, W) per column: last sky row + 1, goal panel's top, first floor row
+    c: np.ndarray  # (W,) cosine of each column's heading (> 0: it faces the yellow goal)
+    ball_rows: list[int]  # the ball's pixels
+    ball_columns: list[int]
 
 
 class PanoramicCamera:
@@ -114,35 +144,46 @@ class PanoramicCamera:
                 f"got {cam.height!r}"
             )
         self.config = config
-        self.width_px, self.height_px = cam.width_px, cam.height_px
-        self.columns = np.arange(cam.width_px, dtype=float)
-        self.rows = np.arange(cam.height_px, dtype=float)
+        w, h = cam.width_px, cam.height_px
+        self.width_px, self.height_px = w, h
+        self.columns = np.arange(w, dtype=float)
+        self.rows = np.arange(h, dtype=float)
         #: the horizontal coverage, rad (2 pi: the whole circle)
         self.span = 2 * math.pi * (cam.hfov_deg / 360)
         #: azimuth of each column, rad, counter-clockwise from the heading
-        self.azimuth = (self.span / cam.width_px) * ((cam.width_px - 1) / 2 - self.columns)
+        self.azimuth = (self.span / w) * ((w - 1) / 2 - self.columns)
         #: elevation of each row, rad, above the horizontal
-        self.elevation = math.radians(cam.vfov_deg) / cam.height_px * (
-            (cam.height_px - 1) / 2 - self.rows
-        ) - math.radians(cam.tilt_deg)
+        self.elevation = math.radians(cam.vfov_deg) / h * ((h - 1) / 2 - self.rows) - math.radians(
+            cam.tilt_deg
+        )
         self._neg_tan = -np.tan(self.elevation)  # ascending down the rows
-        self._row_index = np.arange(cam.height_px)[:, None]
         self._cos_el = np.cos(self.elevation)[:, None]
         self._sin_el = np.sin(self.elevation)[:, None]
+        # z = h + D tan(epsilon) < top  <=>  -tan(epsilon) > (h - top) / D, for the tops of
+        # the wall, the goal panels and the floor: their rows, per column, in this order
+        self._drops = np.array([[cam.height - field.wall_height], [cam.height - field.goal_height],
+                                [cam.height]])  # fmt: skip
+        self._goal_half = field.goal_width / 2 if field.goals else -1.0  # -1: no goal column
+        self._cs = np.empty((2, w))  # per column the cosine and sine of its heading
+        self._axis_thetas = set((-self.azimuth).tolist())  # a column then heads along +x
+        self._column_sum_matrix = np.column_stack((np.ones(w, np.int64), np.arange(w)))
+        self._per_rad = w / self.span  # columns per radian of azimuth
+        self._per_row = math.radians(cam.vfov_deg) / h  # radians of elevation per row
+        # the ball's box can be bounded while no row looks past the vertical
+        self._boxable = bool(np.abs(self.elevation).max() < math.pi / 2 - self._per_row)
+        self._cos_el_list = self._cos_el[:, 0].tolist()
+        self._sin_el_list = self._sin_el[:, 0].tolist()
+        self._column_ids = np.arange(w)
+        self._edges = np.zeros((w, 5), np.int64)  # per column 0 | sky | wall | goal | floor | h
+        self._edges[:, 4] = h
+        self._codes = np.empty((w, 4), np.uint8)  # per column the codes of its four runs
+        self._codes[:] = (SKY, WALL, WALL, FLOOR)
 
     # ----------------------------------------------------------------- geometry
 
     def origin(self, pose: Sequence[float]) -> np.ndarray:
         """The camera's centre in world coordinates (m), kept 1 mm inside the walls."""
-        x, y, theta = as_floats("pose", pose, 3)
-        cam, field = self.config.camera, self.config.field
-        x = min(
-            max(x + cam.forward * math.cos(theta), _WALL_CLEARANCE), field.length - _WALL_CLEARANCE
-        )
-        y = min(
-            max(y + cam.forward * math.sin(theta), _WALL_CLEARANCE), field.width - _WALL_CLEARANCE
-        )
-        return np.array([x, y, cam.height])
+        return np.array(self._origin(*as_floats("pose", pose, 3)))
 
     def project(self, pose: Sequence[float], points: np.ndarray) -> np.ndarray:
         """Pixel coordinates ``(u, v)`` of world points seen from ``pose``.
@@ -207,39 +248,225 @@ class PanoramicCamera:
 
     # ------------------------------------------------------------------ drawing
 
-    def labels(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """What each pixel sees, as codes 0..5 (floor, wall, sky, blue, yellow, ball).
-
-        Along a column the ray's height at the wall, ``z = h + D tan(epsilon)``, falls
-        row by row, so each boundary (sky | wall | goal | floor) is one row per column,
-        found by a binary search in the rows' ``-tan(epsilon)`` (ascending).
-        """
+    def _scene(self, pose: Sequence[float], ball_xy: Sequence[float]) -> _Scene:
+        """What a frame is made of: per column its band edges, and the ball in its box."""
         bx, by = as_floats("ball_xy", ball_xy, 2)
-        ox, oy, oz = self.origin(pose)
-        heading = self.azimuth + as_floats("pose", pose, 3)[2]
-        c, s = np.cos(heading), np.sin(heading)
-        field = self.config.field
-        distance, short, hit_y = self._wall_hits(ox, oy, c, s)
-        # z < 0 (floor)  <=>  -tan(epsilon) > h / D, and so on for each boundary height
-        rows = self._row_index
-        first_floor = np.searchsorted(self._neg_tan, oz / distance, side="right")
-        last_sky = np.searchsorted(self._neg_tan, (oz - field.wall_height) / distance, "right")
-        out = np.where(rows >= first_floor, _FLOOR, np.where(rows < last_sky, _SKY, _WALL))
-        if field.goals:
-            goals = np.flatnonzero(
-                short & (np.abs(hit_y - field.width / 2) <= field.goal_width / 2)
-            )
-            if len(goals):
-                g_dist = distance[goals]
-                low = np.searchsorted(self._neg_tan, (oz - field.goal_height) / g_dist, "right")
-                panel = (rows >= low) & (rows < first_floor[goals])
-                colour = np.where(c[goals] > 0, _YELLOW_GOAL, _BLUE_GOAL)
-                out[:, goals] = np.where(panel, colour, out[:, goals])
-        vx, vy, vz = bx - ox, by - oy, self.config.ball.radius - oz
-        along = self._cos_el * (vx * c + vy * s) + self._sin_el * vz
+        x, y, theta = as_floats("pose", pose, 3)
+        ox, oy, oz = self._origin(x, y, theta)
+        cs = self._cs
+        heading = self.azimuth + theta
+        c, s = np.cos(heading, out=cs[0]), np.sin(heading, out=cs[1])
+        # a cosine is never exactly 0, and a sine only at heading 0: then no column is
+        # along an axis, and _wall_hits' sums simplify to one division
+        if -theta not in self._axis_thetas:
+            field = self.config.field
+            ahead = np.array(((field.length - ox,), (field.width - oy,)))
+            t = np.where(cs > 0, ahead, np.array(((-ox,), (-oy,))))
+            t /= cs  # rows: the distance to the wall x = 0 or length, and y = 0 or width
+            distance = np.minimum(t[0], t[1])
+            short, hit_y = t[0] <= t[1], oy + distance * s
+        else:
+            distance, short, hit_y = self._wall_hits(ox, oy, c, s)
+        # the first row below each top, per column: wall's top, goal's top, floor
+        edges = self._neg_tan.searchsorted(self._drops / distance, "right")
+        goals = np.abs(hit_y - self.config.field.width / 2) <= self._goal_half
+        goals &= short
+        np.copyto(edges[1], edges[2], where=~goals)  # no goal panel: an empty run
+        return _Scene(edges, c, *self._ball(ox, oy, oz, theta, c, s, bx, by))
+
+    def _origin(self, x: float, y: float, theta: float) -> tuple[float, float, float]:
+        cam, field = self.config.camera, self.config.field
+        ox = min(
+            max(x + cam.forward * math.cos(theta), _WALL_CLEARANCE), field.length - _WALL_CLEARANCE
+        )
+        oy = min(
+            max(y + cam.forward * math.sin(theta), _WALL_CLEARANCE), field.width - _WALL_CLEARANCE
+        )
+        return ox, oy, cam.height
+
+    def _ball(
+        self,
+        ox: float,
+        oy: float,
+        oz: float,
+        theta: float,
+        c: np.ndarray,
+        s: np.ndarray,
+        bx: float,
+        by: float,
+    ) -> tuple[list[int], list[int]]:
+        """The rows and columns of the ball's pixels, found in its box.
+
+        A ray meets the ball if it passes within ``r`` of its centre, ahead of the camera:
+        with ``v`` the camera-to-centre vector and ``d`` the ray's unit direction,
+        ``d . v > 0`` and ``|v|^2 - (d . v)^2 < r^2``. A small box is tested ray by ray
+        in Python, a large one in NumPy: the same products and sums in the same order,
+        so the same pixels.
+        """
+        r = self.config.ball.radius
+        vx, vy, vz = bx - ox, by - oy, r - oz
+        rho2 = vx * vx + vy * vy
+        if self._boxable and rho2 > r * r:
+            rho = math.sqrt(rho2)
+            phi = math.atan2(vy, vx) - theta
+            phi -= 2 * math.pi * math.floor((phi + math.pi) / (2 * math.pi))  # in [-pi, pi)
+            columns = self._box_columns(phi, math.asin(r / rho))
+            rows = self._box_rows(math.atan2(vz, rho), math.asin(r / math.sqrt(rho2 + vz * vz)))
+        else:  # within the ball's vertical cylinder, or rows past the vertical: test all
+            columns, rows = slice(0, self.width_px), slice(0, self.height_px)
+        ids = self._column_ids[columns]
+        if (rows.stop - rows.start) * len(ids) <= _SMALL_BOX:  # a far ball: ray by ray
+            cos_el, sin_el = self._cos_el_list, self._sin_el_list
+            k, r2 = vx * vx + vy * vy + vz * vz, r**2
+            ids = ids.tolist()
+            pairs = zip(c[columns].tolist(), s[columns].tolist(), strict=True)
+            across = [vx * cu + vy * su for cu, su in pairs]  # the same sums as below
+            hits = [
+                (v, u)
+                for v in range(rows.start, rows.stop)
+                for u, a in zip(ids, across, strict=True)
+                if (along := cos_el[v] * a + sin_el[v] * vz) > 0 and k - along * along < r2
+            ]
+            return [v for v, _ in hits], [u for _, u in hits]
+        along = self._cos_el[rows] * (vx * c[columns] + vy * s[columns]) + self._sin_el[rows] * vz
         miss2 = (vx * vx + vy * vy + vz * vz) - along * along
-        out[(along > 0) & (miss2 < self.config.ball.radius**2)] = _BALL
-        return out.astype(np.uint8, copy=False)
+        hit = miss2 < r**2
+        hit &= along > 0
+        v, u = np.nonzero(hit)
+        return (v + rows.start).tolist(), ids[u].tolist()
+
+    def _box_rows(self, elevation: float, half: float) -> slice:
+        """The rows whose elevation is within ``half`` of ``elevation`` (rad), and one more."""
+        h, tilt = self.height_px, math.radians(self.config.camera.tilt_deg)
+        middle = (h - 1) / 2
+        first = math.floor(middle - (elevation + half + tilt) / self._per_row) - 1
+        last = math.ceil(middle - (elevation - half + tilt) / self._per_row) + 1
+        return slice(min(max(first, 0), h), min(max(last + 1, 0), h))
+
+    def _box_columns(self, phi: float, half: float) -> slice | np.ndarray:
+        """The columns whose azimuth is within ``half`` of ``phi`` (rad), and one more."""
+        w, per_rad = self.width_px, self._per_rad
+        middle = (w - 1) / 2
+        if self.config.camera.hfov_deg == 360:  # the columns wrap round at the seam
+            first = math.floor(middle - (phi + half) * per_rad) - 1
+            last = math.ceil(middle - (phi - half) * per_rad) + 1
+            if last - first + 1 >= w:
+                return slice(0, w)
+            if first >= 0 and last < w:
+                return slice(first, last + 1)
+            return np.arange(first, last + 1) % w
+        spans = []  # a sector: the ball's azimuth may also be phi - 2 pi or phi + 2 pi
+        for shift in (-2 * math.pi, 0.0, 2 * math.pi):
+            first = max(math.floor(middle - (phi + shift + half) * per_rad) - 1, 0)
+            last = min(math.ceil(middle - (phi + shift - half) * per_rad) + 1, w - 1)
+            if first <= last:
+                spans.append(np.arange(first, last + 1))
+        if len(spans) == 1:
+            return slice(int(spans[0][0]), int(spans[0][-1]) + 1)
+        return np.unique(np.concatenate(spans)) if spans else slice(0, 0)
+
+    def labels(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """What each pixel sees, as codes 0..5 (:mod:`berkeley.cameras.labels`).
+
+        Drawn by what changes (see the module docstring): four runs per column, then
+        the ball's pixels in its box.
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's centre (m) and heading (rad).
+        ball_xy : (x, y)
+            The ball's centre on the ground (m); its centre is ``ball.radius`` high.
+
+        Returns
+        -------
+        ndarray, shape (camera.height_px, camera.width_px), dtype uint8
+            The label image, for a picture (:meth:`render`); :meth:`features` reads the
+            same frame's f1..f9 without drawing it.
+        """
+        scene = self._scene(pose, ball_xy)
+        h, w = self.height_px, self.width_px
+        codes, edges = self._codes, self._edges
+        codes[:, 2] = np.where(scene.c > 0, YELLOW_GOAL, BLUE_GOAL)
+        edges[:, 1:4] = scene.edges.T
+        runs = np.diff(edges, axis=1)  # per column: sky, wall, goal panel, floor
+        out = np.repeat(codes.ravel(), runs.ravel()).reshape(w, h).T.copy()
+        out[scene.ball_rows, scene.ball_columns] = BALL
+        return out
+
+    @staticmethod
+    def _ball_sums(scene: _Scene, area: list, sum_x: list, sum_y: list) -> tuple[int, int, int]:
+        """The ball's area and sums of x and y; takes its pixels off the floor's and wall's."""
+        rows, columns = scene.ball_rows, scene.ball_columns
+        if len(rows) <= _SMALL_BOX:
+            last_sky, goal_top, first_floor = scene.edges.tolist()
+            for v, u in zip(rows, columns, strict=True):
+                band = 1 if v >= first_floor[u] else 2 if last_sky[u] <= v < goal_top[u] else 0
+                if band:
+                    area[band] -= 1
+                    sum_x[band] -= u
+                    sum_y[band] -= v
+            return len(rows), sum(columns), sum(rows)
+        v, u = np.array(rows), np.array(columns)
+        last_sky, goal_top, first_floor = scene.edges[:, u]
+        # the band under each of the ball's pixels: 1 floor, 2 wall, 0 sky or goal panel
+        band = (v >= first_floor).view(np.int8) + 2 * ((v >= last_sky) & (v < goal_top))
+        for k, (n, x, y) in enumerate(
+            zip(
+                np.bincount(band, minlength=3).tolist(),
+                np.bincount(band, u, minlength=3).tolist(),
+                np.bincount(band, v, minlength=3).tolist(),
+                strict=True,
+            )
+        ):
+            if k:
+                area[k] -= n
+                sum_x[k] -= int(x)
+                sum_y[k] -= int(y)
+        return len(rows), sum(columns), sum(rows)
+
+    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """The nine features f1..f9 of the frame :meth:`labels` draws, without drawing it.
+
+        Per column the floor is rows ``first_floor .. H - 1`` and the wall rows
+        ``last_sky .. goal_top - 1``, so each band's area and sums of x and y are sums
+        of whole runs (``a + (a + 1) + ... + (b - 1) = (b (b - 1) - a (a - 1)) / 2``);
+        the ball's pixels are counted in its box and taken off the band each lies on.
+        Every sum is of integers, so the result is that of
+        :func:`berkeley.features.label_features` of the labels, bit for bit.
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's centre (m) and heading (rad).
+        ball_xy : (x, y)
+            The ball's centre on the ground (m).
+
+        Returns
+        -------
+        ndarray, shape (9,), dtype float64
+            As :func:`berkeley.features.blob_features` of :meth:`render`.
+        """
+        scene = self._scene(pose, ball_xy)
+        h, w = self.height_px, self.width_px
+        edges = scene.edges  # rows: last_sky, goal_top, first_floor
+        # per edge row: its sum, its sum weighted by the column, and its sum of squares
+        (n_sky, x_sky), (n_goal, x_goal), (n_floor, x_floor) = (
+            edges @ self._column_sum_matrix
+        ).tolist()
+        squares = (edges * edges).sum(axis=1).tolist()
+        # rows a .. b - 1 sum to T(b) - T(a), T(n) = n (n - 1) / 2; 2 T summed over columns
+        two_t = [sq - n for sq, n in zip(squares, (n_sky, n_goal, n_floor), strict=True)]
+        area = [0, w * h - n_floor, n_goal - n_sky]  # red, green (floor), white (wall)
+        sum_x = [0, h * (w * (w - 1) // 2) - x_floor, x_goal - x_sky]
+        sum_y = [0, (w * h * (h - 1) - two_t[2]) // 2, (two_t[1] - two_t[0]) // 2]
+        if scene.ball_rows:
+            area[0], sum_x[0], sum_y[0] = self._ball_sums(scene, area, sum_x, sum_y)
+        centre = ((w - 1) / 2, (h - 1) / 2)  # the placeholder of an absent colour
+        out = []
+        for a, sx, sy in zip(area, sum_x, sum_y, strict=True):
+            out += (sx / a, sy / a, a) if a else (*centre, 0)
+        return np.array(out, dtype=float)
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The panoramic image at a robot pose with the ball at ``ball_xy``.
@@ -254,8 +481,8 @@ class PanoramicCamera:
         Returns
         -------
         ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
-            BGR image, read by :func:`berkeley.features.blob_features` like the
-            pinhole's. The same arguments always give the same image.
+            BGR image (:meth:`labels`, coloured), read by
+            :func:`berkeley.features.blob_features` like the pinhole's. The same
+            arguments always give the same image.
         """
-        labels = self.labels(pose, ball_xy)
-        return _PALETTE.take(labels.ravel(), axis=0).reshape(*labels.shape, 3)
+        return paint(self.labels(pose, ball_xy))

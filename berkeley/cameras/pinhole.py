@@ -30,16 +30,18 @@ How it draws
 ------------
 The room is a convex box open at the top, and the camera is inside it, so every ray of
 sight leaves through exactly one of: the green floor, the open top (colour
-``BACKGROUND``), or one of the four white walls. The renderer therefore fills the image
-white, paints the goals on it (coloured panels on the short walls), then the projections
-of the open top and of the floor, then the red ball, which stands inside the room in
-front of everything. No two of these overlap except the ball, so painter's order is exact.
+``BACKGROUND``), or one of the four white walls. The renderer therefore fills the label
+image (:mod:`berkeley.cameras.labels`) with the wall's code, paints the goals on it
+(panels on the short walls), then the projections of the open top and of the floor,
+then the ball, which stands inside the room in front of everything. No two of these
+overlap except the ball, so painter's order is exact. :meth:`PinholeCamera.render`
+colours the labels for a picture; the features read the labels themselves.
 
 Each face is clipped in 3-D against the four planes of the view frustum (Sutherland and
 Hodgman's polygon clipping, :func:`clip_polygon`), which also removes everything behind
 the camera, then projected and filled with ``cv2.fillConvexPoly`` in fixed point
 (``shift`` = 8 fractional bits) for sub-pixel accuracy. Edges are not antialiased, so
-every pixel has exactly one of the scene's colours. OpenCV paints every pixel that a
+every pixel has exactly one of the scene's regions. OpenCV paints every pixel that a
 polygon's outline passes through as well as those whose centres lie inside, so each
 region comes out about half a pixel wider all round than the exact projection (a ball
 of radius 3 px covers 38 to 45 pixels, not 28; one of radius 10 px, 341 to 353, not
@@ -68,16 +70,18 @@ import cv2
 import numpy as np
 
 from berkeley._validate import as_floats
+from berkeley.cameras.labels import paint
 from berkeley.config import (
-    BACKGROUND,
-    BLUE,
-    GREEN,
-    RED,
-    WHITE,
-    YELLOW,
+    BALL,
+    BLUE_GOAL,
+    FLOOR,
+    SKY,
+    WALL,
+    YELLOW_GOAL,
     PinholeConfig,
     WorldConfig,
 )
+from berkeley.features import label_features
 
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
@@ -176,8 +180,7 @@ class PinholeCamera:
         self._unit_planes = [tuple(np.array(p) / np.linalg.norm(p)) for p in self._draw_planes]
         one = 1 << _SHIFT  # fixed point: pixel coordinates times 2^shift
         self._fixed_intrinsics = tuple(one * k for k in (self.focal_px, *self.principal_point))
-        self._walls = np.empty((cam.height_px, cam.width_px, 3), np.uint8)
-        self._walls[:] = WHITE
+        self._walls = np.full((cam.height_px, cam.width_px), WALL, np.uint8)
         self._corners, self._faces = self._room_faces()
 
     # ----------------------------------------------------------------- geometry
@@ -190,19 +193,19 @@ class PinholeCamera:
         # e.g. the left plane: u - c_x >= -half_w  <=>  f X + half_w Z >= 0
         return [(f, 0.0, half_w), (-f, 0.0, half_w), (0.0, f, half_h), (0.0, -f, half_h)]
 
-    def _room_faces(self) -> tuple[np.ndarray, list[tuple[slice, tuple[int, int, int]]]]:
+    def _room_faces(self) -> tuple[np.ndarray, list[tuple[slice, int]]]:
         """The faces drawn over the white walls, in painter's order.
 
         Returns the corners of all faces as one (n, 3) world array, so one matrix product
-        moves them all into the camera frame, and per face its rows and its colour.
+        moves them all into the camera frame, and per face its rows and its label.
         """
         field = self.config.field
         length, width, top = field.length, field.width, field.wall_height
         corners: list[list[float]] = []
         faces = []
 
-        def add(polygon: list[list[float]], colour: tuple[int, int, int]) -> None:
-            faces.append((slice(len(corners), len(corners) + len(polygon)), colour))
+        def add(polygon: list[list[float]], code: int) -> None:
+            faces.append((slice(len(corners), len(corners) + len(polygon)), code))
             corners.extend(polygon)
 
         if field.goals:
@@ -211,10 +214,10 @@ class PinholeCamera:
                 (width + field.goal_width) / 2,
                 field.goal_height,
             )
-            add([[0, y0, 0], [0, y1, 0], [0, y1, z], [0, y0, z]], BLUE)
-            add([[length, y0, 0], [length, y1, 0], [length, y1, z], [length, y0, z]], YELLOW)
-        add([[0, 0, top], [length, 0, top], [length, width, top], [0, width, top]], BACKGROUND)
-        add([[0, 0, 0], [length, 0, 0], [length, width, 0], [0, width, 0]], GREEN)  # floor last
+            add([[0, y0, 0], [0, y1, 0], [0, y1, z], [0, y0, z]], BLUE_GOAL)
+            add([[length, y0, 0], [length, y1, 0], [length, y1, z], [length, y0, z]], YELLOW_GOAL)
+        add([[0, 0, top], [length, 0, top], [length, width, top], [0, width, top]], SKY)
+        add([[0, 0, 0], [length, 0, 0], [length, width, 0], [0, width, 0]], FLOOR)  # floor last
         return np.array(corners, dtype=float), faces
 
     def frame(self, pose: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
@@ -297,14 +300,14 @@ class PinholeCamera:
 
     # ------------------------------------------------------------------ drawing
 
-    def _fill(self, image: np.ndarray, polygon: Polygon, colour: tuple[int, int, int]) -> None:
+    def _fill(self, image: np.ndarray, polygon: Polygon, code: int) -> None:
         """Clip a convex polygon (camera frame) to the frustum, project it, fill it."""
         polygon = clip_polygon(polygon, self._draw_planes)
         if len(polygon) < 3:
             return
         f, cx, cy = self._fixed_intrinsics
         fixed = [(round(cx + f * x / z), round(cy + f * y / z)) for x, y, z in polygon]
-        cv2.fillConvexPoly(image, np.array(fixed, np.int32), colour, cv2.LINE_8, _SHIFT)
+        cv2.fillConvexPoly(image, np.array(fixed, np.int32), code, cv2.LINE_8, _SHIFT)
 
     def _ball_outline(self, centre: Sequence[float]) -> np.ndarray:
         """The circle along which the cone of sight touches the ball, camera frame.
@@ -379,7 +382,7 @@ class PinholeCamera:
         x, y, z = centre
         r = self.config.ball.radius
         if x * x + y * y + z * z <= r * r:  # the camera is inside the ball
-            image[:] = RED
+            image[:] = BALL
             return
         if any(a * x + b * y + c * z < -r for a, b, c in self._unit_planes):
             return  # wholly beyond one side of the frustum (behind the camera, say)
@@ -389,14 +392,45 @@ class PinholeCamera:
             axes = np.array([[major * ex, major * ey], [-minor * ey, minor * ex]])
             one = 1 << _SHIFT
             fixed = np.rint(one * (_UNIT_CIRCLE @ axes) + (one * u0, one * v0))
-            cv2.fillConvexPoly(image, fixed.astype(np.int32), RED, cv2.LINE_8, _SHIFT)
+            cv2.fillConvexPoly(image, fixed.astype(np.int32), BALL, cv2.LINE_8, _SHIFT)
         else:  # partly out of the image, or beside the camera: clip the outline in 3-D
-            self._fill(image, self._ball_outline(centre).tolist(), RED)
+            self._fill(image, self._ball_outline(centre).tolist(), BALL)
 
     def _inside_image(self, u: float, v: float, radius: float) -> bool:
         """Whether a disc of ``radius`` pixels about (u, v) lies within the clipping margin."""
         low = -0.5 - _CLIP_MARGIN_PX + radius
         return low <= u <= self.width_px - 1 - low and low <= v <= self.height_px - 1 - low
+
+    def labels(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """What each pixel sees, as codes 0..5 (:mod:`berkeley.cameras.labels`).
+
+        Parameters
+        ----------
+        pose : (x, y, theta)
+            The robot's centre (m) and heading (rad).
+        ball_xy : (x, y)
+            The ball's centre on the ground (m); it rests on the floor, so its centre is
+            ``ball.radius`` high.
+
+        Returns
+        -------
+        ndarray, shape (camera.height_px, camera.width_px), dtype uint8
+            The label image; :func:`berkeley.features.label_features` reads f1..f9 off it.
+        """
+        bx, by = as_floats("ball_xy", ball_xy, 2)
+        origin, rotation = self.frame(pose)
+        image = self._walls.copy()  # whatever the faces below leave is a wall
+        corners = ((self._corners - origin) @ rotation.T).tolist()
+        for rows, code in self._faces:
+            self._fill(image, corners[rows], code)
+        ball = rotation @ (np.array([bx, by, self.config.ball.radius]) - origin)
+        self._draw_ball(image, ball.tolist())
+        return image
+
+    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """The nine features f1..f9 of the frame: :func:`berkeley.features.label_features`
+        of :meth:`labels` (no BGR picture is made)."""
+        return label_features(self.labels(pose, ball_xy))
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The camera image at a robot pose with the ball at ``ball_xy``.
@@ -412,15 +446,7 @@ class PinholeCamera:
         Returns
         -------
         ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
-            BGR image. The same arguments always give the same image.
+            BGR image (:meth:`labels`, coloured). The same arguments always give the
+            same image.
         """
-        bx, by = as_floats("ball_xy", ball_xy, 2)
-        origin, rotation = self.frame(pose)
-        image = self._walls.copy()  # white: whatever the faces below leave is a wall
-        corners = ((self._corners - origin) @ rotation.T).tolist()
-        for rows, colour in self._faces:
-            self._fill(image, corners[rows], colour)
-        ball = rotation @ (np.array([bx, by, self.config.ball.radius]) - origin)
-        self._draw_ball(image, ball.tolist())
-        return image
-
+        return paint(self.labels(pose, ball_xy))
