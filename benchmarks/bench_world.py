@@ -58,7 +58,7 @@ import numpy as np  # noqa: E402
 import pymunk  # noqa: E402
 
 from berkeley import ENV_ID  # noqa: E402
-from berkeley.camera import make_camera  # noqa: E402
+from berkeley.cameras import make_camera  # noqa: E402
 from berkeley.config import ACTIONS, BACKGROUND, GREEN, RED, WHITE, WorldConfig  # noqa: E402
 from berkeley.env import BallReachEnv  # noqa: E402
 from berkeley.experiment import run_life  # noqa: E402

@@ -43,7 +43,7 @@ from berkeley._validate import (
     check_seed,
     check_unit_interval,
 )
-from berkeley.camera import make_camera
+from berkeley.cameras import make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.env import look
 from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train

@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from berkeley import paper, plotting
-from berkeley.camera import make_camera
+from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
