@@ -9,9 +9,10 @@ cannot carry over. Two kinds of numbers do:
 - its **fingerprints**, unit-free numbers worked out from its tables that say what kind
   of data it had: the share of each stimulus class in Table 4's sample (which says how
   long the series were: class 1 holds every step 22 or more actions before a touch),
-  the share of that sample with the ball in view (only 85 of 2,381 rows have f3 < 3),
-  and three variance ratios from Table 2 (the y-centroids barely move next to the
-  x-centroids).
+  the share of that sample with the ball in view (only 85 of 2,381 rows have f3 < 3;
+  where only the frames with the ball enter the tables, :mod:`berkeley.frames`, this
+  becomes the share of Table 4's first interval), and three variance ratios from
+  Table 2 (the y-centroids barely move next to the x-centroids).
 
 :func:`fidelity` measures a dataset against both; :meth:`Fidelity.targets` lists each
 target with its figure and verdict, and :meth:`Fidelity.shortfalls` how far each one is
@@ -32,10 +33,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from berkeley import paper
-from berkeley._validate import check_instance, check_int
-from berkeley.chimerge import chimerge
+from berkeley._validate import check_choice, check_instance, check_int
+from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.experiment import Dataset
 from berkeley.features import FEATURE_IDS
+from berkeley.frames import FRAME_RULES, FRAMES
 from berkeley.selection import pearson_r_or_nan
 from berkeley.stimulus import N_CLASSES
 
@@ -51,6 +53,10 @@ INTERVAL_DRAWS = 6  # Table-4-sized samples drawn to count intervals on
 INTERVAL_DRAWS_NEEDED = 5  # of INTERVAL_DRAWS in INTERVAL_RANGE
 MAX_TVD = 0.15  # from the paper's class shares
 MIN_BALL_VISIBLE = 0.90  # share of the Table-4 sample with the ball in view
+# Table 4's first interval, [0, 3), holds 85 of 2,381 rows: where only the frames with the
+# ball enter the tables (frames="ball"), this share must come within FIRST_FACTOR of it.
+PAPER_FIRST_SHARE = float(paper.TABLE4.counts[0].sum() / paper.TABLE4.counts.sum())
+FIRST_FACTOR = 3.0
 RATIO_FACTOR = 3.0  # each variance ratio within this factor of the paper's
 RATIOS = (("f2", "f1"), ("f5", "f4"), ("f8", "f7"))
 AREA_OF = {"f1": "f3", "f2": "f3", "f3": "f3", "f4": "f6", "f5": "f6", "f6": "f6"}
@@ -84,6 +90,11 @@ class Fidelity:
     interval_draws : tuple of int
         ChiMerge's interval count (0.95) on f3 in each of the Table-4-sized samples
         (six in ``berkeley reproduce``); the first is the sample of Table 4 itself.
+    first_interval_share : float
+        Share of the Table-4 sample in ChiMerge's first interval of f3 (the paper: 3.6 %).
+    frames : {"all", "ball"}
+        The frame rule the dataset was cut by (:mod:`berkeley.frames`): it decides which
+        visibility target applies (:meth:`visibility_target`).
     """
 
     r: dict[str, float]
@@ -94,6 +105,8 @@ class Fidelity:
     ball_visible: float
     variance_ratios: dict[str, float]
     interval_draws: tuple[int, ...]
+    first_interval_share: float
+    frames: str
 
     @property
     def intervals(self) -> int:
@@ -125,7 +138,7 @@ class Fidelity:
         n = self.series_per_paper_run
         out["series"] = max(0.0, lo - n) / lo + max(0.0, n - hi) / hi
         out["tvd"] = max(0.0, self.tvd - MAX_TVD) / MAX_TVD
-        out["ball visible"] = max(0.0, MIN_BALL_VISIBLE - self.ball_visible) / MIN_BALL_VISIBLE
+        out["visibility"] = self._visibility_shortfall()
         for name, ratio in self.variance_ratios.items():
             off = abs(math.log(ratio / PAPER_RATIOS[name])) if ratio > 0 else 10.0
             out[name] = max(0.0, off - math.log(RATIO_FACTOR)) / math.log(RATIO_FACTOR)
@@ -172,13 +185,7 @@ class Fidelity:
                 f"TVD {self.tvd:.3f}",
             )
         )
-        rows.append(
-            (
-                f"ball in view in >= {MIN_BALL_VISIBLE:.0%} of the Table-4 sample",
-                self.ball_visible >= MIN_BALL_VISIBLE,
-                f"{self.ball_visible:.1%}",
-            )
-        )
+        rows.append(self.visibility_target())
         for name, ratio in self.variance_ratios.items():
             want = PAPER_RATIOS[name]
             ok = ratio > 0 and abs(math.log(ratio / want)) <= math.log(RATIO_FACTOR)
@@ -201,27 +208,62 @@ class Fidelity:
         )
         return [{"target": t, "met": bool(ok), "ours": ours} for t, ok, ours in rows]
 
+    def visibility_target(self) -> tuple[str, bool, str]:
+        """How often the paper's camera saw the ball, as the frame rule lets Table 4 say.
+
+        ``frames="all"``: the ball in view in at least 90 % of the Table-4 sample (its
+        first interval holds 3.6 % of the rows, f3 = 0 among them). ``frames="ball"``:
+        every row sees the ball, so the share of the first interval itself must be within
+        x3 of the paper's 3.6 % (a camera that sees far balls as a pixel or two).
+        """
+        if self.frames == "all":
+            return (
+                f"ball in view in >= {MIN_BALL_VISIBLE:.0%} of the Table-4 sample",
+                self.ball_visible >= MIN_BALL_VISIBLE,
+                f"{self.ball_visible:.1%}",
+            )
+        return (
+            f"Table 4's first interval holds within x{FIRST_FACTOR:g} of the paper's share "
+            f"({PAPER_FIRST_SHARE:.1%}; only frames with the ball enter the tables)",
+            self._visibility_shortfall() == 0.0,
+            f"{self.first_interval_share:.1%}",
+        )
+
+    def _visibility_shortfall(self) -> float:
+        if self.frames == "all":
+            return max(0.0, MIN_BALL_VISIBLE - self.ball_visible) / MIN_BALL_VISIBLE
+        share = max(self.first_interval_share, 1e-9)
+        off = abs(math.log(share / PAPER_FIRST_SHARE))
+        return max(0.0, off - math.log(FIRST_FACTOR)) / math.log(FIRST_FACTOR)
+
     def to_dict(self) -> dict:
         """The fingerprints as plain data (``results.json``'s ``fingerprints``)."""
         return {
+            "frames": self.frames,
             "class_distribution": [round(float(x), 4) for x in self.class_distribution],
             "tvd": round(self.tvd, 4),
             "ball_visible": round(self.ball_visible, 4),
+            "first_interval_share": round(self.first_interval_share, 4),
             "variance_ratios": {k: round(v, 5) for k, v in self.variance_ratios.items()},
         }
 
 
-def fidelity(dataset: Dataset, samples: Sequence[Dataset]) -> Fidelity:
+def fidelity(dataset: Dataset, samples: Sequence[Dataset], *, frames: str = FRAMES) -> Fidelity:
     """Measure ``dataset`` against the paper's pattern and fingerprints.
 
     Parameters
     ----------
     dataset : Dataset
-        The touch-ended series of a run (:func:`berkeley.experiment.run_experiment`).
+        The frames that enter the tables: the touch-ended series of a run
+        (:func:`berkeley.experiment.run_experiment`) cut by the frame rule
+        (:func:`berkeley.frames.table_frames`).
     samples : sequence of Dataset
         Table-4-sized samples of ``dataset``, Table 4's own first: the class shares and
         the ball's visibility are measured on the first, ChiMerge's interval count on
         each (:func:`berkeley.reproduce.table4_samples` draws them).
+    frames : {"all", "ball"}
+        The frame rule ``dataset`` was cut by; with ``"ball"`` every row must see the
+        ball (f3 > 0).
 
     Returns
     -------
@@ -233,6 +275,13 @@ def fidelity(dataset: Dataset, samples: Sequence[Dataset]) -> Fidelity:
     if len(samples) == 0:
         raise ValueError("samples must hold at least one sample (Table 4's), got none")
     samples = [check_instance(f"samples[{k}]", x, Dataset) for k, x in enumerate(samples)]
+    frames = check_choice("frames", frames, FRAME_RULES)
+    if frames == "ball" and not np.all(dataset.feature("f3") > 0):
+        raise ValueError(
+            "dataset must hold only frames with the ball in view (f3 > 0) when "
+            'frames="ball"; cut it with berkeley.frames.table_frames(dataset, "ball")'
+        )
+    first = _f3_chimerge(samples[0])
     r = {f: pearson_r_or_nan(dataset.feature(f), dataset.stimulus) for f in FEATURE_IDS}
     r_vis = {}
     for f in FEATURE_IDS:
@@ -253,7 +302,9 @@ def fidelity(dataset: Dataset, samples: Sequence[Dataset]) -> Fidelity:
         tvd=total_variation(shares, PAPER_CLASS_SHARES),
         ball_visible=float(np.mean(samples[0].feature("f3") > 0)),
         variance_ratios=ratios,
-        interval_draws=tuple(f3_intervals(sample) for sample in samples),
+        interval_draws=(len(first.bounds), *(f3_intervals(x) for x in samples[1:])),
+        first_interval_share=float(first.counts[0].sum() / first.counts.sum()),
+        frames=frames,
     )
 
 
@@ -276,13 +327,16 @@ def total_variation(p: np.ndarray, q: np.ndarray) -> float:
 
 def f3_intervals(sample: Dataset) -> int:
     """How many intervals ChiMerge (eq. 2; 0.95, 16.92) cuts f3 into on ``sample``."""
-    result = chimerge(
+    return len(_f3_chimerge(sample).bounds)
+
+
+def _f3_chimerge(sample: Dataset) -> ChiMergeResult:
+    return chimerge(
         sample.feature("f3"),
         sample.classes,
         significance=paper.SIGNIFICANCE,
         classes=range(1, N_CLASSES + 1),
     )
-    return len(result.bounds)
 
 
 def _outside(n: int, lo: int, hi: int) -> float:

@@ -29,7 +29,16 @@ from berkeley.topdown import extent, render_topdown
 if TYPE_CHECKING:  # the pipeline imports this module; its type only for the annotations
     from berkeley.reproduce import Results
 
-__all__ = ["FIGURES", "figure5", "figures", "markdown", "summary", "targets", "write"]
+__all__ = [
+    "FIGURES",
+    "figure5",
+    "figures",
+    "markdown",
+    "reaching_targets",
+    "summary",
+    "targets",
+    "write",
+]
 
 #: the figures :func:`figures` writes, by file name
 FIGURES = (
@@ -40,6 +49,8 @@ FIGURES = (
     "figure5_reaching.png",
 )
 FIGURE5_FRAMES = 5  # camera frames beside the top view
+MIN_SUCCESS = 0.95  # the paper's state: greedy success averaged over the learning seeds
+MIN_SUCCESS_EACH = 0.90  # and on each learning seed
 
 
 def write(results: Results, out: Path | str) -> str:
@@ -61,10 +72,14 @@ def summary(results: Results) -> dict:
         "series_rules": {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH},
         "actions": data.n_actions,
         "touch_series": data.n_series,
-        "wall_series_discarded": data.n_wall_series,
+        # every wall touch ends a series under "discard"; under "keep" none is dropped
+        "wall_series_discarded": data.n_wall_series if WALL_POLICY == "discard" else 0,
+        "wall_touches": data.n_wall_series,
         "steps": len(data),
+        "frames": results.frames,
+        "table_frames": len(results.tables),
         "table2": dict(
-            zip(FEATURE_IDS, map(_round, feature_variances(data.features)), strict=True)
+            zip(FEATURE_IDS, map(_round, feature_variances(results.tables.features)), strict=True)
         ),
         "table3": {row.id: _round(row.r) for row in selection.rows},
         "table3_visible_only": {f: _round(v) for f, v in fit.r_visible.items()},
@@ -113,40 +128,53 @@ def _qlearning(results: Results) -> dict:
 
 
 def targets(results: Results) -> list[dict]:
-    """Every target of the paper's pattern with our figure and a verdict: the
-    selection, the fingerprints and Table 3 (:meth:`berkeley.fidelity.Fidelity.targets`),
-    and the reaching behaviour."""
+    """Every target of the paper's pattern with our figure and a verdict: the paper's
+    own state reaching the ball first (its last claim), then the selection, Table 3 and
+    the fingerprints (:meth:`berkeley.fidelity.Fidelity.targets`)."""
+    rows = reaching_targets(results)
     selection = results.selection
     f2 = next(row for row in selection.rows if row.id == "f2")
     f2_r_passes = not np.isnan(f2.r) and f2.r >= selection.r_threshold
-    rows = [
+    rows.append(
         {
             "target": "the rule selects f3 alone and rejects f2 for its small variation",
             "met": selection.selected == ["f3"] and f2_r_passes and not f2.selected,
             "ours": f"selected {', '.join(selection.selected) or 'none'}; f2: {f2.reason}",
         }
+    )
+    rows += [
+        {"target": t["target"], "met": t["met"], "ours": t["ours"]} for t in results.fit.targets()
     ]
-    rows += results.fit.targets()
+    return [{**row, "met": bool(row["met"])} for row in rows]
+
+
+def reaching_targets(results: Results) -> list[dict]:
+    """The paper's claim of section 4.3 on the paper's own state (the selected feature's
+    intervals alone, the first of :func:`berkeley.states.state_spaces`): greedy success
+    of at least :data:`MIN_SUCCESS` averaged over the learning seeds and at least
+    :data:`MIN_SUCCESS_EACH` on each, in at most a third of the random policy's actions
+    from the same starts."""
     q = _qlearning(results)
     walk = q.pop("random")
-    best_name = max(q, key=lambda k: q[k]["mean"])
-    best = q[best_name]
-    rows.append(
+    name = next(iter(results.spaces))  # the paper's state comes first
+    own = q[name]
+    each = ", ".join(f"{s:.0%}" for s in own["success"])
+    return [
         {
-            "target": "greedy success >= 95% for the best state space",
-            "met": best["mean"] >= 0.95,
-            "ours": f"{best['mean']:.0%} ({best_name})",
-        }
-    )
-    rows.append(
+            "target": f"the paper's state ({name}) reaches the ball: greedy success >= "
+            f"{MIN_SUCCESS:.0%} on average over the learning seeds and >= "
+            f"{MIN_SUCCESS_EACH:.0%} on each",
+            "met": own["mean"] >= MIN_SUCCESS and min(own["success"]) >= MIN_SUCCESS_EACH,
+            "ours": f"{own['mean']:.1%} (seeds: {each})",
+        },
         {
-            "target": "its mean actions to the ball <= a third of the random policy's",
-            "met": best["mean_actions"] <= walk["mean_actions"] / 3,
-            "ours": f"{best['mean_actions']:.1f} against {walk['mean_actions']:.1f} "
+            "target": "the paper's state: mean actions to the ball <= a third of the random "
+            "policy's from the same starts",
+            "met": own["mean_actions"] <= walk["mean_actions"] / 3,
+            "ours": f"{own['mean_actions']:.1f} against {walk['mean_actions']:.1f} "
             f"(random success {walk['success']:.0%})",
-        }
-    )
-    return [{**row, "met": bool(row["met"])} for row in rows]
+        },
+    ]
 
 
 def _round(x: float | None, digits: int = 4) -> float | None:
@@ -245,7 +273,8 @@ def _opening(facts: dict) -> str:
         f"{facts['actions']} random actions gave {facts['touch_series']} touch-ended series "
         f"(paper: {paper.RANDOM_ACTIONS} gave {paper.TOUCH_SERIES}); "
         f"Series rules: {_rules_text(facts['series_rules'])}; "
-        f"{facts['wall_series_discarded']} wall touches."
+        f"{facts['wall_touches']} wall touches. Frames in the tables: "
+        f"{_FRAMES_TEXT[facts['frames']]} ({facts['table_frames']} of {facts['steps']} steps)."
     )
 
 
@@ -301,6 +330,9 @@ def _qlearning_table(facts: dict) -> str:
     rows.append(["random policy", "", f"{walk['success']:.0%}", f"{walk['mean_actions']:.1f}"])
     header = ["state space", "greedy success per seed", "mean", "mean actions to the ball"]
     return markdown_table(header, rows, align="llrr")
+
+
+_FRAMES_TEXT = {"all": "every step", "ball": "the steps with the ball in view"}
 
 
 def _rules_text(rules: dict) -> str:

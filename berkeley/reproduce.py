@@ -13,8 +13,9 @@
 it, and :func:`reproduce` does both. The same seed gives the same ``results.json``
 (apart from ``elapsed_s``).
 
-How the Table 4 sample is drawn (the paper does not say): 2,381 rows uniformly at
-random, without replacement, from all steps of all touch-ended series
+Which frames enter Tables 2-4 is the frame rule (:mod:`berkeley.frames`; the default,
+only the frames with the ball in view). How the Table 4 sample is drawn (the paper does
+not say): 2,381 rows uniformly at random, without replacement, from those frames
 (:func:`table4_sample`); the further Table-4-sized samples that count ChiMerge's
 intervals (:func:`table4_samples`) take seeds derived from the run's seed by
 :class:`numpy.random.SeedSequence`, as the experiment's lives do.
@@ -36,6 +37,7 @@ from berkeley.config import WorldConfig
 from berkeley.experiment import Dataset, run_experiment
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.fidelity import INTERVAL_DRAWS, Fidelity, fidelity
+from berkeley.frames import FRAMES, table_frames
 from berkeley.reaching import (
     Episode,
     ReachResult,
@@ -61,6 +63,7 @@ __all__ = [
 # Fewer random actions than this can leave no touch-ended series to correlate (about one
 # action in 70 touches the ball: 1,000 actions give some 14 series, 100 give one or none).
 MIN_ACTIONS = 1000
+MIN_TABLE_FRAMES = 3  # fewer frames cannot be correlated
 Q_SEEDS = (0, 1, 2)
 SAMPLE_SIZES = (250, 500, 1000, paper.TABLE4_EXAMPLES, 5000, 10_000, 20_000)
 
@@ -73,7 +76,10 @@ class Results:
     ----------
     config, settings, seed : the world, the Q-learning settings and the run's seed.
     data : Dataset
-        The touch-ended series of the experiment.
+        The touch-ended series of the experiment: every step the robot lived.
+    frames, tables : str, Dataset
+        The frame rule (:mod:`berkeley.frames`) and the rows of ``data`` it lets into
+        Tables 2-4, on which the selection, ChiMerge and the fingerprints are measured.
     selection : SelectionResult
         Tables 2 and 3 and the rule's verdict (eq. 1).
     fit : Fidelity
@@ -97,6 +103,8 @@ class Results:
     settings: ReachSettings
     seed: int
     data: Dataset
+    frames: str
+    tables: Dataset
     selection: SelectionResult
     fit: Fidelity
     state_feature: str
@@ -122,6 +130,7 @@ def reproduce(
     progress: bool = True,
     settings: ReachSettings | None = None,
     q_seeds: tuple[int, ...] = Q_SEEDS,
+    frames: str = FRAMES,
 ) -> Results:
     """Run the whole paper (:func:`run`); write figures, ``report.md`` and
     ``results.json`` to ``out`` (:func:`berkeley.report.write`)."""
@@ -134,6 +143,7 @@ def reproduce(
         progress=progress,
         settings=settings,
         q_seeds=q_seeds,
+        frames=frames,
     )
     text = report.write(results, out)
     if progress:
@@ -151,11 +161,13 @@ def run(
     progress: bool = True,
     settings: ReachSettings | None = None,
     q_seeds: tuple[int, ...] = Q_SEEDS,
+    frames: str = FRAMES,
 ) -> Results:
     """The pipeline: experiment, selection (eq. 1), ChiMerge (eq. 2), Q-learning (eq. 3).
 
     ``config`` is the world every stage sees (the default world when ``None``);
-    ``n_jobs`` the workers of the experiment and of the Q-learning runs.
+    ``n_jobs`` the workers of the experiment and of the Q-learning runs; ``frames`` the
+    frame rule, which frames enter Tables 2-4 (:mod:`berkeley.frames`).
     """
     actions = check_int("actions", actions, minimum=MIN_ACTIONS)
     seed = check_seed("seed", seed)
@@ -176,16 +188,22 @@ def run(
             f"of {len(data)} steps: too few to correlate; use more actions"
         )
 
-    _say(progress, "2/4 feature selection (eq. 1): Tables 2 and 3")
-    selection = _select(data, config)
+    tables = table_frames(data, frames)
+    if len(tables) < MIN_TABLE_FRAMES or np.ptp(tables.stimulus) == 0:
+        raise ValueError(
+            f"frames={frames!r} lets {len(tables)} of {len(data)} steps into the tables: "
+            "too few to correlate; use more actions"
+        )
+    _say(progress, f"2/4 feature selection (eq. 1): Tables 2 and 3 on {len(tables)} frames")
+    selection = _select(tables, config)
     chosen = state_feature(selection)
-    samples = table4_samples(data, seed)
-    fit = fidelity(data, samples)
+    samples = table4_samples(tables, seed)
+    fit = fidelity(tables, samples, frames=frames)
 
     _say(progress, f"3/4 ChiMerge (eq. 2) on {chosen}: Table 4")
     table4 = _chimerge(samples[0], chosen)
-    sizes = [n for n in SAMPLE_SIZES if n < len(data)] + [len(data)]
-    counts = intervals_against_examples(data, chosen, sizes, seeds=(seed,))
+    sizes = [n for n in SAMPLE_SIZES if n < len(tables)] + [len(tables)]
+    counts = intervals_against_examples(tables, chosen, sizes, seeds=(seed,))
     growth = [(n, c[0]) for n, c in zip(sizes, counts, strict=True)]
 
     _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
@@ -200,6 +218,8 @@ def run(
         settings=settings,
         seed=seed,
         data=data,
+        frames=frames,
+        tables=tables,
         selection=selection,
         fit=fit,
         state_feature=chosen,

@@ -48,6 +48,8 @@ from berkeley.config import WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.features import FEATURE_IDS
 
+AREAS = ("f3", "f6", "f9")  # the areas: 0 when their colour is not in view
+
 StateSpace = Mapping[str, Sequence[float]]
 """Feature id -> ascending interval lower bounds, e.g. ``{"f3": [0.0, 12.0, 40.0]}``."""
 
@@ -262,8 +264,14 @@ def state_spaces(
 
     The paper's: the selected feature's ChiMerge intervals alone. And one that adds
     where the ball is horizontally: f1 (red x) cut into the left, centre and right
-    thirds of the image. An absent ball has f1 at the image centre and the selected
-    feature in its first interval (:mod:`berkeley.features`).
+    thirds of the image. An absent ball has f1 at the image centre and area 0
+    (:mod:`berkeley.features`).
+
+    Where only the frames with the ball entered Table 4 (:mod:`berkeley.frames`), an
+    area's intervals start above 0, and a frame without the ball would fall into the
+    smallest balls' interval. It gets a state of its own instead (a bound at 0 is put
+    first): seeing no ball is what the robot knows then, and the policy must be free to
+    turn until one comes into view.
 
     Parameters
     ----------
@@ -283,6 +291,8 @@ def state_spaces(
         raise ValueError(f"chosen must be one of {FEATURE_IDS}, got {chosen!r}")
     bounds = _as_bounds(table4, "table4")
     width = check_instance("config", config, WorldConfig).camera.width_px
+    if chosen in AREAS and bounds[0] > 0:
+        bounds = np.concatenate([[0.0], bounds])  # "no ball / colour in view": its own state
     paper_state = {chosen: bounds.tolist()}
     with_side = {**paper_state, "f1": [0.0, width / 3, 2 * width / 3]}
     return {f"{chosen} (paper)": paper_state, f"{chosen} + ball side (f1)": with_side}
