@@ -1,5 +1,5 @@
 """The report of one ``berkeley reproduce`` run: ``results.json``, ``report.md`` and the
-figures, all written from the pipeline's :class:`berkeley.reproduce.Results`.
+figures, all written from the pipeline's :class:`berkeley.results.Results`.
 
 :func:`summary` is the content of ``results.json`` (plain data; the same seed gives the
 same file apart from ``elapsed_s``), :func:`targets` every target of the paper's pattern
@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -22,12 +21,10 @@ from berkeley.config import WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.reaching import Episode, mean_actions, settings_dict
+from berkeley.results import Results
 from berkeley.selection import feature_variances
 from berkeley.tables import markdown_table
 from berkeley.topdown import extent, render_topdown
-
-if TYPE_CHECKING:  # the pipeline imports this module; its type only for the annotations
-    from berkeley.reproduce import Results
 
 __all__ = ["FIGURES", "figure5", "figures", "markdown", "summary", "targets", "write"]
 

@@ -23,9 +23,9 @@ intervals (:func:`table4_samples`) take seeds derived from the run's seed by
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -35,17 +35,16 @@ from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.config import WorldConfig
 from berkeley.experiment import Dataset, run_experiment
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
-from berkeley.fidelity import INTERVAL_DRAWS, Fidelity, fidelity
+from berkeley.fidelity import INTERVAL_DRAWS, fidelity
 from berkeley.reaching import (
-    Episode,
-    ReachResult,
     ReachSettings,
     compare_state_spaces,
     greedy_episode,
     random_baseline,
 )
+from berkeley.results import Results
 from berkeley.selection import SelectionResult, blob_scales, select_features
-from berkeley.states import StateSpace, state_spaces
+from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
 
 __all__ = [
@@ -65,76 +64,17 @@ Q_SEEDS = (0, 1, 2)
 SAMPLE_SIZES = (250, 500, 1000, paper.TABLE4_EXAMPLES, 5000, 10_000, 20_000)
 
 
-@dataclass(frozen=True)
-class Results:
-    """Everything one run of the pipeline found, in the paper's order.
-
-    Attributes
-    ----------
-    config, settings, seed : the world, the Q-learning settings and the run's seed.
-    data : Dataset
-        The touch-ended series of the experiment.
-    selection : SelectionResult
-        Tables 2 and 3 and the rule's verdict (eq. 1).
-    fit : Fidelity
-        The run against the paper's pattern and fingerprints.
-    state_feature : str
-        The feature the states are cut from (f3 where the rule selects it).
-    sample, table4 : Dataset, ChiMergeResult
-        Table 4's sample and ChiMerge's intervals on it (eq. 2).
-    growth : list of (int, int)
-        ``(examples, intervals)``: ChiMerge on ever larger samples.
-    spaces, runs : the state spaces and, per space, one Q-learning run per seed (eq. 3).
-    random_run : ReachResult
-        The random policy from the same starts.
-    episode, episode_space : Episode, str
-        Figure 5: the best space's greedy series from the first evaluation start.
-    elapsed_s : float
-        Wall-clock seconds of the run.
-    """
-
-    config: WorldConfig
-    settings: ReachSettings
-    seed: int
-    data: Dataset
-    selection: SelectionResult
-    fit: Fidelity
-    state_feature: str
-    sample: Dataset
-    table4: ChiMergeResult
-    growth: list[tuple[int, int]]
-    spaces: Mapping[str, StateSpace]
-    runs: Mapping[str, list[ReachResult]]
-    random_run: ReachResult
-    episode: Episode
-    episode_space: str
-    elapsed_s: float
-
-
 def reproduce(
     actions: int = paper.RANDOM_ACTIONS,
     *,
-    seed: int = 0,
     out: Path | str = "results",
-    config: WorldConfig | None = None,
-    n_jobs: int | None = None,
-    use_cache: bool = True,
     progress: bool = True,
-    settings: ReachSettings | None = None,
-    q_seeds: tuple[int, ...] = Q_SEEDS,
+    **options: Any,
 ) -> Results:
-    """Run the whole paper (:func:`run`); write figures, ``report.md`` and
-    ``results.json`` to ``out`` (:func:`berkeley.report.write`)."""
-    results = run(
-        actions,
-        seed=seed,
-        config=config,
-        n_jobs=n_jobs,
-        use_cache=use_cache,
-        progress=progress,
-        settings=settings,
-        q_seeds=q_seeds,
-    )
+    """Run the whole paper (:func:`run`, which ``options`` go to: ``seed``, ``config``,
+    ``n_jobs``, ``use_cache``, ``settings``, ``q_seeds``); write figures, ``report.md``
+    and ``results.json`` to ``out`` (:func:`berkeley.report.write`)."""
+    results = run(actions, progress=progress, **options)
     text = report.write(results, out)
     if progress:
         print(text)
@@ -176,43 +116,47 @@ def run(
             f"of {len(data)} steps: too few to correlate; use more actions"
         )
 
+    analysis = _analyse(data, config, seed, progress)
+    selection, fit, chosen, sample, table4, growth = analysis
+    _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
+    behaviour = _behave(config, chosen, table4, settings, q_seeds, n_jobs)
+    elapsed_s = round(time.perf_counter() - started, 1)
+    return Results(config, settings, seed, data, *analysis, *behaviour, elapsed_s)
+
+
+def _analyse(data: Dataset, config: WorldConfig, seed: int, progress: bool) -> tuple:
+    """Steps 2 and 3: ``(selection, fit, state feature, Table 4's sample, Table 4,
+    intervals against examples)``, in :class:`Results`' order."""
     _say(progress, "2/4 feature selection (eq. 1): Tables 2 and 3")
     selection = _select(data, config)
     chosen = state_feature(selection)
     samples = table4_samples(data, seed)
     fit = fidelity(data, samples)
-
     _say(progress, f"3/4 ChiMerge (eq. 2) on {chosen}: Table 4")
     table4 = _chimerge(samples[0], chosen)
     sizes = [n for n in SAMPLE_SIZES if n < len(data)] + [len(data)]
     counts = intervals_against_examples(data, chosen, sizes, seeds=(seed,))
     growth = [(n, c[0]) for n, c in zip(sizes, counts, strict=True)]
+    return selection, fit, chosen, samples[0], table4, growth
 
-    _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
-    spaces = state_spaces(chosen, table4, config)
+
+def _behave(
+    config: WorldConfig,
+    feature: str,
+    table4: ChiMergeResult,
+    settings: ReachSettings,
+    q_seeds: tuple[int, ...],
+    n_jobs: int | None,
+) -> tuple:
+    """Step 4: ``(state spaces, Q-learning runs, the random policy's run, Figure 5's
+    episode, its state space)``, in :class:`Results`' order."""
+    spaces = state_spaces(feature, table4, config)
     runs = compare_state_spaces(config, spaces, q_seeds, settings, n_jobs=n_jobs)
     random_run = random_baseline(config, next(iter(spaces.values())), settings)
     best = max(runs, key=lambda n: np.mean([r.success_rate for r in runs[n]]))
     start = settings.starts()[0]
     episode = greedy_episode(config, spaces[best], runs[best][0].q, start, settings.max_steps)
-    return Results(
-        config=config,
-        settings=settings,
-        seed=seed,
-        data=data,
-        selection=selection,
-        fit=fit,
-        state_feature=chosen,
-        sample=samples[0],
-        table4=table4,
-        growth=growth,
-        spaces=spaces,
-        runs=runs,
-        random_run=random_run,
-        episode=episode,
-        episode_space=best,
-        elapsed_s=round(time.perf_counter() - started, 1),
-    )
+    return spaces, runs, random_run, episode, best
 
 
 def table4_sample(dataset: Dataset, seed: int = 0) -> Dataset:

@@ -1,0 +1,67 @@
+"""What one run of the paper's pipeline found: :class:`Results`.
+
+:func:`berkeley.reproduce.run` fills it, in the paper's order; :mod:`berkeley.report`
+writes ``results.json``, ``report.md`` and the figures from it. It lives apart from both
+so that neither has to import the other to name it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from berkeley.chimerge import ChiMergeResult
+from berkeley.config import WorldConfig
+from berkeley.experiment import Dataset
+from berkeley.fidelity import Fidelity
+from berkeley.reaching import Episode, ReachResult, ReachSettings
+from berkeley.selection import SelectionResult
+from berkeley.states import StateSpace
+
+__all__ = ["Results"]
+
+
+@dataclass(frozen=True)
+class Results:
+    """Everything one run of the pipeline found, in the paper's order.
+
+    Attributes
+    ----------
+    config, settings, seed : the world, the Q-learning settings and the run's seed.
+    data : Dataset
+        The touch-ended series of the experiment.
+    selection : SelectionResult
+        Tables 2 and 3 and the rule's verdict (eq. 1).
+    fit : Fidelity
+        The run against the paper's pattern and fingerprints.
+    state_feature : str
+        The feature the states are cut from (f3 where the rule selects it).
+    sample, table4 : Dataset, ChiMergeResult
+        Table 4's sample and ChiMerge's intervals on it (eq. 2).
+    growth : list of (int, int)
+        ``(examples, intervals)``: ChiMerge on ever larger samples.
+    spaces, runs : the state spaces and, per space, one Q-learning run per seed (eq. 3).
+    random_run : ReachResult
+        The random policy from the same starts.
+    episode, episode_space : Episode, str
+        Figure 5: the best space's greedy series from the first evaluation start.
+    elapsed_s : float
+        Wall-clock seconds of the run.
+    """
+
+    config: WorldConfig
+    settings: ReachSettings
+    seed: int
+    data: Dataset
+    selection: SelectionResult
+    fit: Fidelity
+    state_feature: str
+    sample: Dataset
+    table4: ChiMergeResult
+    growth: list[tuple[int, int]]
+    spaces: Mapping[str, StateSpace]
+    runs: Mapping[str, list[ReachResult]]
+    random_run: ReachResult
+    episode: Episode
+    episode_space: str
+    elapsed_s: float
