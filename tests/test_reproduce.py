@@ -32,6 +32,19 @@ KEYS = {
     "qlearning",
     "elapsed_s",
 }
+# every key of results.json before the pipeline and the report were split
+ALL_KEYS = KEYS | {
+    "series_rules",
+    "wall_series_discarded",
+    "steps",
+    "table3_visible_only",
+    "qlearning_settings",
+    "fidelity",
+    "fingerprints",
+    "interval_draws",
+    "state_feature",
+    "targets",
+}
 FIGURES = [
     "figure4_histogram.png",
     "figure5_reaching.png",
@@ -53,6 +66,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, dict]:
 def test_writes_the_report_the_figures_and_the_results(runs) -> None:
     out, first, _ = runs
     saved = json.loads((out / "a" / "results.json").read_text())
+    assert set(saved) == ALL_KEYS  # the keys results.json has always had, no more
     assert KEYS <= set(saved)
     assert saved == first  # the file holds what the results object says
     for name in FIGURES:
