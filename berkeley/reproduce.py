@@ -53,6 +53,7 @@ __all__ = [
     "intervals_against_examples",
     "reproduce",
     "run",
+    "state_feature",
     "table4_sample",
     "table4_samples",
 ]
