@@ -166,3 +166,13 @@ def test_the_topdown_extent_matches_the_image() -> None:
     image = render_topdown(config, (1.0, 1.0, 0.0), (2.0, 2.0))
     # one scale in both directions: the image's aspect is the extent's
     assert image.shape[1] / image.shape[0] == pytest.approx((right - left) / (top - bottom), 0.01)
+
+
+def test_the_topdown_extent_follows_the_field(first_version_field) -> None:
+    from berkeley.config import BallConfig
+    from berkeley.topdown import extent
+
+    ball = BallConfig(wall_margin=0.6, robot_clearance=0.5)  # fits the smaller field
+    config = WorldConfig(field=first_version_field, ball=ball)
+    # by hand: 3.0 x 2.4 m with 0.1 m of surround on every side
+    assert extent(config) == pytest.approx((-0.1, 3.1, -0.1, 2.5))
