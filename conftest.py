@@ -33,8 +33,9 @@ KERNEL_TESTS = {"test_book.py", "test_exercises.py", "test_jupyterlab.py"}
 
 # The slow tier (``pytest -m "not slow"`` leaves it out; the README's developer section):
 # everything that starts a kernel or a browser, every notebook nbmake executes, and the
-# class-grading runs (a class of notebooks, each in its own child process).
-SLOW_TESTS = KERNEL_TESTS | {"test_grading_class.py"}
+# class-grading runs (a class of notebooks, each in its own child process), and the world
+# search's workers sharing one study in PostgreSQL.
+SLOW_TESTS = KERNEL_TESTS | {"test_grading_class.py", "test_world_search_storage.py"}
 
 
 # A course notebook is executed once per run: by the book build when

@@ -51,6 +51,13 @@ from berkeley.states import StateSpace, _space_code
 from berkeley.stimulus import GAMMA
 from berkeley.world import World
 
+# The paper's claim of section 4.3 as targets on the paper's own state (berkeley.report,
+# the world search): greedy success averaged over the learning seeds, on each seed, and
+# the mean actions to the ball as a share of the random policy's from the same starts.
+MIN_SUCCESS = 0.95
+MIN_SUCCESS_EACH = 0.90
+MAX_ACTIONS_SHARE = 1 / 3
+
 
 @dataclass(frozen=True)
 class ReachSettings:

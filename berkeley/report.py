@@ -20,7 +20,14 @@ from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
-from berkeley.reaching import Episode, mean_actions, settings_dict
+from berkeley.reaching import (
+    MAX_ACTIONS_SHARE,
+    MIN_SUCCESS,
+    MIN_SUCCESS_EACH,
+    Episode,
+    mean_actions,
+    settings_dict,
+)
 from berkeley.results import Results
 from berkeley.selection import feature_variances
 from berkeley.tables import markdown_table
@@ -46,8 +53,6 @@ FIGURES = (
     "figure5_reaching.png",
 )
 FIGURE5_FRAMES = 5  # camera frames beside the top view
-MIN_SUCCESS = 0.95  # the paper's state: greedy success averaged over the learning seeds
-MIN_SUCCESS_EACH = 0.90  # and on each learning seed
 
 
 def write(results: Results, out: Path | str) -> str:
@@ -167,7 +172,7 @@ def reaching_targets(results: Results) -> list[dict]:
         {
             "target": "the paper's state: mean actions to the ball <= a third of the random "
             "policy's from the same starts",
-            "met": own["mean_actions"] <= walk["mean_actions"] / 3,
+            "met": own["mean_actions"] <= walk["mean_actions"] * MAX_ACTIONS_SHARE,
             "ours": f"{own['mean_actions']:.1f} against {walk['mean_actions']:.1f} "
             f"(random success {walk['success']:.0%})",
         },

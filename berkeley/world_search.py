@@ -6,11 +6,17 @@ what happens at walls and after a touch, how far back a touch reaches. The searc
 random walk earns the paper's pattern and fingerprints (:mod:`berkeley.fidelity`).
 This module holds the parts the script, the tests and notebook 06 share:
 
-- :data:`SPACE`, every parameter and its range;
+- :data:`SPACE`, every parameter and its range (a forward pinhole camera; the frame
+  rule :data:`FRAMES`);
 - :func:`world_from_params`, a point of the space as a ``WorldConfig`` plus the
   experiment's series rules;
-- :func:`load_table` and :func:`pareto_front`, the search's table as package data
-  (``berkeley/data/world_search.csv``, ``berkeley/data/world_finals.csv``).
+- :func:`load_table` and :func:`pareto_front`, the search's tables as package data
+  (``berkeley/data/world_search.csv``, ``berkeley/data/world_finals.csv``; the earlier
+  search of the panorama, ``panorama_search.csv`` and ``panorama_finals.csv``).
+
+The search's objectives are the two shortfalls of :meth:`berkeley.fidelity.Fidelity.shortfalls`
+(Table 3, the fingerprints) with the paper's state reaching the ball as a constraint
+(:func:`reach_shortfall`): a world where f3's intervals alone do not steer is infeasible.
 """
 
 from __future__ import annotations
@@ -20,44 +26,31 @@ import math
 from importlib import resources
 from typing import Any
 
-from berkeley.config import (
-    BallConfig,
-    FieldConfig,
-    PanoramaConfig,
-    PinholeConfig,
-    RobotConfig,
-    WorldConfig,
-)
+from berkeley.config import BallConfig, FieldConfig, PinholeConfig, RobotConfig, WorldConfig
+from berkeley.reaching import MAX_ACTIONS_SHARE, MIN_SUCCESS
 
-# name -> ("float", low, high) | ("choice", options); "camera" parameters depend on the
-# model, so the panoramic and the pinhole camera each have their own.
+# name -> ("float", low, high) | ("choice", options). The camera is a forward pinhole:
+# the search of the panorama (berkeley/data/panorama_search.csv) found worlds with every
+# fingerprint but one, on which the paper's state cannot steer (notebook 06).
 SPACE: dict[str, tuple] = {
-    "model": ("choice", ("panoramic", "pinhole")),
-    "wall_height": ("float", 0.2, 0.6),  # m
-    "camera_share": ("float", 0.1, 0.95),  # camera height as a share of the wall's
-    "width_px": ("choice", (32, 48, 64, 96, 128)),  # panoramic only
-    "height_px": ("choice", (16, 24, 32, 48)),  # panoramic only
-    "vfov_deg": ("float", 50.0, 160.0),  # panoramic only
-    "forward": ("float", 0.0, 0.15),  # m, panoramic only (the pinhole sits at the front)
-    "hfov_deg": ("float", 50.0, 160.0),  # pinhole only
-    "tilt_deg": ("float", -20.0, 60.0),
+    "wall_height": ("float", 0.25, 1.0),  # m
+    "camera_share": ("float", 0.15, 0.95),  # camera height as a share of the wall's
+    "hfov_deg": ("float", 40.0, 150.0),  # the pinhole's horizontal field of view
+    "tilt_deg": ("float", -10.0, 45.0),  # the axis's downward pitch
+    "forward": ("float", 0.0, 0.15),  # m ahead of the robot's centre (0.15: its front)
+    "res": ("choice", ("80x60", "64x48", "48x36", "32x24")),  # image, width x height px
     "field_length": ("float", 2.5, 6.0),  # m
     "field_aspect": ("float", 0.6, 1.0),  # width / length
     "ball_wall_margin": ("float", 0.15, 1.0),  # m (at most 40 % of the field's width)
     "clearance_share": ("float", 0.0, 1.0),  # the ball's clearance, across its valid range
     "wall_policy": ("choice", ("discard", "keep")),
-    "memory": ("choice", (0, 10, 20, 30, 40, 50, 60, 80, 100)),  # 0: the whole series
+    "memory": ("choice", (0, 20, 30, 40, 60, 80, 100, 150)),  # 0: the whole series
     "after_touch": ("choice", ("respawn", "leave")),
 }
-PANORAMIC_ONLY = ("width_px", "height_px", "vfov_deg", "forward")
-PINHOLE_ONLY = ("hfov_deg",)
+#: the frame rule of this search (:mod:`berkeley.frames`): a forward camera sees the ball
+#: in about half its frames, so only "ball" can give Table 4's small first interval
+FRAMES = "ball"
 GOAL_HEIGHT = 0.25  # m, the default goal, lowered to 60 % of a lower wall
-
-
-def parameters_for(model: str) -> list[str]:
-    """The names of :data:`SPACE` that a world with camera ``model`` uses."""
-    skip = PINHOLE_ONLY if model == "panoramic" else PANORAMIC_ONLY
-    return [name for name in SPACE if name not in skip]
 
 
 def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
@@ -68,7 +61,7 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
     :func:`berkeley.experiment.run_experiment`. Raises ``ValueError`` for a point
     that is no valid world.
     """
-    missing = [name for name in parameters_for(str(p.get("model"))) if name not in p]
+    missing = [name for name in SPACE if name not in p]
     if missing:
         raise ValueError(f"p must give every parameter of the search space, missing {missing}")
     length, wall = float(p["field_length"]), float(p["wall_height"])
@@ -78,25 +71,15 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
         wall_height=wall,
         goal_height=min(GOAL_HEIGHT, 0.6 * wall),
     )
-    height = float(p["camera_share"]) * wall
-    if p["model"] == "panoramic":
-        camera: PanoramaConfig | PinholeConfig = PanoramaConfig(
-            width_px=int(p["width_px"]),
-            height_px=int(p["height_px"]),
-            vfov_deg=float(p["vfov_deg"]),
-            tilt_deg=float(p["tilt_deg"]),
-            height=height,
-            forward=float(p["forward"]),
-        )
-    else:
-        camera = PinholeConfig(  # 80 x 60 px at the front; the search aims it
-            width_px=80,
-            height_px=60,
-            forward=0.15,
-            hfov_deg=float(p["hfov_deg"]),
-            tilt_deg=float(p["tilt_deg"]),
-            height=height,
-        )
+    width_px, height_px = _resolution(p["res"])
+    camera = PinholeConfig(
+        width_px=width_px,
+        height_px=height_px,
+        hfov_deg=float(p["hfov_deg"]),
+        tilt_deg=float(p["tilt_deg"]),
+        height=float(p["camera_share"]) * wall,
+        forward=float(p["forward"]),
+    )
     margin = min(float(p["ball_wall_margin"]), 0.4 * field.width)
     low, high = _clearance_range(field, margin)
     clearance = low + float(p["clearance_share"]) * (high - low)
@@ -110,12 +93,37 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
     return config, rules
 
 
+def _resolution(text: str) -> tuple[int, int]:
+    """``"80x60"`` -> ``(80, 60)``."""
+    try:
+        width, height = (int(part) for part in str(text).split("x"))
+    except ValueError:
+        raise ValueError(f"res must be 'WIDTHxHEIGHT' in pixels, got {text!r}") from None
+    return width, height
+
+
 def _clearance_range(field: FieldConfig, margin: float) -> tuple[float, float]:
     """The ball's valid clearances from the robot (``WorldConfig`` checks the same)."""
     robot = RobotConfig()
     low = math.hypot(robot.length, robot.width) / 2 + BallConfig.radius
     free = math.hypot(field.length - 2 * margin, field.width - 2 * margin) / 2
     return low, max(low, 0.98 * free)
+
+
+def reach_shortfall(success: float, actions: float, random_actions: float) -> float:
+    """How far the paper's state misses reaching (0 when met): greedy ``success`` below
+    95 % and mean ``actions`` to the ball above a third of the random policy's
+    ``random_actions``, each in units of its own target.
+
+    Examples
+    --------
+    >>> reach_shortfall(1.0, 20.0, 75.0)
+    0.0
+    >>> round(reach_shortfall(0.5, 50.0, 75.0), 3)  # 0.45 / 0.95 + 25 / 25
+    1.474
+    """
+    need = random_actions * MAX_ACTIONS_SHARE
+    return max(0.0, MIN_SUCCESS - success) / MIN_SUCCESS + max(0.0, actions - need) / need
 
 
 def load_table(name: str = "world_search.csv") -> list[dict[str, Any]]:

@@ -1,28 +1,38 @@
-"""Search the world's open parameters for the paper's pattern and fingerprints (Optuna).
+"""Search the world's open parameters for the paper's pattern, its fingerprints and its
+reaching behaviour (Optuna).
 
-    python scripts/world_search.py screen [--trials 400] [--actions 20000] [--workers 2]
-    python scripts/world_search.py final [--top 5] [--seeds 0 1 2 3 4]
-    python scripts/world_search.py table
+    python scripts/world_search.py screen [--trials 300] [--actions 20000] [--workers 2]
+                                          [--storage URL] [--study NAME]
+    python scripts/world_search.py final [--top 5] [--seeds 0 1 2 3 4] [--storage URL]
+    python scripts/world_search.py table [--storage URL]
 
 The paper leaves the world open (camera, field, what happens at walls and after a
 touch, how far back a touch reaches). This script lets a real optimiser choose:
 
-1. ``screen``: Optuna's TPE sampler (seeded, multi-objective) proposes worlds; each is
-   run on two seeds at a small size (20,000 actions) and scored by
-   :meth:`berkeley.fidelity.Fidelity.shortfalls`, the distance from each target (0 when
-   met), summed into two objectives: Table 3 (the six strong signs at half the paper's
-   strength on every frame and on visible frames, f1, f4, f7 near zero) and the
-   fingerprints (series count, class shares, ball in view, Table 2's ratios, interval
-   counts). Their Pareto front is the trade-off notebook 06 shows. Workers are separate
-   processes sharing one study on disk (Optuna's journal file), so both cores are busy
-   and a killed search resumes where it stopped.
-2. ``final``: the best few worlds at the paper's size (58,223 actions) on several
-   seeds, with every target's figure.
+1. ``screen``: Optuna's TPE sampler (seeded, multi-objective, with a constraint)
+   proposes worlds (:data:`berkeley.world_search.SPACE`, a forward pinhole camera, only
+   the frames with the ball in the tables). Each is run on two seeds at a small size
+   (20,000 actions) and scored by :meth:`berkeley.fidelity.Fidelity.shortfalls`, summed
+   into two objectives: Table 3 and the fingerprints. A world whose shortfalls are
+   small enough (:data:`REACH_SCREEN`) is then screened for reaching at a small training
+   budget (:data:`SCREEN_REACH`): the paper's state, f3's intervals alone, must reach
+   the ball (:func:`berkeley.world_search.reach_shortfall` <= 0 is Optuna's constraint;
+   a world never screened for reaching counts as infeasible).
+2. ``final``: the best few feasible worlds at the paper's size (58,223 actions) on
+   several seeds, every target's figure, and reaching at full size on three learning
+   seeds.
 3. ``table``: write the screen and the finals as package data,
    ``berkeley/data/world_search.csv`` and ``berkeley/data/world_finals.csv``.
 
-Optuna is an optional extra (``pip install -e '.[search]'``). Nothing here runs in the
-tests or in CI.
+Where the study lives: ``--storage`` takes any Optuna storage URL; the default is a
+journal file under ``search/`` (one machine: its workers share it, and a killed search
+resumes where it stopped). For several machines give one database, e.g.
+``--storage postgresql+psycopg2://user@host/db``: every machine runs the same command,
+and a worker that dies mid-trial stops sending its heartbeat, so the trial is failed and
+queued again (Optuna's ``RetryHeartbeatStaleTrialCallback``).
+
+Optuna is an optional extra (``pip install -e '.[search]'``). Nothing here runs in CI
+but the test of a study shared by two workers (``tests/test_world_search_storage.py``).
 """
 
 from __future__ import annotations
@@ -40,30 +50,34 @@ from typing import Any
 import numpy as np
 
 from berkeley import paper
-from berkeley.experiment import run_experiment
+from berkeley.chimerge import chimerge
+from berkeley.experiment import Dataset, run_experiment
 from berkeley.features import FEATURE_IDS
 from berkeley.fidelity import NEAR_ZERO, STRONG, fidelity
+from berkeley.frames import table_frames
+from berkeley.reaching import ReachSettings, learn_to_reach, mean_actions, random_baseline
 from berkeley.reproduce import table4_samples
-from berkeley.world_search import SPACE, parameters_for, world_from_params
+from berkeley.states import state_spaces
+from berkeley.stimulus import N_CLASSES
+from berkeley.world_search import FRAMES, SPACE, reach_shortfall, world_from_params
 
 ROOT = Path(__file__).resolve().parents[1]
-WORK = ROOT / "search"  # the study and the finals' raw results (git-ignored)
-JOURNAL = WORK / "world_search.journal"
+WORK = ROOT / "search"  # the default study and the finals' raw results (git-ignored)
 FINALS = WORK / "finals.jsonl"
 DATA = ROOT / "berkeley" / "data"
-STUDY = "world-search-v2"
+STUDY = "world-search-pinhole"
 SCREEN_SEEDS = (0, 1)
 TABLE3_KEYS = [f for f in STRONG] + [f"{f} visible" for f in STRONG] + list(NEAR_ZERO)
+REACH_SCREEN = 5.0  # both shortfalls summed below this: screen the world for reaching
+SCREEN_REACH = ReachSettings(episodes=300, eval_starts=100)  # one learning seed
+FINAL_REACH_SEEDS = (0, 1, 2)
+HEARTBEAT_S = 10  # s; a database study: a worker silent for 3 heartbeats has died
 
 
 def propose(trial: Any) -> dict[str, Any]:
-    """The parameters of one world, drawn from :data:`berkeley.world_search.SPACE`
-    (define-by-run: each camera model has its own parameters)."""
-    p: dict[str, Any] = {"model": trial.suggest_categorical("model", list(SPACE["model"][1]))}
-    for name in parameters_for(p["model"]):
-        if name == "model":
-            continue
-        kind, *spec = SPACE[name]
+    """The parameters of one world, drawn from :data:`berkeley.world_search.SPACE`."""
+    p: dict[str, Any] = {}
+    for name, (kind, *spec) in SPACE.items():
         if kind == "float":
             p[name] = trial.suggest_float(name, *spec)
         else:
@@ -71,16 +85,23 @@ def propose(trial: Any) -> dict[str, Any]:
     return p
 
 
-def measure(p: dict[str, Any], actions: int, seed: int) -> dict[str, Any]:
-    """Run one world on one seed and return every figure (plain data)."""
+def tables_of(p: dict[str, Any], actions: int, seed: int) -> Dataset:
+    """The frames of one world's run that enter the tables (the search's frame rule)."""
     config, options = world_from_params(p)
-    start = time.perf_counter()
     data = run_experiment(actions, seed=seed, config=config, n_jobs=1, use_cache=False, **options)
-    if len(data) < paper.TABLE4_EXAMPLES // 4:  # too few to sample Table 4 from
-        raise ValueError(f"only {len(data)} rows (Table 4 has {paper.TABLE4_EXAMPLES})")
-    fit = fidelity(data, table4_samples(data, seed=0))
+    tables = table_frames(data, FRAMES)
+    if len(tables) < paper.TABLE4_EXAMPLES:  # too few to draw Table 4 from
+        raise ValueError(f"only {len(tables)} frames in the tables (Table 4 has 2,381)")
+    return tables
+
+
+def measure(p: dict[str, Any], actions: int, seed: int) -> tuple[dict[str, Any], Dataset]:
+    """Run one world on one seed: every figure (plain data) and the frames in the tables."""
+    start = time.perf_counter()
+    tables = tables_of(p, actions, seed)
+    fit = fidelity(tables, table4_samples(tables, seed=0), frames=FRAMES)
     short = fit.shortfalls()
-    return {
+    figures = {
         "seed": seed,
         "seconds": round(time.perf_counter() - start, 2),
         "table3_shortfall": sum(short[k] for k in TABLE3_KEYS),
@@ -89,11 +110,41 @@ def measure(p: dict[str, Any], actions: int, seed: int) -> dict[str, Any]:
         "targets": len(fit.targets()),
         "series": fit.series_per_paper_run,
         "tvd": fit.tvd,
-        "ball_visible": fit.ball_visible,
+        "first_interval_share": fit.first_interval_share,
         **{f"ratio {k}": v for k, v in fit.variance_ratios.items()},
         "interval_draws": list(fit.interval_draws),
         **{f"r {f}": _num(fit.r[f]) for f in FEATURE_IDS},
         **{f"rvis {f}": _num(fit.r_visible[f]) for f in FEATURE_IDS},
+    }
+    return figures, tables
+
+
+def reach(
+    p: dict[str, Any], tables: Dataset, seeds: tuple[int, ...], settings: ReachSettings
+) -> dict[str, Any]:
+    """The paper's state (f3's intervals on Table 4's sample) learned on ``seeds``: greedy
+    success per seed, mean actions, the random policy's, and the shortfall."""
+    config, _ = world_from_params(p)
+    sample = table4_samples(tables, seed=0, n=1)[0]
+    table4 = chimerge(
+        sample.feature("f3"),
+        sample.classes,
+        significance=paper.SIGNIFICANCE,
+        classes=range(1, N_CLASSES + 1),
+    )
+    name, space = next(iter(state_spaces("f3", table4, config).items()))
+    runs = [learn_to_reach(config, name, space, s, settings) for s in seeds]
+    walk = random_baseline(config, space, settings)
+    success = [r.success_rate for r in runs]
+    actions = mean_actions(np.concatenate([r.eval_lengths for r in runs]))
+    walk_actions = mean_actions(walk.lengths)
+    return {
+        "reach_success": success,
+        "reach_mean": float(np.mean(success)),
+        "reach_actions": round(actions, 2),
+        "random_success": walk.success_rate,
+        "random_actions": round(walk_actions, 2),
+        "reach_shortfall": reach_shortfall(float(np.mean(success)), actions, walk_actions),
     }
 
 
@@ -104,82 +155,110 @@ def _num(x: float) -> float | None:
 # ----------------------------------------------------------------------------- screen
 
 
-def _storage() -> Any:
+def storage(url: str | None, heartbeat: int = HEARTBEAT_S) -> Any:
+    """The study's storage: a journal file under ``search/`` (``None``), a journal file
+    (``journal:PATH``), or any database URL Optuna takes, with a heartbeat so that a
+    dead worker's trial is queued again."""
     import optuna
     from optuna.storages.journal import JournalFileBackend
 
-    WORK.mkdir(exist_ok=True)
-    return optuna.storages.JournalStorage(JournalFileBackend(str(JOURNAL)))
+    if url is None or url.startswith("journal:"):
+        path = WORK / "world_search.journal" if url is None else Path(url[len("journal:") :])
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+    return optuna.storages.RDBStorage(
+        url,
+        heartbeat_interval=heartbeat,
+        grace_period=3 * heartbeat,
+        heartbeat_stale_trial_callback=optuna.storages.RetryHeartbeatStaleTrialCallback(),
+    )
 
 
-def _study(seed: int) -> Any:
+def study(url: str | None, name: str, seed: int, heartbeat: int = HEARTBEAT_S) -> Any:
+    """The study, created if missing; ``seed`` seeds this process's sampler."""
     import optuna
 
-    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=40, multivariate=True)
+    sampler = optuna.samplers.TPESampler(seed=seed, n_startup_trials=30, multivariate=True)
     return optuna.create_study(
-        study_name=STUDY,
-        storage=_storage(),
+        study_name=name,
+        storage=storage(url, heartbeat),
         directions=["minimize", "minimize"],
         sampler=sampler,
         load_if_exists=True,
     )
 
 
-def _objective(actions: int):
-    def objective(trial: Any) -> tuple[float, float]:
+def objective(actions: int):
+    """Two shortfalls to minimise, and reaching as the constraint ``reach <= 0``."""
+
+    def run(trial: Any) -> tuple[float, float]:
         p = propose(trial)
         try:
-            runs = [measure(p, actions, seed) for seed in SCREEN_SEEDS]
-        except Exception as error:  # an impossible world (invalid geometry, too few rows)
+            measured = [measure(p, actions, seed) for seed in SCREEN_SEEDS]
+        except ValueError as error:  # an impossible world (invalid geometry, too few rows)
             trial.set_user_attr("error", f"{type(error).__name__}: {error}")
+            trial.set_constraint("reach", 1.0)
             return 100.0, 100.0
-        for run in runs:
-            trial.set_user_attr(f"seed{run['seed']}", run)
-        t3 = float(np.mean([r["table3_shortfall"] for r in runs]))
-        fp = float(np.mean([r["fingerprint_shortfall"] for r in runs]))
+        for figures, _ in measured:
+            trial.set_user_attr(f"seed{figures['seed']}", figures)
+        t3 = float(np.mean([f["table3_shortfall"] for f, _ in measured]))
+        fp = float(np.mean([f["fingerprint_shortfall"] for f, _ in measured]))
+        shortfall = 1.0  # not screened for reaching: infeasible
+        if t3 + fp < REACH_SCREEN:
+            reached = reach(p, measured[0][1], (0,), SCREEN_REACH)
+            trial.set_user_attr("reach", reached)
+            shortfall = reached["reach_shortfall"]
+        trial.set_constraint("reach", shortfall)
         return t3, fp
 
-    return objective
+    return run
 
 
-def _worker(worker: int, trials: int, actions: int) -> None:
+def _worker(
+    url: str | None, name: str, worker: int, trials: int, actions: int, heartbeat: int
+) -> None:
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = _study(seed=1000 + worker)  # each worker's sampler has its own seed
-    done = sum(t.state.is_finished() for t in study.trials)
-    left = max(0, trials - done)
-    study.optimize(_objective(actions), n_trials=left // 2 + (worker < left % 2))
+    seed = 1000 + worker  # each worker's sampler has its own seed
+    s = study(url, name, seed=seed, heartbeat=heartbeat)
+    while _finished(s) < trials:  # each worker takes one trial at a time until all are done
+        s.optimize(objective(actions), n_trials=1)
 
 
-# The world the fingerprints issue measured by hand (a 64 x 32 panorama, a 4.0 x 3.2 m
-# field, series kept across walls, a memory of 40 frames): the search starts from it.
+def _finished(s: Any) -> int:
+    import optuna
+
+    return sum(t.state == optuna.trial.TrialState.COMPLETE for t in s.get_trials(deepcopy=False))
+
+
+# The best world of the first screens (notebook 06): the search starts from it.
 KNOWN = {
-    "model": "panoramic",
-    "wall_height": 0.4,
-    "camera_share": 0.375,
-    "width_px": 64,
-    "height_px": 32,
-    "vfov_deg": 90.0,
-    "tilt_deg": 0.0,
-    "forward": 0.1,
-    "field_length": 4.0,
-    "field_aspect": 0.8,
-    "ball_wall_margin": 0.6,
-    "clearance_share": 0.116,
-    "wall_policy": "keep",
-    "memory": 40,
+    "wall_height": 0.52, "camera_share": 0.33, "hfov_deg": 140.0, "tilt_deg": 4.45,
+    "forward": 0.13, "res": "32x24", "field_length": 3.57, "field_aspect": 0.94,
+    "ball_wall_margin": 0.78, "clearance_share": 0.26, "wall_policy": "keep", "memory": 40,
     "after_touch": "respawn",
-}
+}  # fmt: skip
 
 
-def screen(trials: int, actions: int, workers: int) -> None:
-    """Run the screen until the study holds ``trials`` finished trials."""
-    study = _study(seed=0)
-    if not any(t.params == KNOWN for t in study.trials):
-        study.enqueue_trial(KNOWN)
+def screen(
+    url: str | None,
+    name: str,
+    trials: int,
+    actions: int,
+    workers: int,
+    heartbeat: int = HEARTBEAT_S,
+) -> None:
+    """Run the screen until the study holds ``trials`` complete trials."""
+    s = study(url, name, seed=0, heartbeat=heartbeat)
+    _requeue_stale(s, url)
+    if not s.trials:
+        s.enqueue_trial(KNOWN)
     procs = [
-        multiprocessing.Process(target=_worker, args=(k, trials, actions)) for k in range(workers)
+        multiprocessing.Process(
+            target=_worker, args=(url, name, k, trials, actions, heartbeat), name=f"worker-{k}"
+        )
+        for k in range(workers)
     ]
     for proc in procs:
         proc.start()
@@ -187,13 +266,28 @@ def screen(trials: int, actions: int, workers: int) -> None:
         proc.join()
 
 
+def _requeue_stale(s: Any, url: str | None) -> None:
+    """A journal study has no heartbeat: trials a killed ``screen`` left running are
+    failed and queued again when the next ``screen`` starts (one ``screen`` owns a
+    journal at a time). A database study does this itself through its heartbeat."""
+    import optuna
+
+    if url is not None and not url.startswith("journal:"):
+        return
+    for t in s.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+        s._storage.set_trial_state_values(t._trial_id, optuna.trial.TrialState.FAIL)
+        s.enqueue_trial(t.params, skip_if_exists=False)
+
+
 # ----------------------------------------------------------------------------- finals
 
 
-def ranked(study: Any) -> list[Any]:
-    """Finished trials, best first: fewest shortfalls summed over both objectives."""
-    done = [t for t in study.trials if t.values is not None and "error" not in t.user_attrs]
-    return sorted(done, key=lambda t: sum(t.values))
+def ranked(s: Any) -> list[Any]:
+    """Complete trials, feasible first (reaching screened and met), then fewest
+    shortfalls summed over both objectives."""
+    done = [t for t in s.trials if t.values is not None and "error" not in t.user_attrs]
+    reach_of = lambda t: t.user_attrs.get("reach", {}).get("reach_shortfall", 9.0)  # noqa: E731
+    return sorted(done, key=lambda t: (reach_of(t) > 0, sum(t.values)))
 
 
 def rounded(params: dict[str, Any]) -> dict[str, Any]:
@@ -202,65 +296,69 @@ def rounded(params: dict[str, Any]) -> dict[str, Any]:
     return {k: round(v, 2) if isinstance(v, float) else v for k, v in params.items()}
 
 
-def final(top: int, seeds: list[int]) -> None:
-    """The ``top`` best worlds (rounded) at the paper's size on ``seeds`` (appended,
-    resumable: a (trial, seed) already in the file is not run again)."""
-    study = _study(seed=0)
+def final(url: str | None, name: str, top: int, seeds: list[int]) -> None:
+    """The ``top`` best worlds (rounded) at the paper's size on ``seeds``, with reaching at
+    full size (appended, resumable: a (trial, seed) already in the file is not run again)."""
+    s = study(url, name, seed=0)
     have = set()
     if FINALS.exists():
         have = {(r["trial"], r["seed"]) for r in map(json.loads, FINALS.read_text().splitlines())}
-    for trial in ranked(study)[:top]:
+    for trial in ranked(s)[:top]:
         params = rounded(trial.params)
         for seed in seeds:
             if (trial.number, seed) in have:
                 continue
-            run = measure(params, paper.RANDOM_ACTIONS, seed)
+            figures, tables = measure(params, paper.RANDOM_ACTIONS, seed)
+            figures |= reach(params, tables, FINAL_REACH_SEEDS, ReachSettings())
+            WORK.mkdir(exist_ok=True)
             with FINALS.open("a") as out:
-                out.write(json.dumps({"trial": trial.number, "params": params, **run}) + "\n")
+                out.write(json.dumps({"trial": trial.number, "params": params, **figures}) + "\n")
             print(
-                f"trial {trial.number} seed {seed}: {run['targets_met']}/{run['targets']} targets"
+                f"trial {trial.number} seed {seed}: {figures['targets_met']}/"
+                f"{figures['targets']} targets, reach {figures['reach_mean']:.0%} in "
+                f"{figures['reach_actions']} actions (random {figures['random_actions']})"
             )
 
 
 # ------------------------------------------------------------------------------ table
 
 
-def table() -> None:
+def table(url: str | None, name: str) -> None:
     """Write the screen (one row per trial) and the finals as package data."""
-    study = _study(seed=0)
+    s = study(url, name, seed=0)
     rows = []
-    front = {t.number for t in study.best_trials}
-    for t in study.trials:
+    front = {t.number for t in s.best_trials}
+    for t in s.trials:
         if t.values is None or "error" in t.user_attrs:
             continue
-        runs = [t.user_attrs[f"seed{s}"] for s in SCREEN_SEEDS]
+        runs = [t.user_attrs[f"seed{k}"] for k in SCREEN_SEEDS]
         row = {"trial": t.number, "pareto": int(t.number in front)}
         row |= {
             "table3_shortfall": round(t.values[0], 4),
             "fingerprint_shortfall": round(t.values[1], 4),
         }
-        row |= {k: t.params.get(k, "") for k in _param_names(study)}
+        row |= {k: t.params.get(k, "") for k in SPACE}
         row |= _mean_figures(runs)
+        reached = t.user_attrs.get("reach", {})
+        row |= {k: _flat(reached.get(k, "")) for k in _REACH_KEYS}
         rows.append(row)
     _write(DATA / "world_search.csv", rows)
     if FINALS.exists():
-        finals = [json.loads(line) for line in FINALS.read_text().splitlines()]
         out = []
-        for r in finals:
+        for r in map(json.loads, FINALS.read_text().splitlines()):
             flat = {"trial": r["trial"], "seed": r["seed"]}
-            flat |= {k: r["params"].get(k, "") for k in _param_names(study)}
-            flat |= {k: v for k, v in r.items() if k not in ("trial", "seed", "params")}
-            flat["interval_draws"] = " ".join(map(str, r["interval_draws"]))
+            flat |= {k: r["params"].get(k, "") for k in SPACE}
+            flat |= {k: _flat(v) for k, v in r.items() if k not in ("trial", "seed", "params")}
             out.append(flat)
         _write(DATA / "world_finals.csv", out)
     print(f"{len(rows)} screened worlds, {len(front)} on the Pareto front")
 
 
-def _param_names(study: Any) -> list[str]:
-    names: list[str] = []
-    for t in study.trials:
-        names += [k for k in t.params if k not in names]
-    return names
+_REACH_KEYS = ("reach_success", "reach_mean", "reach_actions", "random_actions", "reach_shortfall")
+
+
+def _flat(value: Any) -> Any:
+    return " ".join(map(str, value)) if isinstance(value, list) else value
 
 
 def _mean_figures(runs: list[dict[str, Any]]) -> dict[str, Any]:
@@ -269,47 +367,54 @@ def _mean_figures(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "targets_met",
         "series",
         "tvd",
-        "ball_visible",
+        "first_interval_share",
         "ratio f2/f1",
         "ratio f5/f4",
         "ratio f8/f7",
     ]
     keys += [f"r {f}" for f in FEATURE_IDS] + [f"rvis {f}" for f in FEATURE_IDS]
     for key in keys:
-        values = [r[key] for r in runs if r[key] is not None]
+        values = [r[key] for r in runs if r.get(key) is not None]
         out[key] = round(float(np.mean(values)), 4) if values else ""
     out["intervals"] = " ".join(str(r["interval_draws"][0]) for r in runs)
     return out
 
 
 def _write(path: Path, rows: list[dict[str, Any]]) -> None:
+    """Write ``rows`` as CSV atomically: a crash mid-write never leaves half a table."""
     names: list[str] = []
     for row in rows:
         names += [k for k in row if k not in names]
-    with path.open("w", newline="") as handle:
+    partial = path.with_suffix(".csv.partial")
+    with partial.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=names)
         writer.writeheader()
         writer.writerows(rows)
+    partial.replace(path)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
-    s = sub.add_parser("screen")
-    s.add_argument("--trials", type=int, default=400)
-    s.add_argument("--actions", type=int, default=20_000)
-    s.add_argument("--workers", type=int, default=2)
-    f = sub.add_parser("final")
-    f.add_argument("--top", type=int, default=5)
-    f.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
-    sub.add_parser("table")
+    commands = {name: sub.add_parser(name) for name in ("screen", "final", "table")}
+    for command in commands.values():
+        command.add_argument("--storage", default=None, help="Optuna storage URL (journal file)")
+        command.add_argument("--study", default=STUDY, help=f"the study's name ({STUDY})")
+    commands["screen"].add_argument("--trials", type=int, default=300)
+    commands["screen"].add_argument("--actions", type=int, default=20_000)
+    commands["screen"].add_argument("--workers", type=int, default=2)
+    commands["screen"].add_argument(
+        "--heartbeat", type=int, default=HEARTBEAT_S, help="s between a database worker's beats"
+    )
+    commands["final"].add_argument("--top", type=int, default=5)
+    commands["final"].add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     args = parser.parse_args(argv)
     if args.command == "screen":
-        screen(args.trials, args.actions, args.workers)
+        screen(args.storage, args.study, args.trials, args.actions, args.workers, args.heartbeat)
     elif args.command == "final":
-        final(args.top, args.seeds)
+        final(args.storage, args.study, args.top, args.seeds)
     else:
-        table()
+        table(args.storage, args.study)
     return 0
 
 
