@@ -364,6 +364,18 @@ def test_zip_holds_every_page_under_one_folder_and_no_build_bookkeeping(
     assert "_static/mathjax/tex-mml-chtml.js" in inside
 
 
+def test_berkeley_book_zip_writes_the_archive_of_the_last_build(
+    built_html: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from berkeley.cli import main
+
+    out = tmp_path / "for-the-lab.zip"
+    assert main(["book", "--no-build", "--zip", str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    with zipfile.ZipFile(out) as z:
+        assert f"{book.ZIP_FOLDER}/index.html" in z.namelist()
+
+
 def test_zip_is_refused_without_a_built_site(tmp_path: Path) -> None:
     with pytest.raises(book.BookError, match="html must be a built site"):
         book.zip_site(tmp_path, tmp_path / "book.zip")
