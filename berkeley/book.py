@@ -201,8 +201,7 @@ def make_server(
 def serve(html: Path | None = None, port: int = 8000, host: str = "127.0.0.1") -> None:
     """Serve the built site until Ctrl-C."""
     server = make_server(html, port, host)
-    _say(f"serving {server.server_address[0]}:{server.server_address[1]} "
-         f"(http://{host}:{server.server_address[1]}/), Ctrl-C stops")  # fmt: skip
+    _say(f"serving http://{host}:{server.server_address[1]}/ (Ctrl-C stops)")
     try:
         server.serve_forever()
     except KeyboardInterrupt:
