@@ -376,6 +376,15 @@ def test_berkeley_book_zip_writes_the_archive_of_the_last_build(
         assert f"{book.ZIP_FOLDER}/index.html" in z.namelist()
 
 
+def test_berkeley_book_rejects_a_bad_port(capsys: pytest.CaptureFixture[str]) -> None:
+    from berkeley.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(["book", "--serve", "--port", "-1"])
+    assert exit_.value.code == 2
+    assert "--port: expected an integer >= 0, got -1" in capsys.readouterr().err
+
+
 def test_zip_is_refused_without_a_built_site(tmp_path: Path) -> None:
     with pytest.raises(book.BookError, match="html must be a built site"):
         book.zip_site(tmp_path, tmp_path / "book.zip")
