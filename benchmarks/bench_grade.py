@@ -11,12 +11,16 @@
 3. **A class.** 30 student folders of 8 notebooks each (the solutions, with some
    students handing in the notebooks as given out, wrong, crashing or endless
    functions, or a notebook that ends its own process), graded by
-   :func:`berkeley.grading.classroom.grade_class` with ``--jobs`` workers (2). Target:
-   <= 180 s on 2 cores.
+   :func:`berkeley.grading.classroom.grade_class` with ``--jobs`` workers (2), each
+   student in a bubblewrap sandbox (``--sandbox bwrap``, the default; ``process``:
+   child processes only). Target: <= 180 s on 2 cores with the sandbox on. With
+   ``--reference`` the class is graded again with child processes only, in the same
+   run, and the sandbox's cost is printed as the ratio of the two.
 
 The machine's load average is printed beside the figures: the cores may be shared.
 
-Run: ``python benchmarks/bench_grade.py [--kernel] [--jobs N] [--students N]``.
+Run: ``python benchmarks/bench_grade.py [--kernel] [--jobs N] [--students N]
+[--sandbox bwrap|process] [--reference]``.
 """
 
 from __future__ import annotations
@@ -185,14 +189,21 @@ def make_class(root: Path, n_students: int) -> list[Path]:
     return folders
 
 
-def bench_class(n_students: int, jobs: int) -> None:
+def bench_class(n_students: int, jobs: int, sandbox: str, reference: bool) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folders = make_class(Path(tmp), n_students)
-        print(f"== a class of {n_students} x {len(EXERCISES)} notebooks, {jobs} jobs; {load()}")
-        start = time.perf_counter()
-        grades = grade_class(folders, jobs=jobs)
-        seconds = time.perf_counter() - start
-        print(summary_line(grades, seconds) + " (target <= 180 s on 2 cores)")
+        runs = [sandbox, "process"] if reference and sandbox != "process" else [sandbox]
+        seconds = {}
+        for how in runs:
+            print(f"== a class of {n_students} x {len(EXERCISES)} notebooks, {jobs} jobs, "
+                  f"sandbox {how}; {load()}")  # fmt: skip
+            start = time.perf_counter()
+            grades = grade_class(folders, jobs=jobs, sandbox=how)
+            seconds[how] = time.perf_counter() - start
+            print(summary_line(grades, seconds[how]) + " (target <= 180 s on 2 cores)")
+        if len(seconds) == 2:
+            ratio = seconds[sandbox] / seconds["process"]
+            print(f"sandbox {sandbox} / child processes only: {ratio:.2f}")
         print(f"after: {load()}")
 
 
@@ -201,11 +212,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--kernel", action="store_true", help="also time checks in a kernel")
     parser.add_argument("--jobs", type=int, default=2, help="workers for the class (2)")
     parser.add_argument("--students", type=int, default=30, help="students in the class (30)")
+    parser.add_argument("--sandbox", choices=("bwrap", "process", "auto"), default="bwrap",
+                        help="how each student is isolated (bwrap)")  # fmt: skip
+    parser.add_argument("--reference", action="store_true",
+                        help="also grade with child processes only, for the ratio")  # fmt: skip
+    parser.add_argument("--no-class", action="store_true", help="only the checks")
     args = parser.parse_args(argv)
     bench_checks()
     if args.kernel:
         bench_kernel()
-    bench_class(args.students, args.jobs)
+    if not args.no_class:
+        bench_class(args.students, args.jobs, args.sandbox, args.reference)
     return 0
 
 

@@ -2,8 +2,10 @@
 
 :mod:`.protocol` is what the two processes agree on (the job, the limits, the messages),
 :mod:`.plain` the answers as plain data, :mod:`.child` the child's set-up and its work,
-:mod:`.blocking` the library's own answer switched off, :mod:`.parent` the checking
-process's side (:class:`Sandbox`).
+:mod:`.blocking` the library's own answer switched off, :mod:`.namespaces` the forked
+child's own namespaces, :mod:`.parent` the checking process's side (:class:`Sandbox`),
+:mod:`.bwrap` and :mod:`.zygote` the bubblewrap sandbox ``berkeley grade`` runs each
+student in.
 """
 
 from __future__ import annotations

@@ -16,8 +16,13 @@ Every wait of the parent has a deadline: the loader (a notebook's own code), eac
 (:attr:`Limits.convert`), and all the calls together (:attr:`Limits.budget`). The parent
 reads the child's messages with its own framing and a restricted unpickler that builds
 nothing but plain data, so even a child that writes into the pipe cannot run code in
-the parent. Not a security boundary against hostile code aimed at the operating system:
-the child runs as the same user (it could, say, signal its parent or delete files).
+the parent; the child's output is read through a descriptor the parent opened itself.
+
+Where Linux allows it the forked child enters namespaces of its own
+(:mod:`.namespaces`: it cannot see or signal the parent, and the package is read-only
+to it); elsewhere it runs as the same user, and could, say, signal its parent or delete
+files. ``berkeley grade`` runs each student in a bubblewrap sandbox instead
+(:mod:`.bwrap`), the children forked inside it.
 """
 
 from __future__ import annotations
