@@ -287,3 +287,44 @@ def test_the_loader_notes_errors_and_goes_on(tmp_path: Path) -> None:
 def test_the_notebook_names_are_those_of_the_exercises_folder() -> None:
     names = sorted(p.name for p in STUDENT_DIR.glob("[0-9][0-9]_*.ipynb"))
     assert names == sorted(notebook_name(e) for e in EXERCISES)
+
+
+def test_notebooks_are_found_by_name_anywhere_and_two_are_not_guessed(tmp_path: Path) -> None:
+    from berkeley.grading.classroom import find_notebook
+
+    folder = tmp_path / "ann"
+    (folder / "hw" / "deep").mkdir(parents=True)
+    (folder / ".ipynb_checkpoints").mkdir()
+    nested = folder / "hw" / "deep" / "03_pearson_r (1).ipynb"
+    nested.write_text("{}")
+    (folder / ".ipynb_checkpoints" / "03_pearson_r-checkpoint.ipynb").write_text("{}")
+    (folder / "chimerge_notes.txt").write_text("")
+    assert find_notebook(folder, "pearson_r") == (nested, [nested])
+    assert find_notebook(folder, "chimerge") == (None, [])
+    assert find_notebook(folder, "pair_chi2") == (None, [])
+    other = folder / "pearson_r.ipynb"
+    other.write_text("{}")
+    found, candidates = find_notebook(folder, "pearson_r")
+    assert found is None and sorted(candidates) == sorted([nested, other])
+    handed_out = folder / "03_pearson_r.ipynb"
+    handed_out.write_text("{}")  # the name handed out, at the top, wins
+    assert find_notebook(folder, "pearson_r")[0] == handed_out
+    (folder / "06_q_update_v2.ipynb").write_text("{}")
+    assert find_notebook(folder, "q_update")[0] == folder / "06_q_update_v2.ipynb"
+
+
+def test_two_candidates_are_reported_and_points_are_spelled(tmp_path: Path, built) -> None:
+    from berkeley.grading.classroom import grade_notebook
+    from berkeley.grading.classroom.grading import points
+
+    _, solutions = built
+    folder = tmp_path / "bo"
+    (folder / "a").mkdir(parents=True)
+    name = notebook_name("pearson_r")
+    (folder / "a" / name).write_bytes((solutions / name).read_bytes())
+    (folder / "pearson_r copy.ipynb").write_bytes((solutions / name).read_bytes())
+    grade = grade_notebook(folder, "pearson_r")
+    assert grade.status == "error" and grade.score == 0
+    assert "2 notebooks could be this exercise's" in grade.message
+    assert "a/03_pearson_r.ipynb" in grade.message and "pearson_r copy.ipynb" in grade.message
+    assert (points(1), points(2), points(2.5)) == ("1 point", "2 points", "2.5 points")
