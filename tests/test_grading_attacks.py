@@ -299,6 +299,30 @@ def _grade_class(root: Path, out: Path, *extra: str) -> tuple[dict, float]:
     return rows, elapsed
 
 
+def _sandboxes_left() -> list[str]:
+    """The command lines of the bwrap processes this test process started, still there."""
+    parents, lines = {}, {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parents[int(stat.parent.name)] = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            lines[int(stat.parent.name)] = (stat.parent / "cmdline").read_bytes().split(b"\0")
+        except (OSError, ValueError, IndexError):
+            continue
+
+    def ours(pid: int) -> bool:
+        while pid > 1:
+            pid = parents.get(pid, 0)
+            if pid == os.getpid():
+                return True
+        return False
+
+    return [
+        b" ".join(line).decode("utf-8", "replace")
+        for pid, line in lines.items()
+        if line and line[0].endswith(b"bwrap") and ours(pid)
+    ]
+
+
 @needs_bwrap
 def test_a_hostile_class_in_bubblewrap(hostile_class: Path, capsys) -> None:
     before = _library_digest()
@@ -316,6 +340,7 @@ def test_a_hostile_class_in_bubblewrap(hostile_class: Path, capsys) -> None:
     assert (out / "fb" / "surrogate.html").is_file()
     assert not (out / "grades.csv.partial").exists()
     assert _library_digest() == before
+    assert not _sandboxes_left()  # every sandbox, and all that ran in it, is gone
     # budget + 2 s for each student's notebook, two at a time, well within
     assert elapsed < (len(ATTACKS) + 1) / 2 * (BUDGET + 20 + 2)
     # grading again gives the same rows (np.random seeded per case)

@@ -328,3 +328,21 @@ def test_two_candidates_are_reported_and_points_are_spelled(tmp_path: Path, buil
     assert "2 notebooks could be this exercise's" in grade.message
     assert "a/03_pearson_r.ipynb" in grade.message and "pearson_r copy.ipynb" in grade.message
     assert (points(1), points(2), points(2.5)) == ("1 point", "2 points", "2.5 points")
+
+
+def test_rows_are_logged_as_known_and_outputs_written_whole(tmp_path: Path) -> None:
+    from berkeley.grading.classroom import Grade, RowLog, write_feedback
+
+    out = tmp_path / "out" / "grades.csv"
+    log = RowLog(out)
+    bad = Grade("ann", "pearson_r", 0.0, 10.0, "error", "raised ValueError: bad \ud800")
+    log(bad)
+    with log.path.open(newline="", encoding="utf-8") as file:  # there before the end
+        (row,) = list(csv.DictReader(file))
+    assert row["student"] == "ann" and "bad \\ud800" in row["message"]
+    write_csv([bad], out)
+    log.finish()
+    assert not log.path.exists()
+    (page,) = write_feedback([bad], tmp_path / "fb")
+    assert "bad \\ud800" in page.read_text(encoding="utf-8")
+    assert sorted(p.name for p in out.parent.iterdir()) == ["grades.csv"]  # no temporary left
