@@ -1,11 +1,14 @@
 """Grade a whole class: each student's exercise notebooks, visible and hidden cases.
 
 ``berkeley grade SUBMISSION...`` takes one folder per student, named after the student,
-holding any of the exercise notebooks under their names in ``exercises/`` (e.g.
-``03_pearson_r.ipynb``). For each student and exercise:
+holding any of the exercise notebooks, found by the exercise's name anywhere in it
+(:func:`~.submissions.find_notebook`). Each student is graded in a bubblewrap sandbox
+of their own (:mod:`..sandbox.bwrap`; where it cannot run, child processes only, see
+:func:`sandbox_choice`), with Python's and NumPy's global generators seeded per case.
+For each student and exercise:
 
 1. the notebook's code cells run in a fresh child process with the limits of
-   :mod:`.sandbox` (its check cells, ``check(...)``, are left out; so are IPython's
+   :mod:`..sandbox` (its check cells, ``check(...)``, are left out; so are IPython's
    ``%`` and ``!`` lines), with the library's own answer to that exercise switched off;
 2. the exercise's function is found by name and called on the visible cases (those a
    student's check runs) and the hidden ones (other seeds and edge cases, defined in

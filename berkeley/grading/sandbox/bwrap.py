@@ -128,8 +128,10 @@ def command(fd: int) -> list[str]:
 def folder_files(folder: Path) -> dict[str, bytes]:
     """The student's files by their path under ``/tmp``, within the copy's limits."""
     files, total = {}, 0
+    top = folder.resolve()
     for path in sorted(folder.rglob("*")):
-        if not path.is_file() or path.is_symlink():
+        # no symbolic link: it could point the grader at a file outside the folder
+        if not path.is_file() or path.is_symlink() or not path.resolve().is_relative_to(top):
             continue
         size = path.stat().st_size
         if size > MAX_FILE_BYTES or total + size > MAX_FOLDER_BYTES:
