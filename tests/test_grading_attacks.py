@@ -3,7 +3,8 @@
 For every attack: no wrong PASS, a return within the budget + 2 s, no process left
 (what the function started beats no more), and the library and the other students'
 rows intact. The sandbox of ``berkeley grade`` is bubblewrap where it can run here;
-the tests that need it skip, with bwrap's reason, where it cannot (but run under CI).
+the test that needs it skips, with bwrap's reason, where it cannot make its namespaces
+(under ``CI=true``, where .ci/run installs bubblewrap, a missing bwrap fails it).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import dataclasses
 import hashlib
 import os
 import pickle
+import shutil
 import signal
 import time
 from pathlib import Path
@@ -33,8 +35,11 @@ from berkeley.grading.sandbox.plain import SafeUnpickler, is_plain
 BUDGET = 6.0
 PACKAGE = Path(berkeley.__file__).resolve().parent
 BWRAP_OK, BWRAP_WHY = bwrap.status()
+# where bwrap cannot make its namespaces the test skips with bwrap's reason; under CI
+# (which installs bubblewrap, .ci/run) a bwrap that is not installed at all is a failure
+MISSING_IN_CI = os.environ.get("CI") == "true" and shutil.which("bwrap") is None
 needs_bwrap = pytest.mark.skipif(
-    not BWRAP_OK and os.environ.get("CI") != "true", reason=f"no bubblewrap here: {BWRAP_WHY}"
+    not BWRAP_OK and not MISSING_IN_CI, reason=f"no bubblewrap here: {BWRAP_WHY}"
 )
 
 CORRECT = """
