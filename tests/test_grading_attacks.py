@@ -382,3 +382,15 @@ def test_the_fallback_grades_a_correct_and_a_killing_student(tmp_path: Path, cap
         rows = {(r["student"], r["exercise"]): r for r in csv.DictReader(file)}
     assert rows[("ann", "pearson_r")]["status"] == "passed"
     assert rows[("bob", "pearson_r")]["status"] != "passed"
+
+
+def test_without_bwrap_the_grader_falls_back_and_says_why(monkeypatch) -> None:
+    monkeypatch.setattr(bwrap.shutil, "which", lambda name: None)
+    bwrap.status.cache_clear()
+    try:
+        use, how = sandbox_choice("auto")
+        assert not use and "bwrap is not installed" in how and "child processes only" in how
+        with pytest.raises(ValueError, match="sandbox bwrap cannot run here: bwrap is not"):
+            sandbox_choice("bwrap")
+    finally:
+        bwrap.status.cache_clear()
