@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import itertools
 import os
 import pickle
 import select
@@ -40,6 +41,7 @@ from .zygote import HEADER, RECORD, SCRATCH
 SCRATCH_MB = 256  # the sandbox's tmpfs
 MAX_FILE_BYTES = 16 << 20  # a larger file of the student's folder is not copied
 MAX_FOLDER_BYTES = 128 << 20
+FIRST_UID = 1_000_000  # sandboxes started as root run as users from here on
 START_TIMEOUT = 120.0  # seconds for a sandbox to start and import what notebooks import
 PACKAGE_DIR = Path(__file__).resolve().parents[2]  # berkeley/
 
@@ -71,7 +73,7 @@ def _namespaces() -> list[str]:
     args += ["--unshare-ipc", "--unshare-uts", "--unshare-cgroup-try"]
     if os.getuid() != 0:  # a user namespace, and none further inside
         args += ["--unshare-user", "--disable-userns"]
-    else:  # real root: capabilities dropped, but for becoming nobody (see the zygote)
+    else:  # real root: capabilities dropped, but for becoming a user of its own (zygote)
         args += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
     return args
 
@@ -152,6 +154,17 @@ def _matplotlib_cache() -> dict[str, bytes]:
         return {}
 
 
+_STARTED = itertools.count()
+
+
+def _sandbox_uid() -> int:
+    """A user id for a sandbox started as root: none other running has it at once.
+
+    A process runs one sandbox at a time, or a few: its PID and a counter make the id.
+    """
+    return FIRST_UID + (os.getpid() % 100_000) * 16 + next(_STARTED) % 16
+
+
 class Jail:
     """One student's sandbox; :meth:`run` starts a child in it (see the module's docstring).
 
@@ -188,7 +201,7 @@ class Jail:
             theirs.close()
         self.sock, self.exits, self.buffer = ours, {}, b""
         files = {**_matplotlib_cache(), **folder_files(self.folder)}
-        self._send({"files": files})
+        self._send({"files": files, "uid": _sandbox_uid()})
         record = self._record(time.monotonic() + START_TIMEOUT)
         if record is None or record[0] != b"REDY":
             errors.seek(0)

@@ -4,9 +4,9 @@
 Unix socket to the grader. The zygote here
 
 1. receives the student's files and writes them into the sandbox's scratch tmpfs;
-2. drops to the ``nobody`` user if it started as root (so that the process limit
-   counts), limits the number of processes, imports what the notebooks import, and says
-   it is ready;
+2. drops to a user of its own (given by the grader) if it started as root, so that the
+   process limit counts its processes only, then limits the number of processes,
+   imports what the notebooks import, and says it is ready;
 3. for each job the grader sends (with the two file descriptors the child writes to:
    its messages and its output), forks a child that runs
    :func:`~.child.child_main` as a child of the checking process would; when the child
@@ -63,7 +63,7 @@ def serve(fd: int) -> None:
     sock = socket.socket(fileno=fd)
     try:
         request, _ = receive(sock)
-        _drop_privileges()
+        _drop_privileges(request.get("uid", NOBODY))
         _write_files(request["files"])
         _limit_processes()
         _warm_up(request.get("warm_up", _WARM_UP))
@@ -141,12 +141,17 @@ def _kill_all() -> None:
         os.kill(-1, signal.SIGKILL)
 
 
-def _drop_privileges() -> None:
+def _drop_privileges(uid: int) -> None:
+    """Become ``uid`` (a user no other sandbox has at the same time) if started as root.
+
+    The process limit counts the processes of a user: a sandbox of its own user keeps
+    one student's fork bomb from starving another's sandbox.
+    """
     if os.getuid() != 0:
         return
     os.setgroups([])
-    os.setgid(NOBODY)
-    os.setuid(NOBODY)
+    os.setgid(uid)
+    os.setuid(uid)
 
 
 def _limit_processes() -> None:
