@@ -133,6 +133,21 @@ def test_act_is_reproducible_from_the_seed():
     assert draws[0] == draws[1] != draws[2]
 
 
+def test_act_draws_as_written_out_by_hand():
+    """act's documented rule, by hand on a copy of its generator: one uniform draw for
+    explore-or-not, then a uniform action, or a uniform pick among the tied best."""
+    learner = QLearner(6, 4, epsilon=0.3, seed=11)
+    learner.q[:] = np.random.default_rng(0).integers(0, 3, size=(6, 4))  # many ties
+    rng = np.random.default_rng(11)
+    for s in np.random.default_rng(1).integers(0, 6, size=400):
+        if rng.random() < 0.3:
+            expected = int(rng.integers(4))
+        else:
+            best = np.flatnonzero(learner.q[s] == learner.q[s].max())
+            expected = int(best[0] if best.size == 1 else rng.choice(best))
+        assert learner.act(s) == expected
+
+
 def test_policy_is_argmax_per_state():
     learner = QLearner(3, 3)
     learner.q[:] = [[0, 1, 0], [2, 2, 1], [0, 0, 5]]
