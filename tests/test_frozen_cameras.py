@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from frozen_cameras import frozen_camera, frozen_look
 
-from berkeley.cameras import make_camera
+from berkeley.cameras import make_camera, panoramic
 from berkeley.config import PINHOLE_CAMERA, FieldConfig, PanoramaConfig, PinholeConfig, WorldConfig
 from berkeley.features import label_features, look
 
@@ -114,3 +114,17 @@ def test_the_panoramas_features_are_those_of_its_labels(name: str) -> None:
     for pose, ball in scenes(WORLDS[name], 300, seed=7):
         expected = label_features(camera.labels(pose, ball))
         assert camera.features(pose, ball).tobytes() == expected.tobytes()
+
+
+@pytest.mark.parametrize("small_box", [0, 10**9])
+def test_the_ball_is_the_same_tested_ray_by_ray_or_in_numpy(monkeypatch, small_box: int) -> None:
+    # the panorama tests a small box ray by ray in Python and a large one in NumPy; force
+    # each way on every scene and compare with the frozen renderer
+    monkeypatch.setattr(panoramic, "_SMALL_BOX", small_box)
+    for name in ("default panorama", "sector 181.5"):
+        config = WORLDS[name]
+        camera, frozen = make_camera(config), frozen_camera(config)
+        for pose, ball in scenes(config, 400, seed=3):
+            expected = frozen_look(frozen, pose, ball)
+            assert look(camera, pose, ball).tobytes() == expected.tobytes(), (pose, ball)
+            assert np.array_equal(camera.render(pose, ball), frozen.render(pose, ball))

@@ -60,11 +60,11 @@ wall | goal | floor, whose three boundaries are found by one binary search in th
 cover only a box: a ray at azimuth ``phi`` passes within ``r`` of the ball's centre only
 if ``|phi - phi_ball| <= asin(r / rho)`` (``rho`` the horizontal distance to the
 centre), and its elevation lies within ``asin(r / d)`` of the centre's (``d`` the
-distance). Each ray of that box, widened by a column and a row, is tested exactly as
-above; outside it no ray can meet the ball. (Where the box cannot be bounded, a camera
-within the ball's vertical cylinder, or rows looking past the vertical, every pixel is
-tested.) The result is the same image, pixel for pixel, as testing every ray
-(``tests/test_frozen_cameras.py``).
+distance). Each ray of that box (widened by a millionth of a pixel, far more than any
+rounding) is tested exactly as above; outside it no ray can meet the ball. (Where the
+box cannot be bounded, a camera within the ball's vertical cylinder, or rows looking
+past the vertical, every pixel is tested.) The result is the same image, pixel for
+pixel, as testing every ray (``tests/test_frozen_cameras.py``).
 
 The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
 (a band's area and its sums of x and y are sums of whole runs) and takes the ball's
@@ -96,6 +96,7 @@ from berkeley.config import (
 
 _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
+_BOX_MARGIN = 1e-6  # of a pixel: how far the ball's box reaches beyond its exact bounds
 
 
 class _Scene(NamedTuple):
@@ -321,13 +322,15 @@ class PanoramicCamera:
             ids = ids.tolist()
             pairs = zip(c[columns].tolist(), s[columns].tolist(), strict=True)
             across = [vx * cu + vy * su for cu, su in pairs]  # the same sums as below
-            hits = [
-                (v, u)
-                for v in range(rows.start, rows.stop)
-                for u, a in zip(ids, across, strict=True)
-                if (along := cos_el[v] * a + sin_el[v] * vz) > 0 and k - along * along < r2
-            ]
-            return [v for v, _ in hits], [u for _, u in hits]
+            hit_rows, hit_columns = [], []
+            for v in range(rows.start, rows.stop):
+                ce, se = cos_el[v], sin_el[v] * vz
+                for u, a in zip(ids, across, strict=True):
+                    along = ce * a + se
+                    if along > 0 and k - along * along < r2:
+                        hit_rows.append(v)
+                        hit_columns.append(u)
+            return hit_rows, hit_columns
         along = self._cos_el[rows] * (vx * c[columns] + vy * s[columns]) + self._sin_el[rows] * vz
         miss2 = (vx * vx + vy * vy + vz * vz) - along * along
         hit = miss2 < r**2
@@ -336,20 +339,24 @@ class PanoramicCamera:
         return (v + rows.start).tolist(), ids[u].tolist()
 
     def _box_rows(self, elevation: float, half: float) -> slice:
-        """The rows whose elevation is within ``half`` of ``elevation`` (rad), and one more."""
+        """The rows whose elevation is within ``half`` of ``elevation`` (rad).
+
+        Widened by :data:`_BOX_MARGIN` of a row: far more than the rounding of the
+        per-ray test, so no ray it finds on the ball lies outside.
+        """
         h, tilt = self.height_px, math.radians(self.config.camera.tilt_deg)
         middle = (h - 1) / 2
-        first = math.floor(middle - (elevation + half + tilt) / self._per_row) - 1
-        last = math.ceil(middle - (elevation - half + tilt) / self._per_row) + 1
+        first = math.ceil(middle - (elevation + half + tilt) / self._per_row - _BOX_MARGIN)
+        last = math.floor(middle - (elevation - half + tilt) / self._per_row + _BOX_MARGIN)
         return slice(min(max(first, 0), h), min(max(last + 1, 0), h))
 
     def _box_columns(self, phi: float, half: float) -> slice | np.ndarray:
-        """The columns whose azimuth is within ``half`` of ``phi`` (rad), and one more."""
+        """The columns whose azimuth is within ``half`` of ``phi`` (rad), widened alike."""
         w, per_rad = self.width_px, self._per_rad
         middle = (w - 1) / 2
         if self.config.camera.hfov_deg == 360:  # the columns wrap round at the seam
-            first = math.floor(middle - (phi + half) * per_rad) - 1
-            last = math.ceil(middle - (phi - half) * per_rad) + 1
+            first = math.ceil(middle - (phi + half) * per_rad - _BOX_MARGIN)
+            last = math.floor(middle - (phi - half) * per_rad + _BOX_MARGIN)
             if last - first + 1 >= w:
                 return slice(0, w)
             if first >= 0 and last < w:
@@ -357,8 +364,8 @@ class PanoramicCamera:
             return np.arange(first, last + 1) % w
         spans = []  # a sector: the ball's azimuth may also be phi - 2 pi or phi + 2 pi
         for shift in (-2 * math.pi, 0.0, 2 * math.pi):
-            first = max(math.floor(middle - (phi + shift + half) * per_rad) - 1, 0)
-            last = min(math.ceil(middle - (phi + shift - half) * per_rad) + 1, w - 1)
+            first = max(math.ceil(middle - (phi + shift + half) * per_rad - _BOX_MARGIN), 0)
+            last = min(math.floor(middle - (phi + shift - half) * per_rad + _BOX_MARGIN), w - 1)
             if first <= last:
                 spans.append(np.arange(first, last + 1))
         if len(spans) == 1:
