@@ -197,3 +197,22 @@ def test_bad_pose_is_named(pose) -> None:
         CAM.render(pose, (2.0, 1.2))
     with pytest.raises(ValueError, match="ball_xy must be 2 finite numbers"):
         CAM.render((1.0, 1.2, 0.0), (2.0,))
+
+
+def test_a_sector_spans_its_coverage_centred_on_the_heading() -> None:
+    # 120 degrees over 48 columns: 2.5 degrees a column, the heading between columns 23, 24
+    sector = dataclasses.replace(PANORAMA, width_px=48, hfov_deg=120.0, forward=0.0)
+    cam = PanoramicCamera(CFG.replace(camera=sector))
+    assert np.degrees(cam.azimuth[0]) == pytest.approx(60 - 1.25)
+    assert np.degrees(cam.azimuth[-1]) == pytest.approx(-60 + 1.25)
+    pose = (1.5, 1.2, 0.0)
+    # a point straight ahead lands between the two middle columns, one 60 degrees to the
+    # left on the image's left edge, one behind far outside the image
+    points = [(2.5, 1.2, 0.15), (1.5 + math.cos(math.pi / 3), 1.2 + math.sin(math.pi / 3), 0.15),
+              (0.5, 1.2, 0.15)]  # fmt: skip
+    u = cam.project(pose, np.array(points))[:, 0]
+    assert u[0] == pytest.approx(23.5) and u[1] == pytest.approx(-0.5)
+    assert u[2] < -0.5 or u[2] > 47.5
+    # what lies behind is not drawn: a ball behind the robot is out of view
+    assert blob_features(cam.render(pose, (0.7, 1.2)))[2] == 0
+    assert blob_features(cam.render(pose, (2.3, 1.2)))[2] > 0
