@@ -24,12 +24,17 @@ the same: the BGR image has exactly the pixels of each code in that code's colou
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from berkeley.config import REGION_COLOURS
 
 PALETTE = np.array(REGION_COLOURS, dtype=np.uint8)  # row k: the BGR colour of code k
 PALETTE.flags.writeable = False
+# each colour as one little-endian 32-bit BGRA word, so a pixel is coloured by one lookup
+_WORDS = np.zeros((len(PALETTE), 4), np.uint8)
+_WORDS[:, :3] = PALETTE
+_WORDS = _WORDS.view("<u4").ravel()
 
 
 def paint(labels: np.ndarray) -> np.ndarray:
@@ -57,6 +62,11 @@ def paint(labels: np.ndarray) -> np.ndarray:
             f"{getattr(labels, 'dtype', type(labels).__name__)} of shape "
             f"{getattr(labels, 'shape', None)}"
         )
-    if labels.size and labels.max() >= len(PALETTE):
-        raise ValueError(f"labels must be codes 0..{len(PALETTE) - 1}, got {labels.max()}")
-    return PALETTE.take(labels, axis=0)
+    try:
+        words = _WORDS.take(labels)  # one BGRA word per pixel
+    except IndexError:
+        raise ValueError(
+            f"labels must be codes 0..{len(PALETTE) - 1}, got {int(labels.max())}"
+        ) from None
+    bgra = words.view(np.uint8).reshape(*labels.shape, 4)
+    return cv2.cvtColor(bgra, cv2.COLOR_BGRA2BGR) if labels.size else bgra[..., :3].copy()
