@@ -456,24 +456,38 @@ class PanoramicCamera:
         """
         scene = self._scene(pose, ball_xy)
         h, w = self.height_px, self.width_px
-        edges = scene.edges  # rows: last_sky, goal_top, first_floor
-        # per edge row: its sum, its sum weighted by the column, and its sum of squares
+        # per edge (last_sky, goal_top, first_floor): its sum over the columns, the same
+        # weighted by the column, and the sum of its squares
         (n_sky, x_sky), (n_goal, x_goal), (n_floor, x_floor) = (
-            edges @ self._column_sum_matrix
+            scene.edges @ self._column_sum_matrix
         ).tolist()
-        squares = (edges * edges).sum(axis=1).tolist()
-        # rows a .. b - 1 sum to T(b) - T(a), T(n) = n (n - 1) / 2; 2 T summed over columns
-        two_t = [sq - n for sq, n in zip(squares, (n_sky, n_goal, n_floor), strict=True)]
+        q_sky, q_goal, q_floor = (scene.edges * scene.edges).sum(axis=1).tolist()
+        # rows a .. b - 1 sum to T(b) - T(a), T(n) = n (n - 1) / 2 = (n^2 - n) / 2
         area = [0, w * h - n_floor, n_goal - n_sky]  # red, green (floor), white (wall)
         sum_x = [0, h * (w * (w - 1) // 2) - x_floor, x_goal - x_sky]
-        sum_y = [0, (w * h * (h - 1) - two_t[2]) // 2, (two_t[1] - two_t[0]) // 2]
+        sum_y = [
+            0,
+            (w * h * (h - 1) - q_floor + n_floor) // 2,
+            (q_goal - n_goal - q_sky + n_sky) // 2,
+        ]
         if scene.ball_rows:
             area[0], sum_x[0], sum_y[0] = self._ball_sums(scene, area, sum_x, sum_y)
-        centre = ((w - 1) / 2, (h - 1) / 2)  # the placeholder of an absent colour
-        out = []
-        for a, sx, sy in zip(area, sum_x, sum_y, strict=True):
-            out += (sx / a, sy / a, a) if a else (*centre, 0)
-        return np.array(out, dtype=float)
+        cx, cy = (w - 1) / 2, (h - 1) / 2  # the placeholder of an absent colour
+        a_red, a_green, a_white = area
+        return np.array(
+            [
+                sum_x[0] / a_red if a_red else cx,
+                sum_y[0] / a_red if a_red else cy,
+                a_red,
+                sum_x[1] / a_green if a_green else cx,
+                sum_y[1] / a_green if a_green else cy,
+                a_green,
+                sum_x[2] / a_white if a_white else cx,
+                sum_y[2] / a_white if a_white else cy,
+                a_white,
+            ],
+            dtype=float,
+        )
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The panoramic image at a robot pose with the ball at ``ball_xy``.
