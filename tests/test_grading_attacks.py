@@ -3,7 +3,8 @@
 For every attack: no wrong PASS, a return within the budget + 2 s, no process left
 (what the function started beats no more), and the library and the other students'
 rows intact. The sandbox of ``berkeley grade`` is bubblewrap where it can run here;
-the tests that need it skip, with bwrap's reason, where it cannot (but run under CI).
+the test that needs it skips, with bwrap's reason, where it cannot make its namespaces
+(under ``CI=true``, where .ci/run installs bubblewrap, a missing bwrap fails it).
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import dataclasses
 import hashlib
 import os
 import pickle
+import shutil
 import signal
 import time
 from pathlib import Path
@@ -33,8 +35,11 @@ from berkeley.grading.sandbox.plain import SafeUnpickler, is_plain
 BUDGET = 6.0
 PACKAGE = Path(berkeley.__file__).resolve().parent
 BWRAP_OK, BWRAP_WHY = bwrap.status()
+# where bwrap cannot make its namespaces the test skips with bwrap's reason; under CI
+# (which installs bubblewrap, .ci/run) a bwrap that is not installed at all is a failure
+MISSING_IN_CI = os.environ.get("CI") == "true" and shutil.which("bwrap") is None
 needs_bwrap = pytest.mark.skipif(
-    not BWRAP_OK and os.environ.get("CI") != "true", reason=f"no bubblewrap here: {BWRAP_WHY}"
+    not BWRAP_OK and not MISSING_IN_CI, reason=f"no bubblewrap here: {BWRAP_WHY}"
 )
 
 CORRECT = """
@@ -299,6 +304,30 @@ def _grade_class(root: Path, out: Path, *extra: str) -> tuple[dict, float]:
     return rows, elapsed
 
 
+def _sandboxes_left() -> list[str]:
+    """The command lines of the bwrap processes this test process started, still there."""
+    parents, lines = {}, {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parents[int(stat.parent.name)] = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+            lines[int(stat.parent.name)] = (stat.parent / "cmdline").read_bytes().split(b"\0")
+        except (OSError, ValueError, IndexError):
+            continue
+
+    def ours(pid: int) -> bool:
+        while pid > 1:
+            pid = parents.get(pid, 0)
+            if pid == os.getpid():
+                return True
+        return False
+
+    return [
+        b" ".join(line).decode("utf-8", "replace")
+        for pid, line in lines.items()
+        if line and line[0].endswith(b"bwrap") and ours(pid)
+    ]
+
+
 @needs_bwrap
 def test_a_hostile_class_in_bubblewrap(hostile_class: Path, capsys) -> None:
     before = _library_digest()
@@ -316,6 +345,7 @@ def test_a_hostile_class_in_bubblewrap(hostile_class: Path, capsys) -> None:
     assert (out / "fb" / "surrogate.html").is_file()
     assert not (out / "grades.csv.partial").exists()
     assert _library_digest() == before
+    assert not _sandboxes_left()  # every sandbox, and all that ran in it, is gone
     # budget + 2 s for each student's notebook, two at a time, well within
     assert elapsed < (len(ATTACKS) + 1) / 2 * (BUDGET + 20 + 2)
     # grading again gives the same rows (np.random seeded per case)
@@ -352,3 +382,15 @@ def test_the_fallback_grades_a_correct_and_a_killing_student(tmp_path: Path, cap
         rows = {(r["student"], r["exercise"]): r for r in csv.DictReader(file)}
     assert rows[("ann", "pearson_r")]["status"] == "passed"
     assert rows[("bob", "pearson_r")]["status"] != "passed"
+
+
+def test_without_bwrap_the_grader_falls_back_and_says_why(monkeypatch) -> None:
+    monkeypatch.setattr(bwrap.shutil, "which", lambda name: None)
+    bwrap.status.cache_clear()
+    try:
+        use, how = sandbox_choice("auto")
+        assert not use and "bwrap is not installed" in how and "child processes only" in how
+        with pytest.raises(ValueError, match="sandbox bwrap cannot run here: bwrap is not"):
+            sandbox_choice("bwrap")
+    finally:
+        bwrap.status.cache_clear()
