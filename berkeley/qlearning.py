@@ -345,9 +345,15 @@ def train(
     *,
     seed: int,
     max_steps: int | None = None,
+    epsilon_final: float | None = None,
     progress: bool = False,
 ) -> LearningCurve:
     """Run Q-learning episodes: act epsilon-greedily, update by eq. (3) after each step.
+
+    With ``epsilon_final``, exploration decays linearly over the episodes, from the
+    learner's ``epsilon`` in the first to ``epsilon_final`` in the last (the learner
+    keeps ``epsilon_final`` afterwards): wide exploration while the table is empty, few
+    random actions once it holds the way to the ball.
 
     Episode ``k`` starts from ``env.reset(seed=seeds[k])``, the seeds drawn from
     ``numpy.random.SeedSequence(seed)``; with the learner's own seed this makes a run
@@ -371,6 +377,8 @@ def train(
     max_steps : int >= 1 or None
         A step limit of train's own; ``None`` relies on the env's truncation (an env
         that never ends an episode then never returns).
+    epsilon_final : float in [0, 1] or None
+        The exploration of the last episode (linear decay); ``None``: constant.
     progress : bool
         Show a tqdm progress bar.
 
@@ -384,12 +392,26 @@ def train(
     limit = math.inf if max_steps is None else check_int("max_steps", max_steps, minimum=1)
     _check_spaces(env, learner.n_states, learner.n_actions)
     seeds = _episode_seeds(seed, episodes)
+    epsilons = _epsilon_schedule(learner.epsilon, epsilon_final, episodes)
     returns = np.zeros(episodes)
     lengths = np.zeros(episodes, dtype=np.int64)
     successes = np.zeros(episodes, dtype=bool)
     for k in _progress(range(episodes), progress, "Q-learning"):
+        learner.epsilon = float(epsilons[k])
         returns[k], lengths[k], successes[k] = _train_episode(env, learner, int(seeds[k]), limit)
     return LearningCurve(returns, lengths, successes, seeds)
+
+
+def _epsilon_schedule(start: float, final: float | None, episodes: int) -> np.ndarray:
+    """Each episode's epsilon: ``start`` throughout, or a line from ``start`` to ``final``.
+
+    >>> _epsilon_schedule(0.3, 0.0, 4).round(2).tolist()
+    [0.3, 0.2, 0.1, 0.0]
+    """
+    if final is None:
+        return np.full(episodes, start)
+    final = check_unit_interval("epsilon_final", final)
+    return np.linspace(start, final, episodes) if episodes > 1 else np.array([final])
 
 
 def _train_episode(

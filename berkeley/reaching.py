@@ -77,6 +77,9 @@ class ReachSettings:
     eval_offset : int >= 0
         ... whose reset seeds are ``eval_offset .. eval_offset + eval_starts - 1``,
         unseen in training.
+    epsilon_final : float in [0, 1] or None
+        Exploration decays linearly from ``epsilon`` to this over the episodes
+        (:func:`berkeley.qlearning.train`); ``None``: constant ``epsilon``.
     """
 
     episodes: int = 600
@@ -86,6 +89,7 @@ class ReachSettings:
     max_steps: int = 100
     eval_starts: int = 200
     eval_offset: int = 1_000_000
+    epsilon_final: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("episodes", "max_steps", "eval_starts"):
@@ -93,6 +97,9 @@ class ReachSettings:
         for name in ("alpha", "gamma", "epsilon"):
             object.__setattr__(self, name, check_unit_interval(name, getattr(self, name)))
         object.__setattr__(self, "eval_offset", check_seed("eval_offset", self.eval_offset))
+        if self.epsilon_final is not None:
+            final = check_unit_interval("epsilon_final", self.epsilon_final)
+            object.__setattr__(self, "epsilon_final", final)
 
     def starts(self) -> list[int]:
         """The evaluation's start seeds: ``eval_offset .. eval_offset + eval_starts - 1``."""
@@ -220,7 +227,9 @@ def learn_to_reach(
         epsilon=settings.epsilon,
         seed=seed,
     )
-    curve = train(task, learner, settings.episodes, seed=seed)
+    curve = train(
+        task, learner, settings.episodes, seed=seed, epsilon_final=settings.epsilon_final
+    )
     evaluation = evaluate(task, learner.policy(), settings.starts(), max_steps=settings.max_steps)
     return ReachResult(
         name=name,

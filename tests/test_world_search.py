@@ -1,5 +1,5 @@
 """The world search's shared parts (berkeley.world_search): the space, a point of it
-as a world, the Pareto front."""
+as a world, the reaching constraint, the Pareto front."""
 
 from __future__ import annotations
 
@@ -7,19 +7,21 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from berkeley.world_search import SPACE, parameters_for, pareto_front, world_from_params
+from berkeley.world_search import SPACE, pareto_front, reach_shortfall, world_from_params
 
 POINT = {
-    "model": "panoramic", "wall_height": 0.4, "camera_share": 0.375, "width_px": 64,
-    "height_px": 32, "vfov_deg": 90.0, "tilt_deg": 0.0, "forward": 0.1, "field_length": 4.0,
-    "field_aspect": 0.8, "ball_wall_margin": 0.6, "clearance_share": 0.0,
-    "wall_policy": "keep", "memory": 40, "after_touch": "respawn",
+    "wall_height": 0.52, "camera_share": 0.25, "hfov_deg": 140.0, "tilt_deg": 4.0,
+    "forward": 0.13, "res": "32x24", "field_length": 4.0, "field_aspect": 0.8,
+    "ball_wall_margin": 0.6, "clearance_share": 0.0, "wall_policy": "keep", "memory": 40,
+    "after_touch": "respawn",
 }  # fmt: skip
 
 
 def test_a_point_becomes_the_world_it_names() -> None:
     config, rules = world_from_params(POINT)
-    assert config.camera.model == "panoramic" and config.camera.height == pytest.approx(0.15)
+    camera = config.camera
+    assert camera.model == "pinhole" and camera.height == pytest.approx(0.13)
+    assert (camera.width_px, camera.height_px, camera.forward) == (32, 24, 0.13)
     assert (config.field.length, config.field.width) == pytest.approx((4.0, 3.2))
     # clearance_share 0: the smallest clearance that keeps the ball off the robot
     assert config.ball.robot_clearance == pytest.approx((0.3**2 + 0.36**2) ** 0.5 / 2 + 0.11)
@@ -31,20 +33,24 @@ def test_a_point_becomes_the_world_it_names() -> None:
 def test_every_corner_of_the_space_is_a_valid_world() -> None:
     lows = {k: (v[1] if v[0] == "float" else v[1][0]) for k, v in SPACE.items()}
     highs = {k: (v[2] if v[0] == "float" else v[1][-1]) for k, v in SPACE.items()}
-    for model in ("panoramic", "pinhole"):
-        for corner in (lows, highs):
-            config, _ = world_from_params({**corner, "model": model})
-            assert config.camera.model == model
-            assert config.camera.height < config.field.wall_height
+    for corner in (lows, highs):
+        config, _ = world_from_params(corner)
+        assert config.camera.model == "pinhole"
+        assert config.camera.height < config.field.wall_height
 
 
-def test_each_model_has_its_own_camera_parameters() -> None:
-    assert "vfov_deg" in parameters_for("panoramic") and "hfov_deg" not in parameters_for(
-        "panoramic"
-    )
-    assert "hfov_deg" in parameters_for("pinhole") and "width_px" not in parameters_for("pinhole")
+def test_a_point_must_name_every_parameter() -> None:
     with pytest.raises(ValueError, match="missing"):
-        world_from_params({"model": "pinhole"})
+        world_from_params({"hfov_deg": 90.0})
+    with pytest.raises(ValueError, match="res must be 'WIDTHxHEIGHT'"):
+        world_from_params({**POINT, "res": "wide"})
+
+
+def test_reaching_is_met_only_with_the_success_and_the_speed() -> None:
+    assert reach_shortfall(0.95, 25.0, 75.0) == 0.0  # exactly both targets
+    assert reach_shortfall(0.94, 25.0, 75.0) == pytest.approx(0.01 / 0.95)
+    assert reach_shortfall(1.0, 26.0, 75.0) == pytest.approx(1 / 25)
+    assert reach_shortfall(0.0, 100.0, 75.0) == pytest.approx(1 + 75 / 25)
 
 
 @given(st.lists(st.tuples(st.integers(0, 9), st.integers(0, 9)), min_size=1, max_size=30))
