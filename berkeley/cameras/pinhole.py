@@ -35,7 +35,8 @@ image (:mod:`berkeley.cameras.labels`) with the wall's code, paints the goals on
 (panels on the short walls), then the projections of the open top and of the floor,
 then the ball, which stands inside the room in front of everything. No two of these
 overlap except the ball, so painter's order is exact. :meth:`PinholeCamera.render`
-colours the labels for a picture; the features read the labels themselves.
+draws the same polygons in the regions' colours for a picture; the features read the
+labels.
 
 Each face is clipped in 3-D against the four planes of the view frustum (Sutherland and
 Hodgman's polygon clipping, :func:`clip_polygon`), which also removes everything behind
@@ -65,16 +66,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import cv2
 import numpy as np
 
 from berkeley._validate import as_floats
-from berkeley.cameras.labels import paint
 from berkeley.config import (
     BALL,
     BLUE_GOAL,
     FLOOR,
+    REGION_COLOURS,
     SKY,
     WALL,
     YELLOW_GOAL,
@@ -95,6 +97,10 @@ _AREA_SCALE = math.sqrt(2 * math.pi / (_BALL_VERTICES * math.sin(2 * math.pi / _
 _UNIT_CIRCLE = _AREA_SCALE * np.column_stack((np.cos(_PHI), np.sin(_PHI)))
 
 Polygon = list[tuple[float, float, float]]
+# the inks a frame is drawn in, indexed by region code: the codes themselves (the label
+# image), or their BGR colours (the picture)
+_LABELS: tuple[int, ...] = tuple(range(len(REGION_COLOURS)))
+_COLOURS: tuple[tuple[int, int, int], ...] = REGION_COLOURS
 
 
 def clip_polygon(polygon: Polygon, planes: Sequence[Sequence[float]]) -> Polygon:
@@ -180,7 +186,12 @@ class PinholeCamera:
         self._unit_planes = [tuple(np.array(p) / np.linalg.norm(p)) for p in self._draw_planes]
         one = 1 << _SHIFT  # fixed point: pixel coordinates times 2^shift
         self._fixed_intrinsics = tuple(one * k for k in (self.focal_px, *self.principal_point))
-        self._walls = np.full((cam.height_px, cam.width_px), WALL, np.uint8)
+        # what the faces below leave is a wall: as a label image, and as a BGR picture
+        self._blank = {
+            _LABELS: np.full((cam.height_px, cam.width_px), WALL, np.uint8),
+            _COLOURS: np.empty((cam.height_px, cam.width_px, 3), np.uint8),
+        }
+        self._blank[_COLOURS][:] = REGION_COLOURS[WALL]
         self._corners, self._faces = self._room_faces()
 
     # ----------------------------------------------------------------- geometry
@@ -300,14 +311,14 @@ class PinholeCamera:
 
     # ------------------------------------------------------------------ drawing
 
-    def _fill(self, image: np.ndarray, polygon: Polygon, code: int) -> None:
+    def _fill(self, image: np.ndarray, polygon: Polygon, ink: int | tuple[int, ...]) -> None:
         """Clip a convex polygon (camera frame) to the frustum, project it, fill it."""
         polygon = clip_polygon(polygon, self._draw_planes)
         if len(polygon) < 3:
             return
         f, cx, cy = self._fixed_intrinsics
         fixed = [(round(cx + f * x / z), round(cy + f * y / z)) for x, y, z in polygon]
-        cv2.fillConvexPoly(image, np.array(fixed, np.int32), code, cv2.LINE_8, _SHIFT)
+        cv2.fillConvexPoly(image, np.array(fixed, np.int32), ink, cv2.LINE_8, _SHIFT)
 
     def _ball_outline(self, centre: Sequence[float]) -> np.ndarray:
         """The circle along which the cone of sight touches the ball, camera frame.
@@ -377,12 +388,14 @@ class PinholeCamera:
         ex, ey = (x / rho, y / rho) if rho > 0 else (1.0, 0.0)
         return cx + k * x, cy + k * y, major, minor, ex, ey
 
-    def _draw_ball(self, image: np.ndarray, centre: Sequence[float]) -> None:
-        """Paint the ball whose centre is at ``centre`` (camera frame)."""
+    def _draw_ball(
+        self, image: np.ndarray, centre: Sequence[float], ink: int | tuple[int, ...]
+    ) -> None:
+        """Paint the ball whose centre is at ``centre`` (camera frame) in ``ink``."""
         x, y, z = centre
         r = self.config.ball.radius
         if x * x + y * y + z * z <= r * r:  # the camera is inside the ball
-            image[:] = BALL
+            image[:] = ink
             return
         if any(a * x + b * y + c * z < -r for a, b, c in self._unit_planes):
             return  # wholly beyond one side of the frustum (behind the camera, say)
@@ -392,9 +405,9 @@ class PinholeCamera:
             axes = np.array([[major * ex, major * ey], [-minor * ey, minor * ex]])
             one = 1 << _SHIFT
             fixed = np.rint(one * (_UNIT_CIRCLE @ axes) + (one * u0, one * v0))
-            cv2.fillConvexPoly(image, fixed.astype(np.int32), BALL, cv2.LINE_8, _SHIFT)
+            cv2.fillConvexPoly(image, fixed.astype(np.int32), ink, cv2.LINE_8, _SHIFT)
         else:  # partly out of the image, or beside the camera: clip the outline in 3-D
-            self._fill(image, self._ball_outline(centre).tolist(), BALL)
+            self._fill(image, self._ball_outline(centre).tolist(), ink)
 
     def _inside_image(self, u: float, v: float, radius: float) -> bool:
         """Whether a disc of ``radius`` pixels about (u, v) lies within the clipping margin."""
@@ -417,14 +430,20 @@ class PinholeCamera:
         ndarray, shape (camera.height_px, camera.width_px), dtype uint8
             The label image; :func:`berkeley.features.label_features` reads f1..f9 off it.
         """
+        return self._draw(pose, ball_xy, _LABELS)
+
+    def _draw(
+        self, pose: Sequence[float], ball_xy: Sequence[float], inks: Sequence[Any]
+    ) -> np.ndarray:
+        """Draw the frame with ``inks[code]`` for each region: codes, or BGR colours."""
         bx, by = as_floats("ball_xy", ball_xy, 2)
         origin, rotation = self.frame(pose)
-        image = self._walls.copy()  # whatever the faces below leave is a wall
+        image = self._blank[inks].copy()
         corners = ((self._corners - origin) @ rotation.T).tolist()
         for rows, code in self._faces:
-            self._fill(image, corners[rows], code)
+            self._fill(image, corners[rows], inks[code])
         ball = rotation @ (np.array([bx, by, self.config.ball.radius]) - origin)
-        self._draw_ball(image, ball.tolist())
+        self._draw_ball(image, ball.tolist(), inks[BALL])
         return image
 
     def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
@@ -446,7 +465,7 @@ class PinholeCamera:
         Returns
         -------
         ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
-            BGR image (:meth:`labels`, coloured). The same arguments always give the
-            same image.
+            BGR image: :meth:`labels` in the regions' colours (drawn in them
+            directly, the same pixels). The same arguments always give the same image.
         """
-        return paint(self.labels(pose, ball_xy))
+        return self._draw(pose, ball_xy, _COLOURS)
