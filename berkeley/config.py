@@ -83,9 +83,9 @@ class FieldConfig:
 
     # Defaults: the world search's choice (scripts/world_search.py, its tables in
     # berkeley/data/world_search.csv and world_finals.csv, shown in notebook 06).
-    length: float = 3.7  # x extent, m
-    width: float = 3.663  # y extent, m
-    wall_height: float = 0.58  # m
+    length: float = 3.57  # x extent, m
+    width: float = 3.3558  # y extent, m
+    wall_height: float = 0.52  # m
     goal_width: float = 0.8  # m, drawn on the walls at x = 0 and x = length
     goal_height: float = 0.25  # m
     goals: bool = True  # draw the goals (they are never a feature)
@@ -112,8 +112,8 @@ class BallConfig:
     elasticity: float = 0.3
     damping: float = 0.6  # fraction of the ball's speed lost per second of rolling
     # placement of a new ball: the world search's choice (notebook 06)
-    wall_margin: float = 0.86  # m: a new ball is at least this far from every wall
-    robot_clearance: float = 0.6691  # m: and at least this far from the robot's centre
+    wall_margin: float = 0.9  # m: a new ball is at least this far from every wall
+    robot_clearance: float = 0.555  # m: and at least this far from the robot's centre
 
     def __post_init__(self) -> None:
         sizes = ("radius", "mass", "wall_margin", "robot_clearance")
@@ -175,10 +175,9 @@ class _CameraMount:
     :func:`berkeley.cameras.make_camera` builds the one its ``model`` names.
     """
 
-    # Defaults: the world search's choice (scripts/world_search.py; notebook 06). Of the
-    # 199 worlds screened, this panorama left the most of the paper's fingerprints in
-    # the data (the search's trial 189). PINHOLE_CAMERA below is the forward pinhole
-    # the notebooks compare it with.
+    # Defaults: the panorama of the first world search (berkeley/data/panorama_search.csv,
+    # its trial 189), which left all of the paper's fingerprints in the data but two and
+    # on which the paper's state cannot steer (notebook 06). PinholeConfig has its own.
     width_px: int = 64
     height_px: int = 48
     height: float = 0.1972  # m above the ground: just above the ball's top (0.22 m)
@@ -207,7 +206,14 @@ class PinholeConfig(_CameraMount):
     no roll, ``hfov_deg`` wide, its axis pitched ``tilt_deg`` down.
     """
 
-    hfov_deg: float = 90.0  # horizontal field of view
+    # Defaults: the world search's choice (scripts/world_search.py; notebook 06), the
+    # library's default camera: a wide, low forward view of a small image.
+    width_px: int = 32
+    height_px: int = 24
+    height: float = 0.1716  # m above the ground: a third of the wall, below the ball's top
+    tilt_deg: float = 4.45  # the axis's downward pitch
+    forward: float = 0.13  # m ahead of the robot's centre (its front edge is at 0.15)
+    hfov_deg: float = 140.14  # horizontal field of view
     model: str = dataclasses.field(default="pinhole", init=False)  # names it in to_dict
 
     def _checks(self) -> dict[str, Check]:
@@ -222,7 +228,7 @@ class PinholeConfig(_CameraMount):
 
 @dataclass(frozen=True)
 class PanoramaConfig(_CameraMount):
-    """A panoramic camera (:mod:`berkeley.cameras.panoramic`, the default).
+    """A panoramic camera (:mod:`berkeley.cameras.panoramic`).
 
     Every column an azimuth, every row an elevation: the columns span ``hfov_deg`` of
     azimuth, a sector centred on the heading (360, the default, is the whole circle
@@ -284,7 +290,7 @@ class WorldConfig:
     field: FieldConfig = dataclasses.field(default_factory=FieldConfig)
     ball: BallConfig = dataclasses.field(default_factory=BallConfig)
     robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
-    camera: PinholeConfig | PanoramaConfig = dataclasses.field(default_factory=PanoramaConfig)
+    camera: PinholeConfig | PanoramaConfig = dataclasses.field(default_factory=PinholeConfig)
     physics: PhysicsConfig = dataclasses.field(default_factory=PhysicsConfig)
 
     def __post_init__(self) -> None:

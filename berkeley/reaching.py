@@ -8,15 +8,19 @@ adds where the ball is horizontally, ``{"f3": ..., "f1": ...}`` (both from
 (:func:`berkeley.states.make_env`).
 
 The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
-ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2,
-epsilon 0.1, episodes of at most 100 actions. Success is reaching the ball within 100
+ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2, 600
+episodes of at most 100 actions, exploration decaying linearly from epsilon 0.3 to 0.01
+over the episodes. Chosen by measurement on the default world and the paper's state:
+with a constant epsilon of 0.1, learning seed 0 ended on a greedy table that reached
+the ball from 67.5 % of the starts (the others 100 %); with the decay every seed tried
+reached from at least 99 % (notebook 05). Success is reaching the ball within 100
 actions from each of a fixed set of start seeds, under the greedy policy.
 
 The direct path
 ---------------
 Training and evaluation step a private twin of ``make_env(config, space, max_steps)``
 (:class:`_ReachTask`): the same world and draws, stepped the experiment's way
-(:meth:`berkeley.world.World.step`, then :func:`berkeley.env.look`, as
+(:meth:`berkeley.world.World.step`, then :func:`berkeley.features.look`, as
 :func:`berkeley.experiment.run_life`), the state worked out straight from the features
 as the wrapper works it out, without a ``Box`` observation, a wrapper or an ``info``
 dict per step. The tests hold it equal to the environment path bit for bit (the same
@@ -85,11 +89,11 @@ class ReachSettings:
     episodes: int = 600
     alpha: float = 0.2
     gamma: float = GAMMA
-    epsilon: float = 0.1
+    epsilon: float = 0.3
     max_steps: int = 100
     eval_starts: int = 200
     eval_offset: int = 1_000_000
-    epsilon_final: float | None = None
+    epsilon_final: float | None = 0.01
 
     def __post_init__(self) -> None:
         for name in ("episodes", "max_steps", "eval_starts"):
@@ -227,9 +231,7 @@ def learn_to_reach(
         epsilon=settings.epsilon,
         seed=seed,
     )
-    curve = train(
-        task, learner, settings.episodes, seed=seed, epsilon_final=settings.epsilon_final
-    )
+    curve = train(task, learner, settings.episodes, seed=seed, epsilon_final=settings.epsilon_final)
     evaluation = evaluate(task, learner.policy(), settings.starts(), max_steps=settings.max_steps)
     return ReachResult(
         name=name,
