@@ -47,6 +47,17 @@ SPACE: dict[str, tuple] = {
     "memory": ("choice", (0, 20, 30, 40, 60, 80, 100, 150)),  # 0: the whole series
     "after_touch": ("choice", ("respawn", "leave")),
 }
+#: the library's default world as a point of :data:`SPACE` (:mod:`berkeley.config`,
+#: :mod:`berkeley.experiment`): the screen's trial 1, refined by hand on its two seeds at
+#: 20,000 actions (80 x 60 -> 32 x 24 px: 10-18 intervals; memory 40 -> 50: the class
+#: shares; ball margin 0.78 -> 0.90 m: f8), then run at full size on seeds 0-4
+#: (``world_finals.csv``)
+DEFAULT_POINT: dict[str, Any] = {
+    "wall_height": 0.52, "camera_share": 0.33, "hfov_deg": 140.14, "tilt_deg": 4.45,
+    "forward": 0.13, "res": "32x24", "field_length": 3.57, "field_aspect": 0.94,
+    "ball_wall_margin": 0.9, "clearance_share": 0.26, "wall_policy": "keep", "memory": 50,
+    "after_touch": "respawn",
+}  # fmt: skip
 #: the frame rule of this search (:mod:`berkeley.frames`): a forward camera sees the ball
 #: in about half its frames, so only "ball" can give Table 4's small first interval
 FRAMES = "ball"
