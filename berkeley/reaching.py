@@ -49,7 +49,7 @@ from berkeley._validate import (
 )
 from berkeley.cameras import make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.env import look
+from berkeley.features import look
 from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train
 from berkeley.states import StateSpace, _space_code
 from berkeley.stimulus import GAMMA

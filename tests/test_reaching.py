@@ -181,30 +181,30 @@ def test_the_random_baseline_is_a_random_walk_from_the_same_starts() -> None:
     assert random_baseline(CONFIG, SPACE, SMALL, seed=3).success_rate == np.mean(touched)
 
 
-def test_q_learning_beats_the_random_policy() -> None:
-    """The paper's headline (section 4.3): on constructed states Q-learning learns to
-    reach the ball far more often than random actions do, from the same 50 unseen starts.
+def test_q_learning_on_the_papers_state_beats_the_random_policy() -> None:
+    """The paper's headline (section 4.3), on the paper's own state: Q-learning on f3's
+    intervals alone learns to reach the ball far more often, and faster, than random
+    actions do, from the same 50 unseen starts.
 
-    The states are f3's intervals and the ball's side (f1 in thirds), the library's
-    best state space: in the default world, whose panorama sees the ball all round, f3
-    alone does not say which way to turn (``berkeley reproduce`` reports both).
-    Seeded: three learners of 150 episodes (at most 40 actions each). A run now and
-    then ends on a poor greedy table (constant alpha and epsilon), so the claim is on
-    the median learner and the pooled counts, as ``berkeley reproduce`` pools seeds.
+    The intervals are ChiMerge's on the default world's Table 4 sample (only the frames
+    with the ball, so "no ball in view", [0, 1), comes first): the default forward
+    camera sees the ball only ahead, so f3's interval and its absence are enough to
+    steer. Seeded: three learners of 200 episodes (at most 60 actions each), with the
+    library's decaying exploration.
     """
-    settings = ReachSettings(episodes=150, eval_starts=50, max_steps=40)
-    width = CONFIG.camera.width_px
-    space = {"f3": [0.0, 5.0, 10.0, 20.0, 40.0, 80.0], "f1": [0.0, width / 3, 2 * width / 3]}
-    rates = [
-        learn_to_reach(CONFIG, "f3+f1", space, seed, settings).success_rate for seed in range(3)
-    ]
-    random_rate = random_baseline(CONFIG, space, settings, seed=0).success_rate
+    settings = ReachSettings(episodes=200, eval_starts=50, max_steps=60)
+    space = {"f3": [0.0, 1.0, 4.0, 6.0, 8.0, 10.0, 13.0, 18.0, 36.0, 51.0, 79.0]}
+    runs = [learn_to_reach(CONFIG, "f3 (paper)", space, seed, settings) for seed in range(3)]
+    rates = [run.success_rate for run in runs]
+    walk = random_baseline(CONFIG, space, settings, seed=0)
     n = settings.eval_starts
-    learned_hits, random_hits = round(sum(rates) * n), round(random_rate * n)
+    learned_hits, random_hits = round(sum(rates) * n), round(walk.success_rate * n)
     table = [[learned_hits, 3 * n - learned_hits], [random_hits, n - random_hits]]
-    assert np.median(rates) >= 0.9
-    assert np.mean(rates) - random_rate >= 0.3
+    assert min(rates) >= 0.9
+    assert np.mean(rates) - walk.success_rate >= 0.3
     assert stats.fisher_exact(table, alternative="greater").pvalue < 1e-6
+    learned_actions = np.mean([run.eval_lengths.mean() for run in runs])
+    assert learned_actions <= walk.lengths.mean() / 2
 
 
 def test_compare_state_spaces_runs_every_space_with_every_seed() -> None:
