@@ -299,12 +299,14 @@ _WORLD_X, _WORLD_HALF_W = 0.0, 0.9  # the world's box spans y from -0.5 to 4.5
 
 
 def module_file(path: str) -> str:
-    """The file of the module that defines a library object, e.g. ``"states.py"`` for
-    ``"berkeley.states.IntervalStates"`` (the defining module, even when ``path`` goes
-    through a module that only imports the object)."""
+    """The file of the module that defines a library object, relative to the package,
+    e.g. ``"states.py"`` for ``"berkeley.states.IntervalStates"`` and
+    ``"cameras/pinhole.py"`` for ``"berkeley.cameras.PinholeCamera"`` (the defining
+    module, even when ``path`` goes through a module that only imports the object)."""
     module_name, _, attribute = path.rpartition(".")
     obj = getattr(importlib.import_module(module_name), attribute)
-    return inspect.getmodule(obj).__name__.rpartition(".")[2] + ".py"
+    defining = inspect.getmodule(obj).__name__.removeprefix("berkeley.")
+    return defining.replace(".", "/") + ".py"
 
 
 def figure1_modules(ax: plt.Axes | None = None) -> plt.Figure:

@@ -58,8 +58,8 @@ def extent(config: WorldConfig) -> tuple[float, float, float, float]:
 
     Examples
     --------
-    >>> [round(v, 3) for v in extent(WorldConfig())]  # 3.7 x 3.663 m, 0.1 m round it
-    [-0.1, 3.8, -0.1, 3.763]
+    >>> [round(v, 3) for v in extent(WorldConfig())]  # 3.57 x 3.356 m, 0.1 m round it
+    [-0.1, 3.67, -0.1, 3.456]
     """
     field = check_instance("config", config, WorldConfig).field
     return (-MARGIN_M, field.length + MARGIN_M, -MARGIN_M, field.width + MARGIN_M)

@@ -20,7 +20,7 @@ from berkeley import plotting
 from berkeley.bumper import Bumper
 from berkeley.cameras import PanoramicCamera, PinholeCamera, make_camera
 from berkeley.chimerge import ChiMerge, chimerge, pair_chi2
-from berkeley.config import PINHOLE_CAMERA, RobotConfig, WorldConfig
+from berkeley.config import PINHOLE_CAMERA, PanoramaConfig, RobotConfig, WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.experiment import run_experiment
 from berkeley.features import blob_features, colour_masks, feature_table
@@ -34,6 +34,7 @@ from berkeley.topdown import render_topdown
 from berkeley.world import World
 
 CFG = WorldConfig()
+PANORAMA = WorldConfig(camera=PanoramaConfig())
 PIN = WorldConfig(camera=PINHOLE_CAMERA)
 POSE, BALL = (1.0, 1.2, 0.0), (2.0, 1.2)
 IMAGE = np.zeros((8, 8, 3), np.uint8)
@@ -85,10 +86,10 @@ BAD: list[tuple[str, Callable[[], object], type[Exception], str]] = [
         ValueError,
         "ball_xy",
     ),
-    ("Pinhole model", lambda: PinholeCamera(CFG), ValueError, "make_camera"),
+    ("Pinhole model", lambda: PinholeCamera(PANORAMA), ValueError, "make_camera"),
     (
         "PanoramicCamera.render pose",
-        lambda: PanoramicCamera(CFG).render((1.0,), BALL),
+        lambda: PanoramicCamera(PANORAMA).render((1.0,), BALL),
         ValueError,
         "pose",
     ),

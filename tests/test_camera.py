@@ -33,7 +33,9 @@ from berkeley.topdown import render_topdown
 
 # The camera these tests' hand-computed numbers were worked out for; the shipped default
 # (berkeley.config) is checked against the ray caster below as well.
-TEST_CAMERA = PinholeConfig(width_px=160, height_px=120, height=0.20, tilt_deg=15.0, forward=0.15)
+TEST_CAMERA = PinholeConfig(
+    width_px=160, height_px=120, hfov_deg=90.0, height=0.20, tilt_deg=15.0, forward=0.15
+)
 CFG = WorldConfig(
     field=FieldConfig(length=3.0, width=2.4, wall_height=0.4),
     ball=BallConfig(wall_margin=0.6, robot_clearance=0.5),

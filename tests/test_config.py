@@ -101,8 +101,8 @@ def test_a_value_out_of_range_says_what_is_allowed(make, message: str) -> None:
 
 
 def test_numpy_numbers_are_the_numbers_they_stand_for() -> None:
-    camera = PinholeConfig(width_px=np.int64(64), height_px=np.int32(48), hfov_deg=np.float32(90))
-    assert camera == PinholeConfig()
+    camera = PinholeConfig(width_px=np.int64(32), height_px=np.int32(24), hfov_deg=np.float32(90))
+    assert camera == PinholeConfig(width_px=32, height_px=24, hfov_deg=90.0)
     assert type(camera.width_px) is int and type(camera.hfov_deg) is float
     robot = RobotConfig(n_sensors=np.int64(16))
     assert type(robot.n_sensors) is int
@@ -113,8 +113,8 @@ def test_numpy_numbers_are_the_numbers_they_stand_for() -> None:
 def test_equal_worlds_have_equal_keys_whatever_number_type_spelled_them() -> None:
     plain = WorldConfig()
     spelled = WorldConfig(
-        field=FieldConfig(length=np.float64(3.7), width=np.float64(3.663)),
-        camera=PanoramaConfig(width_px=np.int64(64), height_px=np.int16(48), hfov_deg=360),
+        field=FieldConfig(length=np.float64(3.57), width=np.float64(3.3558)),
+        camera=PinholeConfig(width_px=np.int64(32), height_px=np.int16(24), hfov_deg=140.14),
     )
     assert json.dumps(spelled.to_dict(), sort_keys=True) == json.dumps(
         plain.to_dict(), sort_keys=True
@@ -130,7 +130,7 @@ def test_each_camera_model_has_its_own_fields_and_to_dict_names_it() -> None:
     pinhole, panorama = PinholeConfig(), PanoramaConfig()
     assert (pinhole.model, panorama.model) == ("pinhole", "panoramic")
     assert not hasattr(pinhole, "vfov_deg")  # a pinhole's height follows from its width
-    assert (panorama.hfov_deg, pinhole.hfov_deg) == (360.0, 90.0)
+    assert (panorama.hfov_deg, pinhole.hfov_deg) == (360.0, 140.14)
     shared = {"width_px": 64, "height_px": 48, "height": 0.2, "tilt_deg": 5.0, "forward": 0.1}
     keys = [WorldConfig(camera=kind(**shared)).to_dict()["camera"] for kind in CONFIGS]
     assert keys[0]["model"] == "pinhole" and keys[1]["model"] == "panoramic"
@@ -142,14 +142,18 @@ def test_each_camera_model_has_its_own_fields_and_to_dict_names_it() -> None:
 CONFIGS = (PinholeConfig, PanoramaConfig)
 
 
-def test_the_default_camera_is_todays_panorama() -> None:
-    # the world search's trial 189 (berkeley/data/world_finals.csv): 64 x 48, 116.24 deg high
+def test_the_default_camera_is_the_searchs_forward_pinhole() -> None:
+    # berkeley.world_search.DEFAULT_POINT: 32 x 24 px, 140.14 deg wide, a third of the wall
     camera = WorldConfig().camera
-    assert isinstance(camera, PanoramaConfig)
-    assert (camera.width_px, camera.height_px, camera.vfov_deg, camera.hfov_deg) == (
+    assert isinstance(camera, PinholeConfig)
+    assert (camera.width_px, camera.height_px, camera.hfov_deg) == (32, 24, 140.14)
+    assert (camera.height, camera.tilt_deg, camera.forward) == (0.1716, 4.45, 0.13)
+    # the panorama of the first search (berkeley/data/panorama_finals.csv, trial 189)
+    panorama = PanoramaConfig()
+    assert (panorama.width_px, panorama.height_px, panorama.vfov_deg, panorama.hfov_deg) == (
         64, 48, 116.24, 360.0,
     )  # fmt: skip
-    assert (camera.height, camera.tilt_deg, camera.forward) == (0.1972, 1.63, 0.14)
+    assert (panorama.height, panorama.tilt_deg, panorama.forward) == (0.1972, 1.63, 0.14)
 
 
 @pytest.mark.parametrize("hfov", [0.0, -10.0, 360.5])

@@ -122,7 +122,7 @@ def test_rgb_array_frames_show_the_robot_and_the_ball_where_they_are() -> None:
     for action in (A3, A3, A1, A3):  # no touch, no reflex for this seed
         assert not any(env.step(action)[2:4])
         frames.append(env.render())
-    assert frames[0].dtype == np.uint8 and frames[0].shape == (579, 585, 3)  # 3.86 x 3.9 m
+    assert frames[0].dtype == np.uint8 and frames[0].shape == (533, 566, 3)  # 3.77 x 3.56 m
     pose, ball = env.world.pose, env.world.ball_xy
     path = np.array(env._trajectory)[:, :2]  # the robot's centres, reset included
     np.testing.assert_array_equal(frames[-1], render_topdown(env.config, pose, ball, path))

@@ -21,7 +21,7 @@ from berkeley.config import PINHOLE_CAMERA, FieldConfig, PanoramaConfig, Pinhole
 from berkeley.features import label_features, look
 
 N_SCENES = 2000
-DEFAULT = WorldConfig()
+DEFAULT = WorldConfig(camera=PanoramaConfig())  # the default world with its panorama
 SMALL_FIELD = FieldConfig(length=3.0, width=2.4, wall_height=0.4)  # the first version's
 WORLDS = {
     "default panorama": DEFAULT,
@@ -35,7 +35,7 @@ WORLDS = {
         camera=PanoramaConfig(width_px=64, height_px=32, vfov_deg=90, tilt_deg=0, height=0.15),
     ),
     "first pinhole": DEFAULT.replace(camera=PINHOLE_CAMERA),
-    "default pinhole": DEFAULT.replace(camera=PinholeConfig()),
+    "default pinhole": WorldConfig(),
     "pinhole 120 deg, 10 deg down": DEFAULT.replace(
         camera=PinholeConfig(width_px=80, height_px=60, hfov_deg=120, height=0.2, tilt_deg=10)
     ),
@@ -83,7 +83,7 @@ def test_the_pictures_are_todays_pixel_for_pixel(name: str) -> None:
 
 
 def test_a_camera_inside_the_ball_is_drawn_as_before() -> None:
-    # the default camera, 0.197 m high, is lower than the ball's top (0.22 m): with the
+    # the default panorama, 0.197 m high, is lower than the ball's top (0.22 m): with the
     # ball on it, every ray that leaves towards the ball's centre's side is red, the
     # others are not (the per-pixel test has no box here: every pixel is tested)
     pose = (1.5, 1.5, 0.3)

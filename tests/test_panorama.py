@@ -20,7 +20,6 @@ from berkeley.config import (
     BallConfig,
     FieldConfig,
     PanoramaConfig,
-    PinholeConfig,
     WorldConfig,
 )
 from berkeley.features import blob_features
@@ -45,13 +44,12 @@ def colour_at(image: np.ndarray, v: int, u: int) -> tuple[int, int, int]:
 
 def test_make_camera_picks_the_model() -> None:
     assert isinstance(make_camera(CFG), PanoramicCamera)
-    assert isinstance(make_camera(WorldConfig()), PanoramicCamera)  # the default
-    pinhole = WorldConfig(camera=PinholeConfig())
-    assert isinstance(make_camera(pinhole), PinholeCamera)
+    assert isinstance(make_camera(WorldConfig(camera=PanoramaConfig())), PanoramicCamera)
+    assert isinstance(make_camera(WorldConfig()), PinholeCamera)  # the default
     with pytest.raises(ValueError, match="make_camera"):
         PinholeCamera(CFG)
     with pytest.raises(ValueError, match="make_camera"):
-        PanoramicCamera(pinhole)
+        PanoramicCamera(WorldConfig())
     with pytest.raises(TypeError, match="config must be a WorldConfig"):
         make_camera("panoramic")
 

@@ -56,8 +56,11 @@ def _env_path(space: dict, seed: int, settings: ReachSettings) -> dict:
         seed=seed,
     )
     reset_seeds = np.random.SeedSequence(seed).generate_state(settings.episodes)
+    # exploration decays linearly from epsilon to epsilon_final over the episodes
+    epsilons = np.linspace(settings.epsilon, settings.epsilon_final, settings.episodes)
     lengths = []
-    for reset_seed in reset_seeds:
+    for reset_seed, epsilon in zip(reset_seeds, epsilons, strict=True):
+        learner.epsilon = float(epsilon)
         s, _ = env.reset(seed=int(reset_seed))
         steps, terminated, truncated = 0, False, False
         while not (terminated or truncated):

@@ -45,6 +45,9 @@ ALL_KEYS = KEYS | {
     "state_feature",
     "targets",
 }
+# added with the frame rule (berkeley.frames) and the wall touches' own name; every key
+# above keeps its meaning (wall_series_discarded: 0 when series go on past walls)
+NEW_KEYS = {"frames", "table_frames", "wall_touches"}
 FIGURES = [
     "figure4_histogram.png",
     "figure5_reaching.png",
@@ -66,7 +69,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, dict]:
 def test_writes_the_report_the_figures_and_the_results(runs) -> None:
     out, first, _ = runs
     saved = json.loads((out / "a" / "results.json").read_text())
-    assert set(saved) == ALL_KEYS  # the keys results.json has always had, no more
+    assert set(saved) == ALL_KEYS | NEW_KEYS  # the keys results.json has had, and three
     assert KEYS <= set(saved)
     assert saved == first  # the file holds what the results object says
     for name in FIGURES:

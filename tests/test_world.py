@@ -186,7 +186,10 @@ def test_step_rejects_bad_actions(world: World, bad: object) -> None:
         (lambda: PhysicsConfig(collision_slop=0.0), "physics.collision_slop"),
         (lambda: WorldConfig(robot=RobotConfig(wall_margin=0.1)), "robot.wall_margin"),
         (lambda: WorldConfig(ball=BallConfig(robot_clearance=0.2)), "ball.robot_clearance"),
-        (lambda: WorldConfig(ball=BallConfig(radius=0.9, robot_clearance=1.2)), "ball.wall_margin"),
+        (
+            lambda: WorldConfig(ball=BallConfig(radius=0.95, robot_clearance=1.2)),
+            "ball.wall_margin",
+        ),
         (lambda: WorldConfig(physics=PhysicsConfig(substeps=1)), "physics.substeps"),
     ],
 )

@@ -32,11 +32,11 @@ def make_camera(config: WorldConfig) -> PinholeCamera | PanoramicCamera:
 
     Examples
     --------
-    >>> from berkeley.config import PINHOLE_CAMERA, WorldConfig
+    >>> from berkeley.config import PanoramaConfig, WorldConfig
     >>> type(make_camera(WorldConfig())).__name__
-    'PanoramicCamera'
-    >>> type(make_camera(WorldConfig(camera=PINHOLE_CAMERA))).__name__
     'PinholeCamera'
+    >>> type(make_camera(WorldConfig(camera=PanoramaConfig()))).__name__
+    'PanoramicCamera'
     """
     if not isinstance(config, WorldConfig):
         raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
