@@ -59,7 +59,15 @@ import pymunk  # noqa: E402
 
 from berkeley import ENV_ID  # noqa: E402
 from berkeley.cameras import make_camera  # noqa: E402
-from berkeley.config import ACTIONS, BACKGROUND, GREEN, RED, WHITE, WorldConfig  # noqa: E402
+from berkeley.config import (  # noqa: E402
+    ACTIONS,
+    BACKGROUND,
+    GREEN,
+    RED,
+    WHITE,
+    PanoramaConfig,
+    WorldConfig,
+)
 from berkeley.env import BallReachEnv  # noqa: E402
 from berkeley.experiment import run_life  # noqa: E402
 from berkeley.features import blob_features  # noqa: E402
@@ -184,10 +192,15 @@ class _PlainLoop:
         ]
         cam = config.camera
         w, h = cam.width_px, cam.height_px
-        azimuth = (2 * math.pi / w) * ((w - 1) / 2 - np.arange(w))
-        elevation = math.radians(cam.vfov_deg) / h * ((h - 1) / 2 - np.arange(h)) - math.radians(
-            cam.tilt_deg
-        )
+        # one ray per pixel over the camera's own field of view (a pinhole's vertical one
+        # from its width's), so the frame is as large as the library's and as wide
+        hfov = math.radians(cam.hfov_deg)
+        if cam.model == "panoramic":
+            vfov = math.radians(cam.vfov_deg)
+        else:
+            vfov = 2 * math.atan(math.tan(hfov / 2) * h / w)
+        azimuth = (hfov / w) * ((w - 1) / 2 - np.arange(w))
+        elevation = vfov / h * ((h - 1) / 2 - np.arange(h)) - math.radians(cam.tilt_deg)
         self.azimuth, self.elevation = np.meshgrid(azimuth, elevation)  # per pixel
         self.palette = np.array([GREEN, WHITE, BACKGROUND, RED], dtype=np.uint8)
 
@@ -259,8 +272,8 @@ def _env_steps(env: gymnasium.Env, n_steps: int) -> None:
             env.reset()
 
 
-def _plain_steps(n_steps: int) -> None:
-    loop = _PlainLoop(WorldConfig(), SEED)
+def _plain_steps(config: WorldConfig, n_steps: int) -> None:
+    loop = _PlainLoop(config, SEED)
     for action in np.random.default_rng(SEED).integers(len(ACTIONS), size=n_steps):
         loop.step(int(action))
 
@@ -270,18 +283,34 @@ def _loadavg() -> str:
 
 
 def env_rates(n_steps: int = 2_000, repeats: int = 5) -> None:
+    """The env's steps/s beside the plain pymunk loop's, in the default world (a forward
+    pinhole) and in the panorama's, each with a plain loop drawing an equal frame."""
+    for name, config in WORLDS.items():
+        print(f"--- {name}: {config.camera.model}, {config.camera.width_px} x "
+              f"{config.camera.height_px} px")  # fmt: skip
+        _env_rates(config, n_steps, repeats)
+
+
+WORLDS = {
+    "the default world": WorldConfig(),
+    "the panorama's world": WorldConfig(camera=PanoramaConfig()),
+}
+
+
+def _env_rates(config: WorldConfig, n_steps: int, repeats: int) -> None:
     """The env's steps/s beside the plain pymunk loop's, best of ``repeats``, interleaved."""
-    width = WorldConfig().camera.width_px
+    width = config.camera.width_px
     space = {"f3": [0.0, 3.0, 10.0, 30.0], "f1": [0.0, width / 3, 2 * width / 3]}
+    made = lambda: gymnasium.make(ENV_ID, config=config)  # noqa: E731
     variants: dict[str, Callable[[], object]] = {
-        "gymnasium.make (checked)": lambda: _env_steps(gymnasium.make(ENV_ID), n_steps),
-        "BallReachEnv, unwrapped": lambda: _env_steps(BallReachEnv(max_steps=100), n_steps),
-        "plain pymunk loop": lambda: _plain_steps(n_steps),
+        "gymnasium.make (checked)": lambda: _env_steps(made(), n_steps),
+        "BallReachEnv, unwrapped": lambda: _env_steps(BallReachEnv(config, max_steps=100), n_steps),
+        "plain pymunk loop": lambda: _plain_steps(config, n_steps),
     }
     try:  # the learner's direct path (absent before issue 21: the benchmark runs there too)
         from berkeley.reaching import _ReachTask
 
-        task = lambda: _env_steps(_ReachTask(WorldConfig(), space, 100), n_steps)  # noqa: E731
+        task = lambda: _env_steps(_ReachTask(config, space, 100), n_steps)  # noqa: E731
         variants = {**dict(list(variants.items())[:2]), "direct path (learner)": task} | variants
     except ImportError:
         pass
