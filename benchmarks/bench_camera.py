@@ -1,6 +1,6 @@
 """How fast the robot looks: camera renders and blob features per second, on one core.
 
-First, for each camera model (the default 64 x 48 panorama and the first version's
+First, for each camera (the 64 x 48 panorama, the default 32 x 24 pinhole and the
 80 x 60 pinhole), :func:`berkeley.features.look` (the label image and the nine features
 read off it, what the environment and the experiment do for every frame) and ``render``
 (the BGR picture) beside the renderer they replaced, a frozen copy of it kept in
@@ -47,7 +47,14 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from berkeley.cameras import PinholeCamera, clip_polygon, make_camera  # noqa: E402
-from berkeley.config import GREEN, PINHOLE_CAMERA, RED, WHITE, WorldConfig  # noqa: E402
+from berkeley.config import (  # noqa: E402
+    GREEN,
+    PINHOLE_CAMERA,
+    RED,
+    WHITE,
+    PanoramaConfig,
+    WorldConfig,
+)
 from berkeley.features import blob_features, look  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -152,7 +159,9 @@ def main(n_scenes: int = 2000) -> None:
     cv2.setNumThreads(1)
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
-    compare_with_frozen("panorama 64 x 48 (the default)", WorldConfig(), n_scenes)
+    panorama = WorldConfig(camera=PanoramaConfig())
+    compare_with_frozen("panorama 64 x 48 (PanoramaConfig())", panorama, n_scenes)
+    compare_with_frozen("pinhole 32 x 24 (the default world)", WorldConfig(), n_scenes)
     compare_with_frozen(
         "pinhole 80 x 60 (PINHOLE_CAMERA)", WorldConfig(camera=PINHOLE_CAMERA), n_scenes
     )

@@ -59,7 +59,13 @@ from berkeley.reaching import ReachSettings, learn_to_reach, mean_actions, rando
 from berkeley.reproduce import table4_samples
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
-from berkeley.world_search import FRAMES, SPACE, reach_shortfall, world_from_params
+from berkeley.world_search import (
+    DEFAULT_POINT,
+    FRAMES,
+    SPACE,
+    reach_shortfall,
+    world_from_params,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "search"  # the default study and the finals' raw results (git-ignored)
@@ -296,25 +302,28 @@ def rounded(params: dict[str, Any]) -> dict[str, Any]:
     return {k: round(v, 2) if isinstance(v, float) else v for k, v in params.items()}
 
 
-def final(url: str | None, name: str, top: int, seeds: list[int]) -> None:
+def final(url: str | None, name: str, top: int, seeds: list[int], default: bool) -> None:
     """The ``top`` best worlds (rounded) at the paper's size on ``seeds``, with reaching at
-    full size (appended, resumable: a (trial, seed) already in the file is not run again)."""
-    s = study(url, name, seed=0)
+    full size (appended, resumable: a (trial, seed) already in the file is not run again);
+    with ``default``, the library's default world (``DEFAULT_POINT``, trial -1) instead."""
     have = set()
     if FINALS.exists():
         have = {(r["trial"], r["seed"]) for r in map(json.loads, FINALS.read_text().splitlines())}
-    for trial in ranked(s)[:top]:
-        params = rounded(trial.params)
+    if default:
+        worlds = [(-1, DEFAULT_POINT)]
+    else:
+        worlds = [(t.number, rounded(t.params)) for t in ranked(study(url, name, seed=0))[:top]]
+    for number, params in worlds:
         for seed in seeds:
-            if (trial.number, seed) in have:
+            if (number, seed) in have:
                 continue
             figures, tables = measure(params, paper.RANDOM_ACTIONS, seed)
             figures |= reach(params, tables, FINAL_REACH_SEEDS, ReachSettings())
             WORK.mkdir(exist_ok=True)
             with FINALS.open("a") as out:
-                out.write(json.dumps({"trial": trial.number, "params": params, **figures}) + "\n")
+                out.write(json.dumps({"trial": number, "params": params, **figures}) + "\n")
             print(
-                f"trial {trial.number} seed {seed}: {figures['targets_met']}/"
+                f"trial {number} seed {seed}: {figures['targets_met']}/"
                 f"{figures['targets']} targets, reach {figures['reach_mean']:.0%} in "
                 f"{figures['reach_actions']} actions (random {figures['random_actions']})"
             )
@@ -408,11 +417,14 @@ def main(argv: list[str] | None = None) -> int:
     )
     commands["final"].add_argument("--top", type=int, default=5)
     commands["final"].add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    commands["final"].add_argument(
+        "--default", action="store_true", help="the library's default world (DEFAULT_POINT)"
+    )
     args = parser.parse_args(argv)
     if args.command == "screen":
         screen(args.storage, args.study, args.trials, args.actions, args.workers, args.heartbeat)
     elif args.command == "final":
-        final(args.storage, args.study, args.top, args.seeds)
+        final(args.storage, args.study, args.top, args.seeds, args.default)
     else:
         table(args.storage, args.study)
     return 0
