@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from synthetic_series import series_dataset, series_steps
 
 from berkeley import paper
 from berkeley.experiment import Dataset, remember, run_experiment
@@ -18,7 +19,6 @@ from berkeley.fidelity import (
     total_variation,
 )
 from berkeley.reproduce import table4_sample, table4_samples
-from berkeley.stimulus import stimulus_classes
 
 
 def test_the_paper_fingerprints_by_hand() -> None:
@@ -41,10 +41,8 @@ def test_total_variation_and_class_distribution_by_hand() -> None:
 def _dataset(n_series: int = 60, length: int = 40, seed: int = 0) -> Dataset:
     """Series whose features follow the stimulus with known signs (a synthetic world)."""
     rng = np.random.default_rng(seed)
-    steps = np.tile(np.arange(length - 1, -1, -1), n_series)
-    s = 0.9 ** steps.astype(float)
-    n = len(s)
-    noise = rng.normal(size=(n, 9))
+    _, s = series_steps(n_series, length)
+    noise = rng.normal(size=(len(s), 9))
     features = np.column_stack(
         [
             30 + 5 * noise[:, 0],  # f1: no relation
@@ -58,19 +56,7 @@ def _dataset(n_series: int = 60, length: int = 40, seed: int = 0) -> Dataset:
             390 - 150 * s + 20 * noise[:, 8],  # f9: -
         ]
     )
-    return Dataset(
-        features=features,
-        series=np.repeat(np.arange(n_series), length),
-        steps_before_touch=steps,
-        stimulus=s,
-        classes=stimulus_classes(s),
-        actions=np.zeros(n, dtype=int),
-        poses=np.zeros((n, 3)),
-        balls=np.zeros((n, 2)),
-        touch_sensors=np.zeros((n_series, 16), dtype=bool),
-        n_actions=n_series * length,
-        n_wall_series=0,
-    )
+    return series_dataset(features, n_series, length)
 
 
 def test_a_world_with_the_papers_signs_meets_the_table3_targets() -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from synthetic_series import series_dataset, series_steps
 
 from berkeley import paper
 from berkeley.chimerge import chimerge
@@ -14,34 +15,20 @@ from berkeley.fidelity import FIRST_FACTOR, PAPER_FIRST_SHARE, fidelity
 from berkeley.frames import FRAME_RULES, table_frames
 from berkeley.reproduce import table4_samples
 from berkeley.states import state_spaces
-from berkeley.stimulus import stimulus_classes
 
 
 def _dataset(absent_every: int = 0, n_series: int = 60, length: int = 40) -> Dataset:
     """Series in which f3 grows toward the touch; every ``absent_every``-th frame has no
     ball (f3 = 0, f1 and f2 at the image centre)."""
     rng = np.random.default_rng(0)
-    steps = np.tile(np.arange(length - 1, -1, -1), n_series)
-    s = 0.9 ** steps.astype(float)
+    _, s = series_steps(n_series, length)
     n = len(s)
     features = np.column_stack([rng.normal(40, 5, n) for _ in range(9)])
     features[:, 2] = np.round(1 + 80 * s + np.abs(rng.normal(0, 2, n)))  # f3 >= 1
     if absent_every:
         gone = np.arange(n) % absent_every == 0
         features[gone, 0], features[gone, 1], features[gone, 2] = 39.5, 29.5, 0.0
-    return Dataset(
-        features=features,
-        series=np.repeat(np.arange(n_series), length),
-        steps_before_touch=steps,
-        stimulus=s,
-        classes=stimulus_classes(s),
-        actions=np.zeros(n, dtype=int),
-        poses=np.zeros((n, 3)),
-        balls=np.zeros((n, 2)),
-        touch_sensors=np.zeros((n_series, 16), dtype=bool),
-        n_actions=n_series * length,
-        n_wall_series=0,
-    )
+    return series_dataset(features, n_series, length)
 
 
 def test_the_ball_rule_keeps_exactly_the_frames_with_the_ball() -> None:
