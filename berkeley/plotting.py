@@ -501,7 +501,7 @@ def figure4(
     ax = fig.axes[0] if ax is None else ax
     ax.set_xscale("symlog", linthresh=1)
     ax.set_xlim(0, bins[-1])
-    ax.set_xlabel(f"{feature_name} (px; log scale, 0 = out of view)")
+    ax.set_xlabel(f"{feature_name} (px; log scale; 0, where present: out of view)")
     return fig
 
 

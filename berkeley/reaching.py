@@ -10,10 +10,12 @@ adds where the ball is horizontally, ``{"f3": ..., "f1": ...}`` (both from
 The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
 ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2, 600
 episodes of at most 100 actions, exploration decaying linearly from epsilon 0.3 to 0.01
-over the episodes. Chosen by measurement on the default world and the paper's state:
-with a constant epsilon of 0.1, learning seed 0 ended on a greedy table that reached
-the ball from 67.5 % of the starts (the others 100 %); with the decay every seed tried
-reached from at least 99 % (notebook 05). Success is reaching the ball within 100
+over the episodes. Chosen by measurement on the paper's state: in the world search's
+neighbour of the default world (the same but a 0.78 m ball margin), a constant epsilon
+of 0.1 left learning seed 0 on a greedy table that reached the ball from 67.5 % of the
+200 starts (seeds 3 and 1: 99.5 % and 100 %); with the decay, seeds 0-4 there reached
+from 100 %. In the default world itself both settings reach from every start on seeds
+0-4 (notebook 05), so the decay costs nothing where the constant rate already works. Success is reaching the ball within 100
 actions from each of a fixed set of start seeds, under the greedy policy.
 
 The direct path
