@@ -15,8 +15,9 @@ neighbour of the default world (the same but a 0.78 m ball margin), a constant e
 of 0.1 left learning seed 0 on a greedy table that reached the ball from 67.5 % of the
 200 starts (seeds 3 and 1: 99.5 % and 100 %); with the decay, seeds 0-4 there reached
 from 100 %. In the default world itself both settings reach from every start on seeds
-0-4 (notebook 05), so the decay costs nothing where the constant rate already works. Success is reaching the ball within 100
-actions from each of a fixed set of start seeds, under the greedy policy.
+0-4 (notebook 05), so the decay costs nothing where the constant rate already works.
+Success is reaching the ball within 100 actions from each of a fixed set of start
+seeds, under the greedy policy.
 
 The direct path
 ---------------
