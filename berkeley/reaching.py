@@ -8,7 +8,7 @@ adds where the ball is horizontally, ``{"f3": ..., "f1": ...}`` (both from
 (:func:`berkeley.states.make_env`).
 
 The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
-ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2, 600
+ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2, 1,000
 episodes of at most 100 actions, exploration decaying linearly from epsilon 0.3 to 0.01
 over the episodes. Chosen by measurement on the paper's state: in the world search's
 neighbour of the default world (the same but a 0.78 m ball margin), a constant epsilon
@@ -16,6 +16,9 @@ of 0.1 left learning seed 0 on a greedy table that reached the ball from 67.5 % 
 200 starts (seeds 3 and 1: 99.5 % and 100 %); with the decay, seeds 0-4 there reached
 from 100 %. In the default world itself both settings reach from every start on seeds
 0-4 (notebook 05), so the decay costs nothing where the constant rate already works.
+The episodes: on the default world's seeds 0-4, five learning seeds each, 600 episodes
+left one of the 25 tables at 88 % (world seed 4, learning seed 1; the others 99.5-100 %);
+1,000 episodes left none below 94.5 % (mean 99.7 %, 17.9 actions to the ball).
 Success is reaching the ball within 100 actions from each of a fixed set of start
 seeds, under the greedy policy.
 
@@ -89,7 +92,7 @@ class ReachSettings:
         (:func:`berkeley.qlearning.train`); ``None``: constant ``epsilon``.
     """
 
-    episodes: int = 600
+    episodes: int = 1000
     alpha: float = 0.2
     gamma: float = GAMMA
     epsilon: float = 0.3
