@@ -394,3 +394,16 @@ def test_without_bwrap_the_grader_falls_back_and_says_why(monkeypatch) -> None:
             sandbox_choice("bwrap")
     finally:
         bwrap.status.cache_clear()
+
+
+def test_the_scratch_is_mounted_before_the_read_only_binds(monkeypatch) -> None:
+    """bwrap mounts in order: a bind made before the /tmp scratch would be hidden by it,
+    so a Python or a package living under /tmp (a CI clone, a venv made there) could not
+    start in the sandbox. The scratch comes first, every bind after it."""
+    monkeypatch.setattr(bwrap, "PACKAGE_DIR", Path("/tmp/clone/berkeley"))
+    args = bwrap.command(3)
+    scratch = args.index("--tmpfs")
+    assert args[scratch + 1] == "/tmp"
+    binds = [k for k, a in enumerate(args) if a == "--ro-bind"]
+    assert binds and min(binds) > scratch
+    assert "/tmp/clone/berkeley" in [args[k + 1] for k in binds]

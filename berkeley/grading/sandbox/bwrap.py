@@ -117,9 +117,11 @@ def command(fd: int) -> list[str]:
         "OPENBLAS_NUM_THREADS": "1",
         "MKL_NUM_THREADS": "1",
     }
-    args = ["bwrap", *_namespaces(), *_read_only()]
-    args += ["--proc", "/proc", "--dev", "/dev"]
+    # the scratch first: a Python or a package that lives under /tmp (a CI clone, a
+    # venv made there) is then bound read-only on top of it, not hidden by it
+    args = ["bwrap", *_namespaces()]
     args += ["--perms", "1777", "--size", str(SCRATCH_MB << 20), "--tmpfs", "/tmp"]
+    args += [*_read_only(), "--proc", "/proc", "--dev", "/dev"]
     args += ["--chdir", "/tmp", "--clearenv"]
     for name, value in env.items():
         args += ["--setenv", name, value]
