@@ -20,22 +20,22 @@ parts:
       - file: notebooks/06_beyond
   - caption: Exercises
     chapters:
-      - file: exercises/01_discounted_stimulus
-        title: "Exercise 1 · The discounted tactile stimulus"
-      - file: exercises/02_stimulus_class
-        title: "Exercise 2 · The ten classes of the stimulus"
-      - file: exercises/03_pearson_r
-        title: "Exercise 3 · Pearson's r and feature selection"
-      - file: exercises/04_pair_chi2
-        title: "Exercise 4 · Chi2 of two adjacent intervals"
-      - file: exercises/05_chimerge
-        title: "Exercise 5 · ChiMerge"
-      - file: exercises/06_q_update
-        title: "Exercise 6 · The Q-learning update"
-      - file: exercises/07_epsilon_greedy
-        title: "Exercise 7 · Epsilon-greedy exploration"
-      - file: exercises/08_blob_features
-        title: "Exercise 8 · Blob features with OpenCV"
+      - file: exercises/01_blob_features
+        title: "Exercise 1 · Blob features with OpenCV"
+      - file: exercises/02_discounted_stimulus
+        title: "Exercise 2 · The discounted tactile stimulus"
+      - file: exercises/03_stimulus_class
+        title: "Exercise 3 · The ten classes of the stimulus"
+      - file: exercises/04_pearson_r
+        title: "Exercise 4 · Pearson's r and feature selection"
+      - file: exercises/05_pair_chi2
+        title: "Exercise 5 · Chi2 of two adjacent intervals"
+      - file: exercises/06_chimerge
+        title: "Exercise 6 · ChiMerge"
+      - file: exercises/07_q_update
+        title: "Exercise 7 · The Q-learning update"
+      - file: exercises/08_epsilon_greedy
+        title: "Exercise 8 · Epsilon-greedy exploration"
   - caption: For instructors
     chapters:
       - file: instructors

@@ -183,8 +183,8 @@ def test_wrong_answers_earn_partial_credit(graded) -> None:
         ("ivy", "pearson_r", "passed", "cases pass"),
         ("jo", "pearson_r", "failed", "first failure"),
         ("kim", "stimulus_class", "timeout", "the notebook's own code ran past 2 s"),
-        ("lee", "pearson_r", "missing", "no 03_pearson_r.ipynb (nor a notebook named after"),
-        ("dee", "stimulus_class", "missing", "no 02_stimulus_class.ipynb (nor a notebook"),
+        ("lee", "pearson_r", "missing", "no 04_pearson_r.ipynb (nor a notebook named after"),
+        ("dee", "stimulus_class", "missing", "no 03_stimulus_class.ipynb (nor a notebook"),
     ],
 )
 def test_each_kind_of_submission_gets_its_status_and_reason(
@@ -278,8 +278,8 @@ def test_the_loader_notes_errors_and_goes_on(tmp_path: Path) -> None:
         nbformat.v4.new_code_cell("from berkeley.selection import pearson_r as library"),
         nbformat.v4.new_code_cell("def pearson_r(x, y):\n    return 0.5"),
     ]
-    nbformat.write(nb, tmp_path / "03_pearson_r.ipynb")
-    func, notes = NotebookLoader(str(tmp_path / "03_pearson_r.ipynb"), "pearson_r")()
+    nbformat.write(nb, tmp_path / "04_pearson_r.ipynb")
+    func, notes = NotebookLoader(str(tmp_path / "04_pearson_r.ipynb"), "pearson_r")()
     assert func(1, 2) == 0.5
     assert notes == ["cell 1 raised ZeroDivisionError: division by zero"]
 
@@ -295,9 +295,9 @@ def test_notebooks_are_found_by_name_anywhere_and_two_are_not_guessed(tmp_path: 
     folder = tmp_path / "ann"
     (folder / "hw" / "deep").mkdir(parents=True)
     (folder / ".ipynb_checkpoints").mkdir()
-    nested = folder / "hw" / "deep" / "03_pearson_r (1).ipynb"
+    nested = folder / "hw" / "deep" / "04_pearson_r (1).ipynb"
     nested.write_text("{}")
-    (folder / ".ipynb_checkpoints" / "03_pearson_r-checkpoint.ipynb").write_text("{}")
+    (folder / ".ipynb_checkpoints" / "04_pearson_r-checkpoint.ipynb").write_text("{}")
     (folder / "chimerge_notes.txt").write_text("")
     assert find_notebook(folder, "pearson_r") == (nested, [nested])
     assert find_notebook(folder, "chimerge") == (None, [])
@@ -306,7 +306,7 @@ def test_notebooks_are_found_by_name_anywhere_and_two_are_not_guessed(tmp_path: 
     other.write_text("{}")
     found, candidates = find_notebook(folder, "pearson_r")
     assert found is None and sorted(candidates) == sorted([nested, other])
-    handed_out = folder / "03_pearson_r.ipynb"
+    handed_out = folder / "04_pearson_r.ipynb"
     handed_out.write_text("{}")  # the name handed out, at the top, wins
     assert find_notebook(folder, "pearson_r")[0] == handed_out
     (folder / "06_q_update_v2.ipynb").write_text("{}")
@@ -326,7 +326,7 @@ def test_two_candidates_are_reported_and_points_are_spelled(tmp_path: Path, buil
     grade = grade_notebook(folder, "pearson_r")
     assert grade.status == "error" and grade.score == 0
     assert "2 notebooks could be this exercise's" in grade.message
-    assert "a/03_pearson_r.ipynb" in grade.message and "pearson_r copy.ipynb" in grade.message
+    assert "a/04_pearson_r.ipynb" in grade.message and "pearson_r copy.ipynb" in grade.message
     assert (points(1), points(2), points(2.5)) == ("1 point", "2 points", "2.5 points")
 
 

@@ -44,7 +44,7 @@ def autograded(tmp_path_factory: pytest.TempPathFactory) -> dict:
     tree = tmp_path_factory.mktemp("gradescope") / "autograder"
     upload = tree / "submission" / "homework"  # nested, as a zip of a folder arrives
     upload.mkdir(parents=True)
-    shutil.copy(solutions / notebook_name("pearson_r"), upload / "03_pearson_r (1).ipynb")
+    shutil.copy(solutions / notebook_name("pearson_r"), upload / "04_pearson_r (1).ipynb")
     shutil.copy(STUDENT_DIR / notebook_name("stimulus_class"), upload / "stimulus_class.ipynb")
     command = f"{sys.executable} -m berkeley.cli"
     done = subprocess.run(
@@ -78,7 +78,7 @@ def test_the_renamed_nested_notebooks_are_graded_and_said_so(autograded: dict) -
     r_title, class_title = EXERCISES["pearson_r"].title, EXERCISES["stimulus_class"].title
     assert tests[f"{r_title}: visible cases"]["status"] == "passed"
     assert tests[f"{r_title}: hidden cases"]["status"] == "passed"
-    assert "graded homework/03_pearson_r (1).ipynb" in tests[f"{r_title}: visible cases"]["output"]
+    assert "graded homework/04_pearson_r (1).ipynb" in tests[f"{r_title}: visible cases"]["output"]
     assert "not written yet" in tests[f"{class_title}: visible cases"]["output"]
 
 

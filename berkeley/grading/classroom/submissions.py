@@ -1,6 +1,6 @@
 """A student's submission: which notebook is an exercise's, and its code run in the child.
 
-The notebooks are named as in ``exercises/`` (``03_pearson_r.ipynb``, see
+The notebooks are named as in ``exercises/`` (``04_pearson_r.ipynb``, see
 :func:`notebook_name`). :class:`NotebookLoader`, run in the child process, runs a
 notebook's code cells (its check cells, ``check(...)``, are left out; so are IPython's
 ``%`` and ``!`` lines) and returns the exercise's function.
@@ -35,8 +35,8 @@ def find_notebook(folder: Path, exercise_id: str) -> tuple[Path | None, list[Pat
     """The notebook of ``exercise_id`` in a student's folder: (the one, or None; candidates).
 
     The notebook is found by the exercise's name anywhere in the folder (nested folders,
-    ``03_pearson_r (1).ipynb``, ``pearson_r.ipynb``), hidden folders and Jupyter's
-    checkpoints left out. The name handed out (``03_pearson_r.ipynb``) at the top wins;
+    ``04_pearson_r (1).ipynb``, ``pearson_r.ipynb``), hidden folders and Jupyter's
+    checkpoints left out. The name handed out (``04_pearson_r.ipynb``) at the top wins;
     otherwise one candidate is the one, and two or more are returned, not guessed.
     """
     name = notebook_name(exercise_id)

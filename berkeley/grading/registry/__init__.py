@@ -1,7 +1,8 @@
 """The exercises: each one's cases (visible and hidden), reference, comparison and hints.
 
 :data:`EXERCISES` maps an exercise's id to its :class:`~.spec.Exercise`, in the order
-of the notebooks in ``exercises/``. The registry imports nothing from the rest of
+of the notebooks in ``exercises/``: the course's, each exercise after the chapter that
+teaches it. The registry imports nothing from the rest of
 :mod:`berkeley.grading`'s phases but the sandbox's message types (:mod:`..sandbox.protocol`).
 """
 
@@ -17,6 +18,7 @@ from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
 EXERCISES: dict[str, Exercise] = {
     ex.id: ex
     for ex in (
+        BLOB_FEATURES,
         DISCOUNTED_STIMULUS,
         STIMULUS_CLASS,
         PEARSON_R,
@@ -24,7 +26,6 @@ EXERCISES: dict[str, Exercise] = {
         CHIMERGE,
         Q_UPDATE,
         EPSILON_GREEDY,
-        BLOB_FEATURES,
     )
 }
 
