@@ -28,14 +28,16 @@ parts:
         title: "Exercise 3 · The ten classes of the stimulus"
       - file: exercises/04_pearson_r
         title: "Exercise 4 · Pearson's r and feature selection"
-      - file: exercises/05_pair_chi2
-        title: "Exercise 5 · Chi2 of two adjacent intervals"
-      - file: exercises/06_chimerge
-        title: "Exercise 6 · ChiMerge"
-      - file: exercises/07_q_update
-        title: "Exercise 7 · The Q-learning update"
-      - file: exercises/08_epsilon_greedy
-        title: "Exercise 8 · Epsilon-greedy exploration"
+      - file: exercises/05_variation
+        title: "Exercise 5 · The variation criterion: why f2 is rejected"
+      - file: exercises/06_pair_chi2
+        title: "Exercise 6 · Chi2 of two adjacent intervals"
+      - file: exercises/07_chimerge
+        title: "Exercise 7 · ChiMerge"
+      - file: exercises/08_q_update
+        title: "Exercise 8 · The Q-learning update"
+      - file: exercises/09_epsilon_greedy
+        title: "Exercise 9 · Epsilon-greedy exploration"
   - caption: For instructors
     chapters:
       - file: instructors

@@ -25,14 +25,15 @@ from berkeley.grading.generate import solution_functions
 from berkeley.grading.registry.chimerge_cases import chi2_model, chimerge_model
 
 IDS = (
+    "blob_features",
     "discounted_stimulus",
     "stimulus_class",
     "pearson_r",
+    "variation",
     "pair_chi2",
     "chimerge",
     "q_update",
     "epsilon_greedy",
-    "blob_features",
 )
 
 # The solutions of exercises/source/ (the library's own functions are switched off
@@ -41,10 +42,16 @@ SOLUTIONS = solution_functions()
 
 
 def test_registry_holds_the_fixed_ids() -> None:
-    assert set(EXERCISES) == set(IDS)
+    assert tuple(EXERCISES) == IDS
     for exercise_id, ex in EXERCISES.items():
         assert ex.id == exercise_id and ex.tolerance and ex.cases
         assert ex.notebook.startswith("../notebooks/0")
+
+
+def test_the_exercises_follow_the_course() -> None:
+    """Numbered in the order they are taught: each after (or with) the one before."""
+    taught = [ex.notebook.split("/")[-1][:2] for ex in EXERCISES.values()]
+    assert taught == sorted(taught) and taught[0] == "02"  # blob features, notebook 02
 
 
 @pytest.mark.parametrize("exercise_id", IDS)
@@ -165,6 +172,37 @@ def _r_not_centred(x, y):
 
 def _r_mixed_ddof(x, y):
     return float(np.cov(x, y)[0, 1] / (x.std() * y.std()))
+
+
+def _var_parts(f, series):
+    f, series = np.asarray(f, float), np.asarray(series)
+    return [f[series == k] for k in np.unique(series)]
+
+
+def _var_pooled(f, series, scale, ddof=0, power=0.5):
+    parts = _var_parts(f, series)
+    squares = sum(float(np.sum((p - p.mean()) ** 2)) for p in parts)
+    return (squares / (len(f) - ddof)) ** power / scale
+
+
+def _var_overall(f, series, scale):
+    return float(np.std(f)) / scale
+
+
+def _var_unpooled(f, series, scale):
+    return float(np.mean([p.std() for p in _var_parts(f, series)])) / scale
+
+
+def _var_no_scale(f, series, scale):
+    return _var_pooled(f, series, 1.0)
+
+
+def _var_sorted_ids(f, series, scale):
+    """Takes a new series wherever the id changes: right only when the ids are grouped."""
+    f, series = np.asarray(f, float), np.asarray(series)
+    cuts = np.flatnonzero(np.diff(series)) + 1
+    parts = np.split(f, cuts)
+    return (sum(float(np.sum((p - p.mean()) ** 2)) for p in parts) / len(f)) ** 0.5 / scale
 
 
 def _chi2_loops(a, b, expected=lambda r, c, n: r * c / n, zero="divide"):
@@ -394,6 +432,12 @@ MISTAKES = [
     ("epsilon_greedy", _eg_inverted, "epsilon inverted"),
     ("epsilon_greedy", _eg_argmin, "argmin"),
     ("epsilon_greedy", _eg_excludes_greedy, "random excludes greedy"),
+    ("variation", _var_overall, "overall"),
+    ("variation", lambda f, s, c: _var_pooled(f, s, c, power=1.0), "variance"),
+    ("variation", _var_no_scale, "scale"),
+    ("variation", lambda f, s, c: _var_pooled(f, s, c * c), "scale"),
+    ("variation", _var_unpooled, "not pooled"),
+    ("variation", lambda f, s, c: _var_pooled(f, s, c, ddof=1), "ddof"),
     ("blob_features", lambda im: _blobs(im, swap=True), "swapped x and y"),
     (
         "blob_features",
@@ -418,6 +462,23 @@ def test_a_typical_mistake_fails_with_its_hint(exercise_id, func, hint) -> None:
     text = report.text()
     assert "hint: " + report.failure.hint.message in text
     assert "input:" in text and "expected:" in text
+
+
+def test_variation_cases_by_hand() -> None:
+    """sqrt((2 + 8) / 5) / 10 by hand; constant series move 0, however far apart they lie."""
+    ex = EXERCISES["variation"]
+    assert ex.expected(1) == pytest.approx(math.sqrt(2) / 10, rel=1e-12)
+    feature, series, scale = ex.cases[3].args
+    assert ex.expected(4) == 0.0 and np.std(feature) / scale > 0.5
+
+
+def test_the_hidden_variation_cases_catch_ids_taken_as_grouped() -> None:
+    ex = EXERCISES["variation"]
+    assert grade(ex, _var_sorted_ids).passed  # the visible cases have their ids grouped
+    hidden = dataclasses.replace(ex, make_cases=lambda: ex.hidden_cases, _cache={})
+    report = grade(hidden, _var_sorted_ids)
+    assert not report.passed
+    assert report.failure.case.label == "the steps of the series interleaved"
 
 
 def test_one_interval_per_example_is_caught() -> None:

@@ -137,7 +137,7 @@ def graded(classroom: Path) -> dict[tuple[str, str], dict[str, str]]:
 
 
 def test_one_row_per_student_and_exercise(graded) -> None:
-    assert len(graded) == 2 * 8 + 10 * 2
+    assert len(graded) == 2 * len(EXERCISES) + 10 * 2
     for row in graded.values():
         assert row["status"] in ("passed", "failed", "error", "timeout", "missing")
         assert float(row["max_score"]) == EXERCISES[row["exercise"]].max_score == 10

@@ -11,7 +11,7 @@ from __future__ import annotations
 from .chimerge_cases import CHIMERGE, PAIR_CHI2
 from .features_cases import BLOB_FEATURES
 from .qlearning_cases import EPSILON_GREEDY, Q_UPDATE
-from .selection_cases import PEARSON_R
+from .selection_cases import PEARSON_R, VARIATION
 from .spec import Case, Exercise, Hint
 from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
 
@@ -22,6 +22,7 @@ EXERCISES: dict[str, Exercise] = {
         DISCOUNTED_STIMULUS,
         STIMULUS_CLASS,
         PEARSON_R,
+        VARIATION,
         PAIR_CHI2,
         CHIMERGE,
         Q_UPDATE,

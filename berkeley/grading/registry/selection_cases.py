@@ -1,6 +1,8 @@
-"""Exercise on Pearson's r, eq. (1): how a feature moves with the tactile stimulus."""
+"""Exercises on feature selection: Pearson's r, eq. (1), and the variation criterion."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -135,4 +137,162 @@ PEARSON_R = Exercise(
     own=("berkeley.selection.pearson_r",),
     advice="eq. (1): the sum of (x - mean x)(y - mean y), divided by the square root of "
     "(sum of (x - mean x)**2) times (sum of (y - mean y)**2).",
+)
+
+
+# --- the variation criterion: why f2 is rejected ----------------------------------------
+
+V_REL, V_ABS = 1e-7, 1e-12
+
+
+def _variation_reference(feature: np.ndarray, series: np.ndarray, scale: float) -> float:
+    from berkeley.selection import within_series_variation
+
+    column = np.asarray(feature, dtype=float)[:, None]
+    return float(within_series_variation(column, series, [scale])[0])
+
+
+def _steps(rng: np.random.Generator, lengths: list[int], drift: float, noise: float) -> np.ndarray:
+    """Series of the given lengths: each its own level, a drift along it, some noise."""
+    parts = [rng.uniform(-50, 50) + drift * np.arange(n) + rng.normal(0, noise, n) for n in lengths]
+    return np.concatenate(parts)
+
+
+def _ids(lengths: list[int]) -> np.ndarray:
+    return np.repeat(np.arange(len(lengths)), lengths)
+
+
+def _variation_cases() -> list[Case]:
+    rng = np.random.default_rng(20010621)
+    lengths = [7, 4, 9, 5]
+    red_y = np.concatenate([12 + rng.normal(0, 0.3, n) for n in lengths])
+    area = np.concatenate([60 * 1.3 ** np.arange(n) + rng.normal(0, 5, n) for n in lengths])
+    cases = [
+        Case(
+            (np.array([1.0, 3, 10, 14, 12]), np.array([0, 0, 1, 1, 1]), 10.0),
+            "two series by hand: sqrt((2 + 8) / 5) / 10",
+        ),
+        Case((red_y, _ids(lengths), 24.0), "a red y that barely moves (as f2), image height 24"),
+        Case((area, _ids(lengths), float(area.mean())), "a red area that grows (as f3)"),
+        Case(
+            (np.repeat([3.0, 40, -7], [4, 6, 3]), _ids([4, 6, 3]), 32.0),
+            "each series constant: no movement, however far apart the series",
+        ),
+        Case((np.array([2.0, 5, 4, 9, 1, 6]), np.zeros(6, dtype=int), 4.0), "one series"),
+    ]
+    return cases + _random_variations(20010622, 10)
+
+
+def _random_variations(seed: int, n_cases: int) -> list[Case]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for _ in range(n_cases):
+        lengths = [int(n) for n in rng.integers(2, 15, int(rng.integers(2, 7)))]
+        feature = _steps(rng, lengths, rng.uniform(-3, 3), rng.uniform(0.1, 5))
+        scale = round(float(rng.uniform(0.5, 100)), 2)
+        cases.append(Case((feature, _ids(lengths), scale), "random series"))
+    return cases
+
+
+def _variation_hidden() -> list[Case]:
+    """Edge cases (2 points each), then another seed."""
+    rng = np.random.default_rng(20010623)
+    lengths = [5, 8, 3, 6]
+    feature, ids = _steps(rng, lengths, 2.0, 1.0), _ids(lengths)
+    order = rng.permutation(feature.size)
+    long_lengths = [int(n) for n in rng.integers(10, 60, 80)]
+    edges = [
+        Case((feature[order], ids[order], 20.0), "the steps of the series interleaved", 2),
+        Case((feature, np.array([17, 3, 42, 8])[ids], 20.0), "series ids 17, 3, 42, 8", 2),
+        Case((np.array([5.0, 1, 2, 9, 4]), np.array([0, 1, 1, 2, 3]), 3.0), "one-step series", 2),
+        Case((1e6 + feature, ids, 20.0), "far from zero", 2),
+        Case((_steps(rng, long_lengths, 0.5, 2), _ids(long_lengths), 24.0), "80 series", 2),
+    ]
+    return edges + _random_variations(20010624, 6)
+
+
+def _by_series(feature: np.ndarray, series: np.ndarray) -> list[np.ndarray]:
+    return [feature[series == k] for k in np.unique(series)]
+
+
+def _variation_models(feature: np.ndarray, series: np.ndarray, scale: float) -> dict:
+    f, n = np.asarray(feature, float), feature.size
+    parts = _by_series(f, np.asarray(series))
+    within = float(sum(np.sum((p - p.mean()) ** 2) for p in parts))
+    sd = math.sqrt(within / n)
+    return {
+        "overall": [f.std() / scale, f.std(ddof=1) / scale],
+        "variance": [within / n / scale, within / n / scale**2],
+        "scale": [sd, sd * scale, sd / scale**2],
+        "not pooled": [
+            float(np.mean([p.std() for p in parts])) / scale,
+            math.sqrt(float(np.mean([p.var() for p in parts]))) / scale,
+        ],
+        "ddof": [
+            math.sqrt(within / (n - 1)) / scale if n > 1 else math.nan,
+            math.sqrt(within / (n - len(parts))) / scale if n > len(parts) else math.nan,
+        ],
+    }
+
+
+def _variation_detect(name: str):
+    def detect(case: Case, expected: float, got: Outcome) -> bool:
+        models = _variation_models(*case.args)[name]
+        return got.answered and any(close(m, got.value, V_REL, V_ABS) for m in models)
+
+    return detect
+
+
+VARIATION_HINTS = (
+    Hint(
+        "overall",
+        "that is the overall standard deviation, over every step of every series: it "
+        "also counts how far the series lie from each other. Subtract from each step the "
+        "mean of ITS OWN series.",
+        _variation_detect("overall"),
+    ),
+    Hint(
+        "variance",
+        "that is a variance; the variation is a standard deviation: take the square root "
+        "of the pooled sum of squares over n, then divide by the scale.",
+        _variation_detect("variance"),
+    ),
+    Hint(
+        "scale",
+        "divide the pooled standard deviation by `scale`, once: the variation is a share "
+        "of the image's extent (or of the mean area), so that it carries between cameras.",
+        _variation_detect("scale"),
+    ),
+    Hint(
+        "not pooled",
+        "pool the series: add up the squared deviations of all series and divide by the "
+        "number of ALL steps, n, before the square root. Averaging one standard deviation "
+        "per series weighs a short series as much as a long one.",
+        _variation_detect("not pooled"),
+    ),
+    Hint(
+        "ddof",
+        "divide the pooled sum of squares by n, the number of steps (as NumPy's default "
+        "`ddof=0`), not by n - 1 or n minus the number of series.",
+        _variation_detect("ddof"),
+    ),
+)
+
+VARIATION = Exercise(
+    id="variation",
+    title="The variation criterion: why f2 is rejected",
+    signature="variation(feature, series, scale) -> float",
+    params=("feature", "series", "scale"),
+    notebook="../notebooks/03_selection.ipynb",
+    tolerance=f"within {V_REL:g} relative or {V_ABS:g} absolute",
+    make_cases=_variation_cases,
+    reference=_variation_reference,
+    normalise=lambda raw, case: as_number(raw, "one number, the variation"),
+    agree=lambda exp, got: close(exp, got, V_REL, V_ABS),
+    hints=VARIATION_HINTS,
+    make_hidden=_variation_hidden,
+    own=("berkeley.selection.within_series_variation",),
+    advice="for each series, the squared deviations of its steps from the series' own "
+    "mean; add them up over all series, divide by n (all steps), take the square root, "
+    "and divide by the scale.",
 )
