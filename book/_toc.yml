@@ -34,10 +34,12 @@ parts:
         title: "Exercise 6 · Chi2 of two adjacent intervals"
       - file: exercises/07_chimerge
         title: "Exercise 7 · ChiMerge"
-      - file: exercises/08_q_update
-        title: "Exercise 8 · The Q-learning update"
-      - file: exercises/09_epsilon_greedy
-        title: "Exercise 9 · Epsilon-greedy exploration"
+      - file: exercises/08_interval_state
+        title: "Exercise 8 · The state from intervals, with no ball in view"
+      - file: exercises/09_q_update
+        title: "Exercise 9 · The Q-learning update"
+      - file: exercises/10_epsilon_greedy
+        title: "Exercise 10 · Epsilon-greedy exploration"
   - caption: For instructors
     chapters:
       - file: instructors

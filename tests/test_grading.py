@@ -32,6 +32,7 @@ IDS = (
     "variation",
     "pair_chi2",
     "chimerge",
+    "interval_state",
     "q_update",
     "epsilon_greedy",
 )
@@ -203,6 +204,16 @@ def _var_sorted_ids(f, series, scale):
     cuts = np.flatnonzero(np.diff(series)) + 1
     parts = np.split(f, cuts)
     return (sum(float(np.sum((p - p.mean()) ** 2)) for p in parts) / len(f)) ** 0.5 / scale
+
+
+def _state(value, bounds, prepend="above 0", side="right", first=0):
+    from bisect import bisect_left, bisect_right
+
+    bounds = list(bounds)
+    if prepend == "always" or (prepend == "above 0" and bounds[0] > 0):
+        bounds = [0.0, *bounds]
+    find = bisect_right if side == "right" else bisect_left
+    return max(find(bounds, value) - 1, 0) + first
 
 
 def _chi2_loops(a, b, expected=lambda r, c, n: r * c / n, zero="divide"):
@@ -421,6 +432,10 @@ MISTAKES = [
         lambda v, y, t: _chimerge(v, y, t, chi2=_chi2_kerber),
         "summed over empty classes",
     ),
+    ("interval_state", lambda v, b: _state(v, b, prepend="never"), "no own state"),
+    ("interval_state", lambda v, b: _state(v, b, prepend="always"), "always its own state"),
+    ("interval_state", lambda v, b: _state(v, b, side="left"), "closed at the top"),
+    ("interval_state", lambda v, b: _state(v, b, first=1), "counted from 1"),
     ("q_update", _q_past_end, "bootstrapped past the end"),
     ("q_update", _q_wrong_state, "max over the wrong state"),
     ("q_update", _q_not_in_place, "not in place"),
@@ -479,6 +494,13 @@ def test_the_hidden_variation_cases_catch_ids_taken_as_grouped() -> None:
     report = grade(hidden, _var_sorted_ids)
     assert not report.passed
     assert report.failure.case.label == "the steps of the series interleaved"
+
+
+def test_interval_state_cases_by_hand() -> None:
+    """Bounds from 4 get a bound at 0 first ("no ball"); Table 4's, from 0, do not."""
+    ex = EXERCISES["interval_state"]
+    by_hand = [0, 0, 2, 1, 3, 4, 0, 0, 1, 4, 13, 13]  # f3 = 0, 2, 12.5, 4, 25, 500; Table 4
+    assert [ex.expected(n) for n in range(1, 13)] == by_hand
 
 
 def test_one_interval_per_example_is_caught() -> None:

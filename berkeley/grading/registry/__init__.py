@@ -13,6 +13,7 @@ from .features_cases import BLOB_FEATURES
 from .qlearning_cases import EPSILON_GREEDY, Q_UPDATE
 from .selection_cases import PEARSON_R, VARIATION
 from .spec import Case, Exercise, Hint
+from .states_cases import INTERVAL_STATE
 from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
 
 EXERCISES: dict[str, Exercise] = {
@@ -25,6 +26,7 @@ EXERCISES: dict[str, Exercise] = {
         VARIATION,
         PAIR_CHI2,
         CHIMERGE,
+        INTERVAL_STATE,
         Q_UPDATE,
         EPSILON_GREEDY,
     )
