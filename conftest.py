@@ -44,8 +44,32 @@ SLOW_TESTS = KERNEL_TESTS | {"test_grading_class.py", "test_world_search_storage
 BOOK_RUNS_NOTEBOOK = "test_course_notebook_runs_in_the_book_build"
 
 
-@pytest.hookimpl(trylast=True)  # after -k / -m have deselected what they deselect
+@pytest.hookimpl(tryfirst=True)  # before -m reads the marks
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark the slow tier and the kernels' xdist group."""
+    for item in items:
+        notebook = item.path.suffix == ".ipynb"
+        if notebook or item.path.name in KERNEL_TESTS:
+            item.add_marker(pytest.mark.xdist_group("kernels"))
+        if notebook or item.path.name in SLOW_TESTS:
+            item.add_marker(pytest.mark.slow)
+
+
+class _BookRunsTheNotebooks:
+    """Leave to the book build the course notebooks it executes in this run."""
+
+    @pytest.hookimpl(trylast=True)  # after -k / -m have deselected what they deselect
+    def pytest_collection_modifyitems(
+        self, config: pytest.Config, items: list[pytest.Item]
+    ) -> None:
+        _leave_notebooks_to_the_book(config, items)
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.pluginmanager.register(_BookRunsTheNotebooks(), "book-runs-the-notebooks")
+
+
+def _leave_notebooks_to_the_book(config: pytest.Config, items: list[pytest.Item]) -> None:
     in_book = {
         item.callspec.params["notebook"]
         for item in items
@@ -61,9 +85,3 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     if left_to_book:
         config.hook.pytest_deselected(items=left_to_book)
         items[:] = [item for item in items if item not in left_to_book]
-    for item in items:
-        notebook = item.path.suffix == ".ipynb"
-        if notebook or item.path.name in KERNEL_TESTS:
-            item.add_marker(pytest.mark.xdist_group("kernels"))
-        if notebook or item.path.name in SLOW_TESTS:
-            item.add_marker(pytest.mark.slow)
