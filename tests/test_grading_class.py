@@ -192,8 +192,10 @@ def test_each_kind_of_submission_gets_its_status_and_reason(
 ) -> None:
     row = graded[(student, exercise_id)]
     assert row["status"] == status and says in row["message"], row
-    if status != "passed":
-        assert row["score"] == "0" or student == "jo"
+    if status in ("error", "timeout", "missing"):
+        assert row["score"] == "0"
+    elif status == "failed":  # partial credit: some cases pass, not all
+        assert 0 <= float(row["score"]) < float(row["max_score"])
 
 
 def test_tampering_at_top_level_changes_nothing(graded) -> None:

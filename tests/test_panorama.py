@@ -70,7 +70,7 @@ def test_project_by_hand() -> None:
     uv = CAM.project(pose, np.array([ahead, left, behind]))
     np.testing.assert_allclose(uv[0], [31.5, 15.5])
     np.testing.assert_allclose(uv[1], [31.5 - 16, 15.5])  # 90 deg left: a quarter turn
-    assert uv[2, 0] == pytest.approx(-0.5) or uv[2, 0] == pytest.approx(63.5)
+    assert uv[2, 0] == pytest.approx(-0.5)  # straight back: the seam, u in [-0.5, W - 0.5)
     # one metre ahead and 1 m up: 45 deg above the horizon, 16 rows up
     np.testing.assert_allclose(CAM.project(pose, np.array([2.1, 1.2, 1.15])), [31.5, -0.5])
     assert np.isnan(CAM.project(pose, np.array([1.1, 1.2, 0.5]))).all()  # straight above
