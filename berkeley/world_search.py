@@ -9,7 +9,8 @@ This module holds the parts the script, the tests and notebook 06 share:
 - :data:`SPACE`, every parameter and its range (a forward pinhole camera; the frame
   rule :data:`FRAMES`);
 - :func:`world_from_params`, a point of the space as a ``WorldConfig`` plus the
-  experiment's series rules;
+  experiment's series rules, and :func:`world_of`, the same except that
+  :data:`DEFAULT_POINT` is the library's default world exactly;
 - :func:`load_table` and :func:`pareto_front`, the search's tables as package data
   (``berkeley/data/world_search.csv``, ``berkeley/data/world_finals.csv``; the earlier
   search of the panorama, ``panorama_search.csv`` and ``panorama_finals.csv``).
@@ -27,6 +28,7 @@ from importlib import resources
 from typing import Any
 
 from berkeley.config import BallConfig, FieldConfig, PinholeConfig, RobotConfig, WorldConfig
+from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.reaching import MAX_ACTIONS_SHARE, MIN_SUCCESS
 
 # name -> ("float", low, high) | ("choice", options). The camera is a forward pinhole:
@@ -102,6 +104,22 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
         "after_touch": str(p["after_touch"]),
     }
     return config, rules
+
+
+def world_of(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
+    """The world a row of the search names: :func:`world_from_params`, except that
+    :data:`DEFAULT_POINT` is ``WorldConfig()`` with the experiment's default series rules.
+
+    The point holds the default world to two decimals of its shares (its field width is
+    ``3.57 * 0.94 = 3.3557999999999995`` m, its ball clearance 0.55501 m), while
+    :mod:`berkeley.config` writes the numbers down (3.3558 m, 0.555 m). The two differ
+    by less than a millimetre, but a different clearance places every new ball
+    differently, so the default world's finals are run on the library's own numbers.
+    """
+    if p == DEFAULT_POINT:
+        rules = {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH}
+        return WorldConfig(), rules
+    return world_from_params(p)
 
 
 def _resolution(text: str) -> tuple[int, int]:

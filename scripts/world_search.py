@@ -64,7 +64,7 @@ from berkeley.world_search import (
     FRAMES,
     SPACE,
     reach_shortfall,
-    world_from_params,
+    world_of,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -93,7 +93,7 @@ def propose(trial: Any) -> dict[str, Any]:
 
 def tables_of(p: dict[str, Any], actions: int, seed: int) -> Dataset:
     """The frames of one world's run that enter the tables (the search's frame rule)."""
-    config, options = world_from_params(p)
+    config, options = world_of(p)
     data = run_experiment(actions, seed=seed, config=config, n_jobs=1, use_cache=False, **options)
     tables = table_frames(data, FRAMES)
     if len(tables) < paper.TABLE4_EXAMPLES:  # too few to draw Table 4 from
@@ -130,7 +130,7 @@ def reach(
 ) -> dict[str, Any]:
     """The paper's state (f3's intervals on Table 4's sample) learned on ``seeds``: greedy
     success per seed, mean actions, the random policy's, and the shortfall."""
-    config, _ = world_from_params(p)
+    config, _ = world_of(p)
     sample = table4_samples(tables, seed=0, n=1)[0]
     table4 = chimerge(
         sample.feature("f3"),

@@ -7,7 +7,15 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from berkeley.world_search import SPACE, pareto_front, reach_shortfall, world_from_params
+from berkeley.config import WorldConfig
+from berkeley.world_search import (
+    DEFAULT_POINT,
+    SPACE,
+    pareto_front,
+    reach_shortfall,
+    world_from_params,
+    world_of,
+)
 
 POINT = {
     "wall_height": 0.52, "camera_share": 0.25, "hfov_deg": 140.0, "tilt_deg": 4.0,
@@ -28,6 +36,19 @@ def test_a_point_becomes_the_world_it_names() -> None:
     assert rules == {"wall_policy": "keep", "memory": 40, "after_touch": "respawn"}
     _, whole = world_from_params({**POINT, "memory": 0})
     assert whole["memory"] is None
+
+
+def test_the_default_point_is_the_library_default_world() -> None:
+    # the point names the default world to within its rounding (a millimetre) ...
+    near, rules = world_from_params(DEFAULT_POINT)
+    default = WorldConfig()
+    assert near.camera == default.camera
+    assert near.field.width == pytest.approx(default.field.width, abs=1e-3)
+    assert near.ball.robot_clearance == pytest.approx(default.ball.robot_clearance, abs=1e-3)
+    assert near != default  # 3.57 * 0.94 is not 3.3558 in floats, 0.55501 is not 0.555
+    # ... and the finals of the default run the library's own numbers and rules
+    assert world_of(DEFAULT_POINT) == (default, rules)
+    assert world_of(POINT) == world_from_params(POINT)
 
 
 def test_every_corner_of_the_space_is_a_valid_world() -> None:
