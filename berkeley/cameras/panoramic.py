@@ -94,6 +94,11 @@ from berkeley.config import (
     WorldConfig,
 )
 
+try:  # the compiled features, where the install (or scripts/build_chimerge_kernel.py) built them
+    from berkeley.cameras import _panorama_kernel as kernel
+except ImportError:  # pragma: no cover - depends on the build
+    kernel = None
+
 _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
 _BOX_MARGIN = 1e-6  # of a pixel: how far the ball's box reaches beyond its exact bounds
@@ -179,6 +184,32 @@ class PanoramicCamera:
         self._edges[:, 4] = h
         self._codes = np.empty((w, 4), np.uint8)  # per column the codes of its four runs
         self._codes[:] = (SKY, WALL, WALL, FLOOR)
+        self._kernel = self._make_kernel() if kernel is not None else None
+
+    def _make_kernel(self) -> object:
+        """The compiled features' tables: the same numbers the Python path uses."""
+        cam, field = self.config.camera, self.config.field
+        return kernel.Panorama(
+            cs=self._cs,  # held: refilled by _column_headings before each frame
+            neg_tan=self._neg_tan,
+            cos_el=np.ascontiguousarray(self._cos_el[:, 0]),
+            sin_el=np.ascontiguousarray(self._sin_el[:, 0]),
+            length=field.length,
+            width=field.width,
+            goal_half=self._goal_half,
+            forward=cam.forward,
+            clearance=_WALL_CLEARANCE,
+            height=cam.height,
+            radius=self.config.ball.radius,
+            radius2=self.config.ball.radius**2,
+            drops=tuple(self._drops[:, 0].tolist()),
+            boxable=self._boxable,
+            full_circle=cam.hfov_deg == 360,
+            per_rad=self._per_rad,
+            per_row=self._per_row,
+            tilt=math.radians(cam.tilt_deg),
+            margin=_BOX_MARGIN,
+        )
 
     # ----------------------------------------------------------------- geometry
 
@@ -255,8 +286,7 @@ class PanoramicCamera:
         x, y, theta = as_floats("pose", pose, 3)
         ox, oy, oz = self._origin(x, y, theta)
         cs = self._cs
-        heading = self.azimuth + theta
-        c, s = np.cos(heading, out=cs[0]), np.sin(heading, out=cs[1])
+        c, s = self._column_headings(theta)
         # a cosine is never exactly 0, and a sine only at heading 0: then no column is
         # along an axis, and _wall_hits' sums simplify to one division
         if -theta not in self._axis_thetas:
@@ -274,6 +304,11 @@ class PanoramicCamera:
         goals &= short
         np.copyto(edges[1], edges[2], where=~goals)  # no goal panel: an empty run
         return _Scene(edges, c, *self._ball(ox, oy, oz, theta, c, s, bx, by))
+
+    def _column_headings(self, theta: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per column the cosine and sine of its heading, into ``self._cs`` (both paths')."""
+        heading = self.azimuth + theta
+        return np.cos(heading, out=self._cs[0]), np.sin(heading, out=self._cs[1])
 
     def _origin(self, x: float, y: float, theta: float) -> tuple[float, float, float]:
         cam, field = self.config.camera, self.config.field
@@ -454,6 +489,17 @@ class PanoramicCamera:
         ndarray, shape (9,), dtype float64
             As :func:`berkeley.features.blob_features` of :meth:`render`.
         """
+        if kernel is None or self._kernel is None:
+            return self._features_python(pose, ball_xy)
+        bx, by = as_floats("ball_xy", ball_xy, 2)  # validated here, as the Python path does
+        x, y, theta = as_floats("pose", pose, 3)
+        self._column_headings(theta)  # the kernel reads them from self._cs
+        out = np.empty(9)
+        self._kernel.features(x, y, theta, bx, by, out)
+        return out
+
+    def _features_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """:meth:`features` in Python: the reference the compiled kernel equals bit for bit."""
         scene = self._scene(pose, ball_xy)
         h, w = self.height_px, self.width_px
         # per edge (last_sky, goal_top, first_floor): its sum over the columns, the same
