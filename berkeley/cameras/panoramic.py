@@ -184,12 +184,12 @@ class PanoramicCamera:
         self._edges[:, 4] = h
         self._codes = np.empty((w, 4), np.uint8)  # per column the codes of its four runs
         self._codes[:] = (SKY, WALL, WALL, FLOOR)
-        self._kernel = self._make_kernel() if kernel is not None else None
+        self._kernel = kernel.Panorama(**self._kernel_tables()) if kernel is not None else None
 
-    def _make_kernel(self) -> object:
-        """The compiled features' tables: the same numbers the Python path uses."""
+    def _kernel_tables(self) -> dict[str, object]:
+        """What the compiled features are made with: the numbers the Python path uses."""
         cam, field = self.config.camera, self.config.field
-        return kernel.Panorama(
+        return dict(
             cs=self._cs,  # held: refilled by _column_headings before each frame
             neg_tan=self._neg_tan,
             cos_el=np.ascontiguousarray(self._cos_el[:, 0]),
