@@ -8,6 +8,8 @@ worlds: the default panorama, sectors of it, a steep wide panorama (whose rows l
 the vertical, where the ball's box cannot be bounded), the first version's pinhole, and
 pinholes of other heights and tilts. The scenes mix balls far, near, cut by the image's
 border, behind the camera and around it, and robots pressed against the walls.
+The panorama's features are checked on both its paths, the compiled kernel and the
+Python one (``panorama_path``).
 """
 
 from __future__ import annotations
@@ -82,7 +84,31 @@ def test_the_pictures_are_todays_pixel_for_pixel(name: str) -> None:
         assert np.array_equal(camera.render(pose, ball), frozen.render(pose, ball)), (pose, ball)
 
 
-def test_a_camera_inside_the_ball_is_drawn_as_before() -> None:
+@pytest.fixture(params=["python", "compiled"])
+def panorama_path(request, monkeypatch) -> str:
+    """The panorama's features by its Python path, or by its compiled kernel (which
+    fails where a C compiler could have built it and skips only where none is)."""
+    from test_panorama_kernel import require_the_kernel  # here: it imports this module
+
+    if request.param == "compiled":
+        require_the_kernel()
+    else:
+        monkeypatch.setattr(panoramic, "kernel", None)
+    return request.param
+
+
+@pytest.mark.parametrize(
+    "name", [n for n, c in WORLDS.items() if isinstance(c.camera, PanoramaConfig)]
+)
+def test_the_panoramas_features_are_todays_on_both_paths(panorama_path: str, name: str) -> None:
+    config = WORLDS[name]
+    camera, frozen = make_camera(config), frozen_camera(config)
+    for pose, ball in scenes(config, N_SCENES, seed=1000 + len(name)):
+        expected = frozen_look(frozen, pose, ball)
+        assert look(camera, pose, ball).tobytes() == expected.tobytes(), (pose, ball)
+
+
+def test_a_camera_inside_the_ball_is_drawn_as_before(panorama_path: str) -> None:
     # the default panorama, 0.197 m high, is lower than the ball's top (0.22 m): with the
     # ball on it, every ray that leaves towards the ball's centre's side is red, the
     # others are not (the per-pixel test has no box here: every pixel is tested)
@@ -95,7 +121,7 @@ def test_a_camera_inside_the_ball_is_drawn_as_before() -> None:
 
 
 @pytest.mark.parametrize("name", ["default panorama", "sector 181.5"])
-def test_a_column_heading_along_an_axis_is_drawn_as_before(name: str) -> None:
+def test_a_column_heading_along_an_axis_is_drawn_as_before(panorama_path: str, name: str) -> None:
     # the one heading where a sine is exactly 0: a column looks straight along +x
     config = WORLDS[name]
     camera, frozen = make_camera(config), frozen_camera(config)
@@ -108,7 +134,7 @@ def test_a_column_heading_along_an_axis_is_drawn_as_before(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", [n for n in WORLDS if "panorama" in n or "sector" in n])
-def test_the_panoramas_features_are_those_of_its_labels(name: str) -> None:
+def test_the_panoramas_features_are_those_of_its_labels(panorama_path: str, name: str) -> None:
     # features() sums the bands without drawing them; labels() draws them
     camera = make_camera(WORLDS[name])
     for pose, ball in scenes(WORLDS[name], 300, seed=7):
@@ -119,8 +145,10 @@ def test_the_panoramas_features_are_those_of_its_labels(name: str) -> None:
 @pytest.mark.parametrize("small_box", [0, 10**9])
 def test_the_ball_is_the_same_tested_ray_by_ray_or_in_numpy(monkeypatch, small_box: int) -> None:
     # the panorama tests a small box ray by ray in Python and a large one in NumPy; force
-    # each way on every scene and compare with the frozen renderer
+    # each way on every scene and compare with the frozen renderer (the features by the
+    # Python path: the compiled kernel has one way)
     monkeypatch.setattr(panoramic, "_SMALL_BOX", small_box)
+    monkeypatch.setattr(panoramic, "kernel", None)
     for name in ("default panorama", "sector 181.5"):
         config = WORLDS[name]
         camera, frozen = make_camera(config), frozen_camera(config)
