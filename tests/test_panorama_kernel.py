@@ -16,9 +16,11 @@ is (the pattern of tests/test_chimerge.py).
 from __future__ import annotations
 
 import bisect
+import copy
 import dataclasses
 import math
 import os
+import pickle
 import shutil
 import sysconfig
 from pathlib import Path
@@ -278,3 +280,15 @@ def test_a_world_without_goals_has_no_goal_panel(kernel) -> None:
     with_goals, without = CAMERAS["default panorama"], CAMERAS["no goals"]
     pose, ball = (2.0, 1.5, 0.0), (0.3, 0.3)
     assert assert_same(without, pose, ball)[8] > assert_same(with_goals, pose, ball)[8]
+
+
+def test_a_copied_or_pickled_camera_makes_its_own_kernel(kernel) -> None:
+    # the kernel holds the camera's buffer of cosines and sines: a copy must not share it
+    camera = CAMERAS["sector 181.5"]
+    frames = scenes(PANORAMAS["sector 181.5"], 20, seed=4)
+    for twin in (copy.deepcopy(camera), pickle.loads(pickle.dumps(camera))):
+        assert twin._kernel is not None and twin._kernel is not camera._kernel
+        for pose, ball in frames:
+            expected = camera.features(pose, ball).tobytes()
+            assert twin.features(pose, ball).tobytes() == expected
+            assert_same(twin, pose, ball)

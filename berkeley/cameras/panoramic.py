@@ -68,9 +68,25 @@ pixel, as testing every ray (``tests/test_frozen_cameras.py``).
 
 The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
 (a band's area and its sums of x and y are sums of whole runs) and takes the ball's
-pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for,
-at about a third of the time of drawing every pixel and reading its colours
-(``benchmarks/bench_camera.py`` measures both in one run).
+pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for.
+
+Two paths to the features
+-------------------------
+:meth:`PanoramicCamera.features` runs a compiled kernel where one is built
+(``_panorama_kernel.c``, an optional extension that ``pip install`` builds where a C
+compiler is, ``scripts/build_chimerge_kernel.py`` in place), else the Python path above,
+which stays the reference. The kernel does a frame's work in one call: the walls'
+distances, the band edges (by NumPy's own binary search, whose memory of the previous
+key matters where rows look past the vertical), the goal columns, the ball's box and
+its rays, the sums. It uses the same operations in the same order, compiled without
+fused multiply-adds, so its nine numbers are the Python path's bit for bit
+(``tests/test_panorama_kernel.py``). What NumPy computes with its own vector code stays
+in Python and is handed in: the columns' cosines and sines of the heading, per frame,
+and the rows' tangents, cosines and sines, when the camera is made. The pictures
+(:meth:`labels`, :meth:`render`) are drawn in Python. ``benchmarks/bench_camera.py``
+times ``look`` against drawing every pixel and reading its colours (the frozen renderer
+it replaced): about a twentieth of that time with the kernel, a quarter to a third by
+the Python path.
 """
 
 from __future__ import annotations
@@ -210,6 +226,14 @@ class PanoramicCamera:
             tilt=math.radians(cam.tilt_deg),
             margin=_BOX_MARGIN,
         )
+
+    def __getstate__(self) -> dict[str, object]:
+        """A copy or a pickle leaves the compiled kernel behind and makes its own."""
+        return {**self.__dict__, "_kernel": None}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._kernel = kernel.Panorama(**self._kernel_tables()) if kernel is not None else None
 
     # ----------------------------------------------------------------- geometry
 
@@ -475,7 +499,8 @@ class PanoramicCamera:
         of whole runs (``a + (a + 1) + ... + (b - 1) = (b (b - 1) - a (a - 1)) / 2``);
         the ball's pixels are counted in its box and taken off the band each lies on.
         Every sum is of integers, so the result is that of
-        :func:`berkeley.features.label_features` of the labels, bit for bit.
+        :func:`berkeley.features.label_features` of the labels, bit for bit. The
+        compiled kernel, where it is built, computes the same (see the module docstring).
 
         Parameters
         ----------
