@@ -68,9 +68,25 @@ pixel, as testing every ray (``tests/test_frozen_cameras.py``).
 
 The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
 (a band's area and its sums of x and y are sums of whole runs) and takes the ball's
-pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for,
-at about a third of the time of drawing every pixel and reading its colours
-(``benchmarks/bench_camera.py`` measures both in one run).
+pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for.
+
+Two paths to the features
+-------------------------
+:meth:`PanoramicCamera.features` runs a compiled kernel where one is built
+(``_panorama_kernel.c``, an optional extension that ``pip install`` builds where a C
+compiler is, ``scripts/build_chimerge_kernel.py`` in place), else the Python path above,
+which stays the reference. The kernel does a frame's work in one call: the walls'
+distances, the band edges (by NumPy's own binary search, whose memory of the previous
+key matters where rows look past the vertical), the goal columns, the ball's box and
+its rays, the sums. It uses the same operations in the same order, compiled without
+fused multiply-adds, so its nine numbers are the Python path's bit for bit
+(``tests/test_panorama_kernel.py``). What NumPy computes with its own vector code stays
+in Python and is handed in: the columns' cosines and sines of the heading, per frame,
+and the rows' tangents, cosines and sines, when the camera is made. The pictures
+(:meth:`labels`, :meth:`render`) are drawn in Python. ``benchmarks/bench_camera.py``
+times ``look`` against drawing every pixel and reading its colours (the frozen renderer
+it replaced): about a twentieth of that time with the kernel, a quarter to a third by
+the Python path.
 """
 
 from __future__ import annotations
@@ -93,6 +109,11 @@ from berkeley.config import (
     PanoramaConfig,
     WorldConfig,
 )
+
+try:  # the compiled features, where the install (or scripts/build_chimerge_kernel.py) built them
+    from berkeley.cameras import _panorama_kernel as kernel
+except ImportError:  # pragma: no cover - depends on the build
+    kernel = None
 
 _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
@@ -179,6 +200,40 @@ class PanoramicCamera:
         self._edges[:, 4] = h
         self._codes = np.empty((w, 4), np.uint8)  # per column the codes of its four runs
         self._codes[:] = (SKY, WALL, WALL, FLOOR)
+        self._kernel = kernel.Panorama(**self._kernel_tables()) if kernel is not None else None
+
+    def _kernel_tables(self) -> dict[str, object]:
+        """What the compiled features are made with: the numbers the Python path uses."""
+        cam, field = self.config.camera, self.config.field
+        return dict(
+            cs=self._cs,  # held: refilled by _column_headings before each frame
+            neg_tan=self._neg_tan,
+            cos_el=np.ascontiguousarray(self._cos_el[:, 0]),
+            sin_el=np.ascontiguousarray(self._sin_el[:, 0]),
+            length=field.length,
+            width=field.width,
+            goal_half=self._goal_half,
+            forward=cam.forward,
+            clearance=_WALL_CLEARANCE,
+            height=cam.height,
+            radius=self.config.ball.radius,
+            radius2=self.config.ball.radius**2,
+            drops=tuple(self._drops[:, 0].tolist()),
+            boxable=self._boxable,
+            full_circle=cam.hfov_deg == 360,
+            per_rad=self._per_rad,
+            per_row=self._per_row,
+            tilt=math.radians(cam.tilt_deg),
+            margin=_BOX_MARGIN,
+        )
+
+    def __getstate__(self) -> dict[str, object]:
+        """A copy or a pickle leaves the compiled kernel behind and makes its own."""
+        return {**self.__dict__, "_kernel": None}
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._kernel = kernel.Panorama(**self._kernel_tables()) if kernel is not None else None
 
     # ----------------------------------------------------------------- geometry
 
@@ -255,8 +310,7 @@ class PanoramicCamera:
         x, y, theta = as_floats("pose", pose, 3)
         ox, oy, oz = self._origin(x, y, theta)
         cs = self._cs
-        heading = self.azimuth + theta
-        c, s = np.cos(heading, out=cs[0]), np.sin(heading, out=cs[1])
+        c, s = self._column_headings(theta)
         # a cosine is never exactly 0, and a sine only at heading 0: then no column is
         # along an axis, and _wall_hits' sums simplify to one division
         if -theta not in self._axis_thetas:
@@ -274,6 +328,11 @@ class PanoramicCamera:
         goals &= short
         np.copyto(edges[1], edges[2], where=~goals)  # no goal panel: an empty run
         return _Scene(edges, c, *self._ball(ox, oy, oz, theta, c, s, bx, by))
+
+    def _column_headings(self, theta: float) -> tuple[np.ndarray, np.ndarray]:
+        """Per column the cosine and sine of its heading, into ``self._cs`` (both paths')."""
+        heading = self.azimuth + theta
+        return np.cos(heading, out=self._cs[0]), np.sin(heading, out=self._cs[1])
 
     def _origin(self, x: float, y: float, theta: float) -> tuple[float, float, float]:
         cam, field = self.config.camera, self.config.field
@@ -440,7 +499,8 @@ class PanoramicCamera:
         of whole runs (``a + (a + 1) + ... + (b - 1) = (b (b - 1) - a (a - 1)) / 2``);
         the ball's pixels are counted in its box and taken off the band each lies on.
         Every sum is of integers, so the result is that of
-        :func:`berkeley.features.label_features` of the labels, bit for bit.
+        :func:`berkeley.features.label_features` of the labels, bit for bit. The
+        compiled kernel, where it is built, computes the same (see the module docstring).
 
         Parameters
         ----------
@@ -454,6 +514,17 @@ class PanoramicCamera:
         ndarray, shape (9,), dtype float64
             As :func:`berkeley.features.blob_features` of :meth:`render`.
         """
+        if kernel is None or self._kernel is None:
+            return self._features_python(pose, ball_xy)
+        bx, by = as_floats("ball_xy", ball_xy, 2)  # validated here, as the Python path does
+        x, y, theta = as_floats("pose", pose, 3)
+        self._column_headings(theta)  # the kernel reads them from self._cs
+        out = np.empty(9)
+        self._kernel.features(x, y, theta, bx, by, out)
+        return out
+
+    def _features_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
+        """:meth:`features` in Python: the reference the compiled kernel equals bit for bit."""
         scene = self._scene(pose, ball_xy)
         h, w = self.height_px, self.width_px
         # per edge (last_sky, goal_top, first_floor): its sum over the columns, the same
