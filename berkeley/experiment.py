@@ -38,9 +38,9 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import importlib.util
 import os
 from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -72,12 +72,15 @@ MEMORY: int | None = 50
 AFTER_TOUCH = "respawn"
 # The modules whose code shapes a dataset: their source is part of the cache key. Every
 # berkeley module this one imports, directly or through another, is here (a test walks the
-# imports), except `cache`, which only stores the result. A module listed here that is
-# not found is left out of the key.
+# imports), except `cache`, which only stores the result. A compiled kernel's source is
+# its C file, hashed whether or not this install built it: the kernel and the Python path
+# it stands in for give the same numbers bit for bit (their tests), so one dataset serves
+# both. A module listed here that is not found is left out of the key.
 SIMULATION_MODULES = (
     "_validate",
     "bumper",
     "cameras",
+    "cameras._panorama_kernel",
     "cameras.labels",
     "cameras.panoramic",
     "cameras.pinhole",
@@ -327,12 +330,13 @@ def _code_hash(modules: tuple[str, ...]) -> str:
 
 
 def _source(module: str) -> bytes | None:
-    """The source of ``berkeley.<module>`` as bytes, or None if there is no such module."""
-    spec = importlib.util.find_spec(f"berkeley.{module}")
-    if spec is None or spec.origin is None:
-        return None
-    with open(spec.origin, "rb") as handle:
-        return handle.read()
+    """The source of ``berkeley.<module>`` as bytes: a package's ``__init__.py``, a
+    module's ``.py`` file, or a compiled kernel's ``.c`` file; None if there is none."""
+    base = Path(__file__).parent.joinpath(*module.split("."))
+    for path in (base / "__init__.py", base.with_suffix(".py"), base.with_suffix(".c")):
+        if path.is_file():
+            return path.read_bytes()
+    return None
 
 
 def _params(

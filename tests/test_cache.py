@@ -218,10 +218,14 @@ def test_the_key_holds_the_source_of_every_module_that_simulates() -> None:
     def path(m: str) -> Path:
         base = here.joinpath(*m.split("."))
         package = base / "__init__.py"
-        return package if package.exists() else base.with_suffix(".py")
+        if package.exists():
+            return package
+        module = base.with_suffix(".py")
+        return module if module.exists() else base.with_suffix(".c")  # a compiled kernel
 
     present = [m for m in experiment.SIMULATION_MODULES if path(m).exists()]
     assert {"world", "cameras.pinhole", "config", "features", "stimulus"} <= set(present)
+    assert "cameras._panorama_kernel" in present  # its C source, built or not
     sources = {m: path(m).read_bytes() for m in present}
     assert {m: experiment._source(m) for m in present} == sources
     assert experiment._source("no_such_module") is None

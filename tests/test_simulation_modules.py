@@ -20,10 +20,13 @@ NOT_SIMULATION = {"cache"}
 
 
 def _path(module: str) -> Path:
-    """The source file of ``berkeley.<module>`` (a package's ``__init__.py``)."""
+    """The source file of ``berkeley.<module>``: a package's ``__init__.py``, a module's
+    ``.py``, or a compiled kernel's ``.c`` (which imports no Python module)."""
     base = ROOT.joinpath(*module.split("."))
-    package = base / "__init__.py"
-    return package if package.exists() else base.with_suffix(".py")
+    for path in (base / "__init__.py", base.with_suffix(".py"), base.with_suffix(".c")):
+        if path.exists():
+            return path
+    return base.with_suffix(".py")
 
 
 def _is_module(module: str) -> bool:
@@ -32,7 +35,9 @@ def _is_module(module: str) -> bool:
 
 def berkeley_imports(module: str) -> set[str]:
     """The ``berkeley`` modules one module's source imports, as names below ``berkeley``."""
-    found = set()
+    found: set[str] = set()
+    if _path(module).suffix == ".c":
+        return found
     for node in ast.walk(ast.parse(_path(module).read_text(encoding="utf-8"))):
         if isinstance(node, ast.Import):
             names = [alias.name for alias in node.names]
@@ -63,6 +68,9 @@ def test_the_walk_finds_imports_it_is_shown() -> None:
     # world.py imports bumper, config and robot (its own import lines say so)
     assert {"bumper", "config", "robot", "_validate"} <= berkeley_imports("world")
     assert {"cameras.panoramic", "cameras.pinhole"} <= berkeley_imports("cameras")
+    # a compiled kernel is imported in a try block, and found by its C source
+    assert "cameras._panorama_kernel" in berkeley_imports("cameras.panoramic")
+    assert _path("cameras._panorama_kernel").suffix == ".c"
 
 
 def test_every_module_on_run_lifes_path_is_in_the_cache_key() -> None:
