@@ -19,10 +19,11 @@ are the functions and classes of the modules named beside them in ``_EXPORTS``.
 
 References
 ----------
-.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
-   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
-   their correlation with a discounted tactile stimulus. (The title is reconstructed:
-   the copy the course works from has no title page.)
+.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
+   tactile and visual information*, a RoboCup robot that selects its visual features
+   by their correlation with a discounted tactile stimulus. (The title is its
+   abstract's words: the copy the course works from has no title page; see
+   ``book/references.md``.)
 .. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", in *Proceedings of
    the Tenth National Conference on Artificial Intelligence (AAAI-92)*, pp. 123-128,
    AAAI Press, 1992.

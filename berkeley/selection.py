@@ -38,10 +38,11 @@ sample), and the notebook ``03_selection`` shows what the rule then keeps.
 
 References
 ----------
-.. [1] The paper this course rebuilds: *an architecture for a cognitive robot in which
-   touch gives meaning to vision*, a RoboCup robot that selects its visual features by
-   their correlation with a discounted tactile stimulus. (The title is reconstructed:
-   the copy the course works from has no title page.) Eq. (1), Tables 2 and 3.
+.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
+   tactile and visual information*, a RoboCup robot that selects its visual features
+   by their correlation with a discounted tactile stimulus. (The title is its
+   abstract's words: the copy the course works from has no title page; see
+   ``book/references.md``.) Eq. (1), Tables 2 and 3.
 """
 
 from __future__ import annotations
