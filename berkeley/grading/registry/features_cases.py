@@ -1,8 +1,10 @@
 """Exercise on the blob features f1..f9 of a camera image (section 4.1), with OpenCV.
 
-The images are drawn without antialiasing, so every pixel has exactly one of the scene's
-colours (:mod:`berkeley.config`): an exact colour match and the library's colour cube
-agree on them.
+Two kinds of image: camera-like scenes drawn here (:func:`scene`, any size), and frames
+of the library's default camera (:func:`camera_frame`, ``WorldConfig()``'s 32 x 24
+pinhole, as the robot sees the field). Both are drawn without antialiasing, so every
+pixel has exactly one of the scene's colours (:mod:`berkeley.config`): an exact colour
+match and the library's colour cube agree on them.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE
+from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, WorldConfig
 
 from .spec import Case, Exercise, Hint, Outcome, all_close, as_vector
 
@@ -50,6 +52,60 @@ def scene(
     return image
 
 
+def camera_frame(pose: tuple[float, float, float], ball_xy: tuple[float, float]) -> np.ndarray:
+    """The default camera's BGR frame (``WorldConfig()``, its 32 x 24 pinhole) at ``pose``.
+
+    ``pose`` is the robot's (x, y, theta) in m and rad, ``ball_xy`` the ball's centre (m).
+    """
+    from berkeley.cameras import make_camera
+
+    return make_camera(WorldConfig()).render(pose, ball_xy)
+
+
+def _ahead(pose: tuple[float, float, float], gap: float, side: float = 0.0) -> np.ndarray:
+    """The default camera's frame of a ball ``gap`` m ahead of the bumper, ``side`` m left."""
+    from berkeley.world import ball_ahead
+
+    return camera_frame(pose, ball_ahead(WorldConfig(), pose, gap, side))
+
+
+MIDFIELD = (1.2, 1.68, 0.0)  # the robot mid-field, facing +x (the far, yellow goal's wall)
+
+
+def _camera_cases() -> list[Case]:
+    """Frames of the default camera: the ball ahead, touching, aside, behind; a goal."""
+    facing_blue = (0.9, 1.68, np.pi)  # facing the blue goal's wall at x = 0
+    return [
+        Case((_ahead(MIDFIELD, 0.3),), "the default camera: the ball 0.3 m ahead"),
+        Case((_ahead(MIDFIELD, 0.0),), "the default camera: the ball at the bumper"),
+        Case((_ahead(MIDFIELD, 0.6, 0.5),), "the default camera: the ball ahead, to the left"),
+        Case((camera_frame(MIDFIELD, (0.6, 1.68)),), "the default camera: the ball behind"),
+        Case((_ahead(facing_blue, 0.4, -0.2),), "the default camera: the ball and a goal"),
+    ]
+
+
+def _random_frames(seed: int, n: int) -> list[Case]:
+    """Frames of the default camera from random poses; the ball mostly ahead, else anywhere."""
+    from berkeley.world import ball_ahead
+
+    config, rng = WorldConfig(), np.random.default_rng(seed)
+    length, width, r = config.field.length, config.field.width, config.ball.radius
+    cases = []
+    while len(cases) < n:
+        pose = (
+            rng.uniform(0.3, length - 0.3),
+            rng.uniform(0.3, width - 0.3),
+            rng.uniform(-np.pi, np.pi),
+        )
+        if rng.random() < 0.7:
+            ball = ball_ahead(config, pose, rng.uniform(0.0, 1.5), rng.uniform(-0.8, 0.8))
+        else:
+            ball = (rng.uniform(r, length - r), rng.uniform(r, width - r))
+        if r <= ball[0] <= length - r and r <= ball[1] <= width - r:  # on the field
+            cases.append(Case((camera_frame(pose, ball),), "the default camera: a random frame"))
+    return cases
+
+
 def _cases() -> list[Case]:
     cases = [
         Case((scene(40, 30, horizon=18, wall=6, ball=(12, 22, 4)),), "a ball on the ground"),
@@ -61,7 +117,7 @@ def _cases() -> list[Case]:
         Case((scene(32, 24, horizon=None, wall=0, ball=(16, 12, 20)),), "only the ball, close"),
         Case((scene(30, 20, horizon=None, wall=0, ball=None),), "no colour at all"),
     ]
-    return cases + _random_scenes(20010607, 8)
+    return cases + _camera_cases() + _random_scenes(20010607, 8) + _random_frames(20010608, 4)
 
 
 def _random_scenes(seed: int, n: int) -> list[Case]:
@@ -95,6 +151,12 @@ def _hidden() -> list[Case]:
     """Edge cases (2 points each), then another seed."""
     edges = [
         Case((scene(10, 8, horizon=None, wall=0, ball=(0, 7, 3)),), "a ball cut by the corner", 2),
+        Case(
+            (camera_frame((3.3, 1.0, 0.0), (2.0, 2.0)),),
+            "the default camera facing a wall, up close (no ball, a goal)",
+            2,
+        ),
+        Case((_ahead(MIDFIELD, -0.05, 0.12),), "the default camera: the ball pressed aside", 2),
         Case((scene(12, 9, horizon=8, wall=9, ball=None),), "a wall filling the view", 2),
         Case((scene(1, 1, horizon=0, wall=0, ball=None),), "a one-pixel image", 2),
         Case(
@@ -103,7 +165,7 @@ def _hidden() -> list[Case]:
             2,
         ),
     ]
-    return edges + _random_scenes(20010619, 6)
+    return edges + _random_scenes(20010619, 6) + _random_frames(20010620, 4)
 
 
 def _describe(case: Case) -> str:
