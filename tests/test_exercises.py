@@ -7,13 +7,19 @@ report's text and HTML) and anything they printed are read back from the outputs
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
 import nbformat
 import pytest
 from nbclient import NotebookClient
+from scipy import stats
 
+from berkeley import paper
+from berkeley.experiment import run_experiment
+from berkeley.features import FEATURE_IDS
+from berkeley.frames import table_frames
 from berkeley.grading import EXERCISES
 from berkeley.grading.generate import (
     BEGIN,
@@ -110,8 +116,9 @@ def built(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     return root / "student", root / "solutions"
 
 
-def _execute(path: Path) -> list[tuple[str, str, str]]:
-    """Run a notebook top to bottom; (printed, plain text, HTML) of each check cell."""
+@functools.cache
+def _run(path: Path) -> nbformat.NotebookNode:
+    """The notebook at ``path`` run top to bottom (once per test run), with its outputs."""
     nb = nbformat.read(path, as_version=4)
     NotebookClient(
         nb,
@@ -119,6 +126,12 @@ def _execute(path: Path) -> list[tuple[str, str, str]]:
         kernel_name="python3",
         resources={"metadata": {"path": str(ROOT / "exercises")}},
     ).execute()
+    return nb
+
+
+def _execute(path: Path) -> list[tuple[str, str, str]]:
+    """Run a notebook top to bottom; (printed, plain text, HTML) of each check cell."""
+    nb = _run(path)
     results = []
     for cell in nb.cells:
         if cell.cell_type == "code" and cell.source.startswith("check("):
@@ -147,3 +160,56 @@ def test_the_student_version_runs_and_fails_its_check(built: tuple[Path, Path], 
         assert printed == "" and text.startswith("✘"), text
         assert "is not written yet: it raises NotImplementedError" in text
         assert "#c62828" in html  # the red block
+
+
+def _demo_tables(path: Path) -> tuple[list[dict[str, str]], list[str]]:
+    """The Markdown table a notebook's demonstration displays (rows by header), and the
+    other Markdown it displays (the verdict lines)."""
+    shown = [
+        o["data"]["text/markdown"]
+        for cell in _run(path).cells
+        if cell.cell_type == "code"
+        for o in cell.outputs
+        if o.output_type == "display_data" and "text/markdown" in o["data"]
+    ]
+    tables = [s for s in shown if s.startswith("| feature |")]
+    assert len(tables) == 1, shown
+    lines = [[c.strip() for c in line.strip("|").split("|")] for line in tables[0].splitlines()]
+    rows = [dict(zip(lines[0], line, strict=True)) for line in lines[2:]]
+    return rows, [s for s in shown if s not in tables]
+
+
+def test_the_pearson_demo_reproduces_table_3_with_the_learners_r(built: tuple[Path, Path]) -> None:
+    """Exercise 4: the solution's r of f1..f9 on notebook 03's table frames, beside the
+    paper's Table 3 and the library's r, which scipy's pearsonr confirms."""
+    rows, verdicts = _demo_tables(built[1] / "04_pearson_r.ipynb")
+    tables = table_frames(run_experiment(paper.RANDOM_ACTIONS, seed=0))
+    assert [row["feature"] for row in rows] == list(FEATURE_IDS)
+    for f, row in zip(FEATURE_IDS, rows, strict=True):
+        scipy_r = stats.pearsonr(tables.feature(f), tables.stimulus).statistic
+        assert float(row["library's r"]) == pytest.approx(scipy_r, abs=5e-5), f
+        assert row["your r"] == row["library's r"] and row["yours = library's"] == "yes"
+        assert row["Table 3: paper r"] == f"{paper.TABLE3[f]:+.2f}"
+    assert verdicts == [
+        f"**Your r reproduces Table 3 as the library computes it, on {len(tables):,} frames.**"
+    ]
+
+
+def test_the_pearson_demo_says_the_stub_is_not_written_yet(built: tuple[Path, Path]) -> None:
+    rows, verdicts = _demo_tables(built[0] / "04_pearson_r.ipynb")
+    solved, _ = _demo_tables(built[1] / "04_pearson_r.ipynb")
+    assert len(rows) == 9 and {row["your r"] for row in rows} == {"not written yet"}
+    for column in ("Table 3: paper r", "library's r"):  # the other columns are shown
+        assert [row[column] for row in rows] == [row[column] for row in solved]
+    assert len(verdicts) == 1 and "not written yet" in verdicts[0]
+
+
+def test_the_blob_demo_shows_the_default_cameras_frame(built: tuple[Path, Path]) -> None:
+    """Exercise 1: on the default camera's frame (a ball ahead) the solution's f1..f9 are
+    the library's; the stub's say it is not written yet."""
+    solved, _ = _demo_tables(built[1] / "01_blob_features.ipynb")
+    stub, _ = _demo_tables(built[0] / "01_blob_features.ipynb")
+    assert [row["feature"] for row in solved] == list(FEATURE_IDS)
+    assert all(row["yours"] == row["the library's"] for row in solved)
+    assert float(solved[2]["the library's"]) > 0  # the ball is seen: f3, its area
+    assert {row["yours"] for row in stub} == {"not written yet"}
