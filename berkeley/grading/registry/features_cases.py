@@ -156,7 +156,11 @@ def _hidden() -> list[Case]:
             "the default camera facing a wall, up close (no ball, a goal)",
             2,
         ),
-        Case((_ahead(MIDFIELD, -0.05, 0.12),), "the default camera: the ball pressed aside", 2),
+        Case(
+            (_ahead(MIDFIELD, -0.05, 0.12),),
+            "the default camera: the ball at the bumper, cut by the edge",
+            2,
+        ),
         Case((scene(12, 9, horizon=8, wall=9, ball=None),), "a wall filling the view", 2),
         Case((scene(1, 1, horizon=0, wall=0, ball=None),), "a one-pixel image", 2),
         Case(
