@@ -60,6 +60,22 @@ camera is not drawn; a camera inside the ball sees only red.
 If the robot's centre is so close to a wall that the camera would sit in or behind it
 (pymunk lets bodies overlap by ``physics.collision_slop``), the camera is moved back to
 1 mm inside the field: a real camera cannot see through the wall it touches.
+
+Two paths to the same polygons
+------------------------------
+A frame is drawn in two steps: its polygons (the camera's frame, the faces moved into
+it, clipped and projected to fixed point, the ball's polygon), then one
+``cv2.fillConvexPoly`` per polygon. The polygons come from a compiled kernel
+(``_pinhole_kernel.c``, an optional extension that ``pip install`` builds) if it is
+there, else from the plain-Python reference (:meth:`PinholeCamera._reference_polygons`);
+OpenCV fills them either way. The two give the same polygons bit for bit
+(``tests/test_pinhole_kernel.py``): the kernel does the reference's operations in its
+order (``+ - * /``, ``sqrt``, and the same ``cos`` and ``sin`` of the C library; Python's
+``round`` is C's ``nearbyint``, both round half to even), and neither uses a matrix
+product: every product of a vector and the rotation is written as an explicit sum in
+a fixed order. A NumPy matrix product hands the sum to the BLAS, whose kernel the CPU
+picks at run time (OpenBLAS fuses multiply-adds on some), so its last bits, and now and
+then a vertex, would depend on the machine; the explicit sums do not.
 """
 
 from __future__ import annotations
@@ -85,6 +101,11 @@ from berkeley.config import (
 )
 from berkeley.features import label_features
 
+try:  # the compiled polygons, where the install (or scripts/build_chimerge_kernel.py) built them
+    from berkeley.cameras import _pinhole_kernel as kernel
+except ImportError:  # pragma: no cover - depends on the build
+    kernel = None
+
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
 _BALL_VERTICES = 32  # vertices of the polygon that draws the ball's outline
@@ -95,8 +116,17 @@ _WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 _PHI = 2 * np.pi * np.arange(_BALL_VERTICES) / _BALL_VERTICES
 _AREA_SCALE = math.sqrt(2 * math.pi / (_BALL_VERTICES * math.sin(2 * math.pi / _BALL_VERTICES)))
 _UNIT_CIRCLE = _AREA_SCALE * np.column_stack((np.cos(_PHI), np.sin(_PHI)))
+_CIRCLE_ROWS: tuple[tuple[float, float], ...] = tuple(map(tuple, _UNIT_CIRCLE.tolist()))
+# room for the fixed-point vertices of one frame: each pass of the clipper at most doubles
+# a polygon (it keeps every vertex and adds one per crossing edge), so four faces of 4
+# corners and the ball's 32-gon give at most 4 * 64 + 512 = 768 vertices
+_MAX_VERTICES = 1024
 
 Polygon = list[tuple[float, float, float]]
+Rotation = tuple[tuple[float, float, float], ...]
+# one frame's polygons: the code the image starts as, the fixed-point vertices of all
+# polygons as one (n, 2) int32 array, and per polygon its rows (start, stop) and its code
+Polygons = tuple[int, np.ndarray, tuple[tuple[int, int, int], ...]]
 # the inks a frame is drawn in, indexed by region code: the codes themselves (the label
 # image), or their BGR colours (the picture)
 _LABELS: tuple[int, ...] = tuple(range(len(REGION_COLOURS)))
@@ -193,6 +223,12 @@ class PinholeCamera:
         }
         self._blank[_COLOURS][:] = REGION_COLOURS[WALL]
         self._corners, self._faces = self._room_faces()
+        corners = self._corners.tolist()  # per face its corners as tuples, and its code
+        self._face_corners = [
+            (tuple(map(tuple, corners[rows])), code) for rows, code in self._faces
+        ]
+        self._unit_planes = [tuple(map(float, p)) for p in self._unit_planes]
+        self._kernel_params = self._pack_kernel_params()
 
     # ----------------------------------------------------------------- geometry
 
@@ -247,18 +283,24 @@ class PinholeCamera:
             Rows are the camera's X (right), Y (down) and Z (optical axis) axes in world
             coordinates, so ``rotation @ (p - origin)`` is ``p`` in the camera frame.
         """
-        x, y, theta = as_floats("pose", pose, 3)
+        origin, rotation = self._pose_frame(*as_floats("pose", pose, 3))
+        return np.array(origin), np.array(rotation)
+
+    def _pose_frame(
+        self, x: float, y: float, theta: float
+    ) -> tuple[tuple[float, float, float], Rotation]:
+        """:meth:`frame` of a checked pose, as tuples (the arithmetic the kernel repeats)."""
         cam, field = self.config.camera, self.config.field
         c, s = math.cos(theta), math.sin(theta)
         ct, st = self._cos_tilt, self._sin_tilt
         x = min(max(x + cam.forward * c, _WALL_CLEARANCE), field.length - _WALL_CLEARANCE)
         y = min(max(y + cam.forward * s, _WALL_CLEARANCE), field.width - _WALL_CLEARANCE)
-        rotation = [
-            [s, -c, 0.0],  # X: to the robot's right
-            [-st * c, -st * s, -ct],  # Y: down in the image
-            [ct * c, ct * s, -st],  # Z: the heading, pitched down by the tilt
-        ]
-        return np.array([x, y, cam.height]), np.array(rotation)
+        rotation = (
+            (s, -c, 0.0),  # X: to the robot's right
+            (-st * c, -st * s, -ct),  # Y: down in the image
+            (ct * c, ct * s, -st),  # Z: the heading, pitched down by the tilt
+        )
+        return (x, y, cam.height), rotation
 
     def project(self, pose: Sequence[float], points: np.ndarray) -> np.ndarray:
         """Pixel coordinates of world points seen from ``pose`` (pinhole, no clipping).
@@ -311,16 +353,20 @@ class PinholeCamera:
 
     # ------------------------------------------------------------------ drawing
 
-    def _fill(self, image: np.ndarray, polygon: Polygon, ink: int | tuple[int, ...]) -> None:
-        """Clip a convex polygon (camera frame) to the frustum, project it, fill it."""
+    def _project_clipped(
+        self, polygon: Polygon, code: int, fixed: list[tuple[int, int]], spans: list
+    ) -> None:
+        """Clip a convex polygon (camera frame) to the frustum, project it to fixed point,
+        and append its vertices to ``fixed`` and its rows and ``code`` to ``spans``."""
         polygon = clip_polygon(polygon, self._draw_planes)
         if len(polygon) < 3:
             return
         f, cx, cy = self._fixed_intrinsics
-        fixed = [(round(cx + f * x / z), round(cy + f * y / z)) for x, y, z in polygon]
-        cv2.fillConvexPoly(image, np.array(fixed, np.int32), ink, cv2.LINE_8, _SHIFT)
+        start = len(fixed)
+        fixed += [(round(cx + f * x / z), round(cy + f * y / z)) for x, y, z in polygon]
+        spans.append((start, len(fixed), code))
 
-    def _ball_outline(self, centre: Sequence[float]) -> np.ndarray:
+    def _ball_outline(self, centre: Sequence[float]) -> Polygon:
         """The circle along which the cone of sight touches the ball, camera frame.
 
         For a sphere of radius ``r`` whose centre ``c`` is at distance ``D`` from the
@@ -330,8 +376,8 @@ class PinholeCamera:
 
         Returns
         -------
-        ndarray, shape (_BALL_VERTICES, 3)
-            The circle as an area-preserving polygon.
+        list of (x, y, z)
+            The circle as an area-preserving polygon of ``_BALL_VERTICES`` vertices.
         """
         r = self.config.ball.radius
         x, y, z = centre
@@ -340,7 +386,7 @@ class PinholeCamera:
         # so the polygon is mirror-symmetric about the image column through the ball
         # (fall back to (1, 0, 0) if the ball is straight above or below the camera)
         e1 = (-z, 0.0, x) if x * x + z * z > 1e-12 * dist * dist else (0.0, z, -y)
-        norm = math.sqrt(e1[0] ** 2 + e1[1] ** 2 + e1[2] ** 2)
+        norm = math.sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2])
         e1 = (e1[0] / norm, e1[1] / norm, e1[2] / norm)
         e2 = (  # (centre / dist) x e1
             (y * e1[2] - z * e1[1]) / dist,
@@ -349,8 +395,13 @@ class PinholeCamera:
         )
         radius = r * math.sqrt(dist * dist - r * r) / dist
         shrink = 1 - r * r / (dist * dist)
-        middle = np.array([x * shrink, y * shrink, z * shrink])
-        return middle + _UNIT_CIRCLE @ (radius * np.array([e1, e2]))
+        mx, my, mz = x * shrink, y * shrink, z * shrink
+        ax, ay, az = radius * e1[0], radius * e1[1], radius * e1[2]
+        bx, by, bz = radius * e2[0], radius * e2[1], radius * e2[2]
+        return [
+            (mx + (cu * ax + su * bx), my + (cu * ay + su * by), mz + (cu * az + su * bz))
+            for cu, su in _CIRCLE_ROWS
+        ]
 
     def ball_ellipse(self, centre: Sequence[float]) -> tuple[float, ...] | None:
         """The ellipse that is the ball's image, if the ball is wholly in front.
@@ -388,26 +439,35 @@ class PinholeCamera:
         ex, ey = (x / rho, y / rho) if rho > 0 else (1.0, 0.0)
         return cx + k * x, cy + k * y, major, minor, ex, ey
 
-    def _draw_ball(
-        self, image: np.ndarray, centre: Sequence[float], ink: int | tuple[int, ...]
-    ) -> None:
-        """Paint the ball whose centre is at ``centre`` (camera frame) in ``ink``."""
+    def _ball_polygon(
+        self, centre: Sequence[float], fixed: list[tuple[int, int]], spans: list
+    ) -> int:
+        """Append the ball's polygon (centre in the camera frame) to ``fixed`` and
+        ``spans``; return the code the image starts as: BALL if the camera is inside the
+        ball (then nothing else is drawn: ``fixed`` and ``spans`` are emptied), else WALL."""
         x, y, z = centre
         r = self.config.ball.radius
         if x * x + y * y + z * z <= r * r:  # the camera is inside the ball
-            image[:] = ink
-            return
+            fixed.clear()
+            spans.clear()
+            return BALL
         if any(a * x + b * y + c * z < -r for a, b, c in self._unit_planes):
-            return  # wholly beyond one side of the frustum (behind the camera, say)
+            return WALL  # wholly beyond one side of the frustum (behind the camera, say)
         ellipse = self.ball_ellipse(centre)
         if ellipse is not None and self._inside_image(*ellipse[:3]):  # the common case
             u0, v0, major, minor, ex, ey = ellipse
-            axes = np.array([[major * ex, major * ey], [-minor * ey, minor * ex]])
+            a00, a01, a10, a11 = major * ex, major * ey, -minor * ey, minor * ex
             one = 1 << _SHIFT
-            fixed = np.rint(one * (_UNIT_CIRCLE @ axes) + (one * u0, one * v0))
-            cv2.fillConvexPoly(image, fixed.astype(np.int32), ink, cv2.LINE_8, _SHIFT)
+            ou, ov = one * u0, one * v0
+            start = len(fixed)
+            fixed += [
+                (round(one * (cu * a00 + su * a10) + ou), round(one * (cu * a01 + su * a11) + ov))
+                for cu, su in _CIRCLE_ROWS
+            ]
+            spans.append((start, len(fixed), BALL))
         else:  # partly out of the image, or beside the camera: clip the outline in 3-D
-            self._fill(image, self._ball_outline(centre).tolist(), ink)
+            self._project_clipped(self._ball_outline(centre), BALL, fixed, spans)
+        return WALL
 
     def _inside_image(self, u: float, v: float, radius: float) -> bool:
         """Whether a disc of ``radius`` pixels about (u, v) lies within the clipping margin."""
@@ -437,14 +497,67 @@ class PinholeCamera:
     ) -> np.ndarray:
         """Draw the frame with ``inks[code]`` for each region: codes, or BGR colours."""
         bx, by = as_floats("ball_xy", ball_xy, 2)
-        origin, rotation = self.frame(pose)
+        x, y, theta = as_floats("pose", pose, 3)
+        background, vertices, spans = self._polygons(x, y, theta, bx, by)
         image = self._blank[inks].copy()
-        corners = ((self._corners - origin) @ rotation.T).tolist()
-        for rows, code in self._faces:
-            self._fill(image, corners[rows], inks[code])
-        ball = rotation @ (np.array([bx, by, self.config.ball.radius]) - origin)
-        self._draw_ball(image, ball.tolist(), inks[BALL])
+        if background != WALL:  # the camera is inside the ball
+            image[:] = inks[background]
+        for start, stop, code in spans:
+            cv2.fillConvexPoly(image, vertices[start:stop], inks[code], cv2.LINE_8, _SHIFT)
         return image
+
+    def _polygons(self, x: float, y: float, theta: float, bx: float, by: float) -> Polygons:
+        """One frame's polygons (:data:`Polygons`), from the kernel if it is built."""
+        if kernel is None:
+            return self._reference_polygons(x, y, theta, bx, by)
+        vertices = np.empty((_MAX_VERTICES, 2), np.int32)
+        background, spans = kernel.polygons(self._kernel_params, vertices, x, y, theta, bx, by)
+        return background, vertices, spans
+
+    def _reference_polygons(
+        self, x: float, y: float, theta: float, bx: float, by: float
+    ) -> Polygons:
+        """One frame's polygons in Python: the reference the kernel repeats bit for bit.
+
+        The room's faces in painter's order, then the ball; every product is an explicit
+        sum in a fixed order (no matrix product), as in the kernel.
+        """
+        (ox, oy, oz), rotation = self._pose_frame(x, y, theta)
+        (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation
+
+        def to_camera(px: float, py: float, pz: float) -> tuple[float, float, float]:
+            dx, dy, dz = px - ox, py - oy, pz - oz
+            return (
+                r00 * dx + r01 * dy + r02 * dz,
+                r10 * dx + r11 * dy + r12 * dz,
+                r20 * dx + r21 * dy + r22 * dz,
+            )
+
+        fixed: list[tuple[int, int]] = []
+        spans: list[tuple[int, int, int]] = []
+        for corners, code in self._face_corners:
+            self._project_clipped([to_camera(*p) for p in corners], code, fixed, spans)
+        background = self._ball_polygon(to_camera(bx, by, self.config.ball.radius), fixed, spans)
+        return background, np.array(fixed, np.int32).reshape(-1, 2), tuple(spans)
+
+    def _pack_kernel_params(self) -> bytes:
+        """The camera's constants as the kernel reads them (``struct Params`` in
+        ``_pinhole_kernel.c``): float64s, in this order."""
+        cam, field = self.config.camera, self.config.field
+        head = [
+            cam.forward, field.length, field.width, cam.height, self._cos_tilt,
+            self._sin_tilt, _WALL_CLEARANCE, self.config.ball.radius, self.focal_px,
+            *self.principal_point, *self._fixed_intrinsics, float(1 << _SHIFT),
+            float(self.width_px), float(self.height_px), _CLIP_MARGIN_PX,
+            float(WALL), float(BALL),
+        ]  # fmt: skip
+        planes = [v for plane in (*self._draw_planes, *self._unit_planes) for v in plane]
+        faces = [len(self._face_corners)]
+        for corners, code in self._face_corners:
+            if len(corners) != 4:
+                raise ValueError(f"the kernel draws faces of 4 corners, got {len(corners)}")
+            faces += [code, *(v for corner in corners for v in corner)]
+        return np.array(head + planes + _UNIT_CIRCLE.ravel().tolist() + faces, float).tobytes()
 
     def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The nine features f1..f9 of the frame: :func:`berkeley.features.label_features`
