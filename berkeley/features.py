@@ -59,7 +59,7 @@ no BGR image is made unless a caller asks for a picture.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import cv2
 import numpy as np
@@ -210,7 +210,30 @@ def label_features(labels: np.ndarray) -> np.ndarray:
         )
     if 0 in labels.shape:
         raise ValueError(f"labels must not be empty, got shape {labels.shape}")
-    return _from_masks((labels == _CODES).view(np.uint8))
+    sums = _kernel()
+    if sums is None:
+        return _from_masks((labels == _CODES).view(np.uint8))
+    features = np.empty(9)
+    sums.label_features(labels, _CODE_BYTES, features)
+    return features
+
+
+# The compiled sums of label_features (berkeley/cameras/_pinhole_kernel.c), looked up on
+# first use: importing them here would import berkeley.cameras, which imports this module.
+kernel: Any = ...  # ... until looked up; then the module, or None where it is not built
+_CODE_BYTES = bytes(_CODES.ravel().tolist())
+
+
+def _kernel() -> Any:
+    """The compiled kernel, or None where it is not built (looked up once)."""
+    global kernel
+    if kernel is ...:
+        try:
+            from berkeley.cameras import _pinhole_kernel as found
+        except ImportError:  # pragma: no cover - depends on the build
+            found = None
+        kernel = found
+    return kernel
 
 
 def _from_masks(masks: np.ndarray) -> np.ndarray:
