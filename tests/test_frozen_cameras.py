@@ -7,7 +7,9 @@ one pixel and not one bit of the nine features may differ, for both models and s
 worlds: the default panorama, sectors of it, a steep wide panorama (whose rows look past
 the vertical, where the ball's box cannot be bounded), the first version's pinhole, and
 pinholes of other heights and tilts. The scenes mix balls far, near, cut by the image's
-border, behind the camera and around it, and robots pressed against the walls.
+border, behind the camera and around it, and robots pressed against the walls. The
+pinhole's worlds are drawn both ways: through its compiled kernel and through its Python
+reference (the kernel set to None), tests/test_pinhole_kernel.py.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from frozen_cameras import frozen_camera, frozen_look
+from test_pinhole_kernel import use_path
 
 from berkeley.cameras import make_camera, panoramic
 from berkeley.config import PINHOLE_CAMERA, FieldConfig, PanoramaConfig, PinholeConfig, WorldConfig
@@ -41,6 +44,14 @@ WORLDS = {
     ),
 }
 
+PINHOLES = [name for name in WORLDS if "pinhole" in name]
+# (world, path): the pinhole's worlds through its kernel and its Python path ("-": a panorama)
+CASES = [pytest.param(name, "-", id=name) for name in WORLDS if name not in PINHOLES] + [
+    pytest.param(name, path, id=f"{name}, {path}")
+    for name in PINHOLES
+    for path in ("compiled", "python")
+]
+
 
 def scenes(config: WorldConfig, n: int, seed: int) -> list[tuple[tuple, tuple]]:
     """Random poses anywhere in the field (walls included) and balls far, near and on top."""
@@ -59,8 +70,10 @@ def scenes(config: WorldConfig, n: int, seed: int) -> list[tuple[tuple, tuple]]:
     return out
 
 
-@pytest.mark.parametrize("name", list(WORLDS))
-def test_the_features_are_todays_bit_for_bit(name: str) -> None:
+@pytest.mark.parametrize(("name", "path"), CASES)
+def test_the_features_are_todays_bit_for_bit(monkeypatch, name: str, path: str) -> None:
+    if path != "-":
+        use_path(monkeypatch, path)
     config = WORLDS[name]
     camera, frozen = make_camera(config), frozen_camera(config)
     visible = cut = 0
@@ -74,8 +87,10 @@ def test_the_features_are_todays_bit_for_bit(name: str) -> None:
     assert visible > N_SCENES / 10 and cut > 10
 
 
-@pytest.mark.parametrize("name", list(WORLDS))
-def test_the_pictures_are_todays_pixel_for_pixel(name: str) -> None:
+@pytest.mark.parametrize(("name", "path"), CASES)
+def test_the_pictures_are_todays_pixel_for_pixel(monkeypatch, name: str, path: str) -> None:
+    if path != "-":
+        use_path(monkeypatch, path)
     config = WORLDS[name]
     camera, frozen = make_camera(config), frozen_camera(config)
     for pose, ball in scenes(config, 200, seed=100 + len(name)):
