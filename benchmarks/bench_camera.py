@@ -6,7 +6,9 @@ read off it, what the environment and the experiment do for every frame) and ``r
 (the BGR picture) beside the renderer they replaced, a frozen copy of it kept in
 ``tests/frozen_cameras.py`` and read by :func:`berkeley.features.blob_features`, as
 before. The ratio new / frozen is the figure to watch (target for ``look``: at most
-0.25); the features are checked equal, bit for bit, on every timed scene.
+0.25); the features are checked equal, bit for bit, on every timed scene. For the
+pinholes also ``look`` with the compiled kernel switched off (its polygons and the label
+sums from the Python reference), and the ratio compiled / Python.
 
 Then, for the pinhole (80 x 60 image),
 
@@ -14,7 +16,9 @@ Then, for the pinhole (80 x 60 image),
 - ``blob_features``: :func:`berkeley.features.blob_features` alone, on rendered images,
   beside the earlier path (one ``cv2.moments`` per colour, a copy kept in
   ``bench_world.py``) and the textbook recipe ``cv2.inRange`` + ``cv2.moments``;
-- ``render + features``: both, as the environment does at every step;
+- ``look``: the label image and its features, as the environment does at every step;
+- ``polygons``: one frame's polygons before OpenCV fills them, from the compiled kernel
+  and from the Python reference (``PinholeCamera._reference_polygons``);
 - ``clip_polygon``: the room's faces of every frame clipped to the view frustum, by the
   library's plain-Python Sutherland-Hodgman beside the same algorithm with each plane's
   pass vectorised in NumPy (:func:`_numpy_clip`). The faces have four corners and the
@@ -23,7 +27,7 @@ Then, for the pinhole (80 x 60 image),
 
 each the best of a few interleaved repeats in CPU time (``time.process_time``, which other
 jobs on a shared machine distort less than wall time), with the load average, then a
-short cProfile of render + features. OpenCV and the BLAS are held to one thread.
+short cProfile of look through the Python path. OpenCV and the BLAS are held to one thread.
 
 Run: ``python benchmarks/bench_camera.py [n_scenes]``.
 """
@@ -46,7 +50,8 @@ from pathlib import Path  # noqa: E402
 import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
-from berkeley.cameras import PinholeCamera, clip_polygon, make_camera  # noqa: E402
+from berkeley import features  # noqa: E402
+from berkeley.cameras import PinholeCamera, clip_polygon, make_camera, pinhole  # noqa: E402
 from berkeley.config import (  # noqa: E402
     GREEN,
     PINHOLE_CAMERA,
@@ -128,24 +133,43 @@ def best_us(works: dict[str, tuple[Callable, list]], chunk: int = 50) -> dict[st
     return {name: seconds / n_items * 1e6 for name, seconds in totals.items()}
 
 
+def python_path(work: Callable) -> Callable:
+    """``work`` with the pinhole's compiled kernel switched off (its Python reference)."""
+
+    def run(item: object) -> object:
+        saved = pinhole.kernel, features._kernel()
+        pinhole.kernel = features.kernel = None
+        try:
+            return work(item)
+        finally:
+            pinhole.kernel, features.kernel = saved
+
+    return run
+
+
 def compare_with_frozen(name: str, config: WorldConfig, n_scenes: int) -> None:
     """look and render of one camera beside the frozen renderer they replaced."""
     camera, frozen = make_camera(config), frozen_camera(config)
     cases = scenes(n_scenes, seed=1)
     for case in cases:  # the same features, bit for bit, on every timed scene
         assert look(camera, *case).tobytes() == blob_features(frozen.render(*case)).tobytes()
-    us = best_us(
-        {
-            "look (labels + features)": (lambda case: look(camera, *case), cases),
-            "frozen: render + blob_features": (
-                lambda case: blob_features(frozen.render(*case)),
-                cases,
-            ),
-            "labels": (lambda case: camera.labels(*case), cases),
-            "render (BGR)": (lambda case: camera.render(*case), cases),
-            "frozen: render (BGR)": (lambda case: frozen.render(*case), cases),
-        }
-    )
+    works = {
+        "look (labels + features)": (lambda case: look(camera, *case), cases),
+        "frozen: render + blob_features": (
+            lambda case: blob_features(frozen.render(*case)),
+            cases,
+        ),
+        "labels": (lambda case: camera.labels(*case), cases),
+        "render (BGR)": (lambda case: camera.render(*case), cases),
+        "frozen: render (BGR)": (lambda case: frozen.render(*case), cases),
+    }
+    compiled = isinstance(camera, PinholeCamera) and pinhole.kernel is not None
+    if compiled:
+        python_look = python_path(lambda case: look(camera, *case))
+        for case in cases:
+            assert python_look(case).tobytes() == look(camera, *case).tobytes()
+        works["look, Python path"] = (python_look, cases)
+    us = best_us(works)
     print(f"{name}: {n_scenes} random scenes, best of {REPEATS}, one core, CPU time")
     for label, value in us.items():
         print(f"  {label:32s}: {value:7.1f} us  {1e6 / value:9,.0f} /s")
@@ -153,6 +177,9 @@ def compare_with_frozen(name: str, config: WorldConfig, n_scenes: int) -> None:
     render_ratio = us["render (BGR)"] / us["frozen: render (BGR)"]
     print(f"  look / frozen render + features : {look_ratio:.3f}  (target <= 0.25)")
     print(f"  render / frozen render          : {render_ratio:.3f}")
+    if compiled:
+        kernel_ratio = us["look (labels + features)"] / us["look, Python path"]
+        print(f"  look / look through Python      : {kernel_ratio:.3f}")
 
 
 def main(n_scenes: int = 2000) -> None:
@@ -191,7 +218,12 @@ def main(n_scenes: int = 2000) -> None:
             "blob_features": (blob_features, images),
             "earlier: cv2.moments": (_moments_features, images),
             "cv2.inRange + cv2.moments": (inrange_moments, images),
-            "render + features": (lambda case: blob_features(camera.render(*case)), cases),
+            "look": (lambda case: look(camera, *case), cases),
+            "polygons (kernel)": (lambda case: camera._polygons(*case[0], *case[1]), cases),
+            "polygons (Python)": (
+                lambda case: camera._reference_polygons(*case[0], *case[1]),
+                cases,
+            ),
             "clip_polygon (Python)": (
                 lambda frame: [clip_polygon(face, planes) for face in frame],
                 as_lists,
@@ -204,8 +236,13 @@ def main(n_scenes: int = 2000) -> None:
         print(f"  {name:26s}: {value:7.1f} us  {1e6 / value:9,.0f} /s")
     print(f"  blob_features / earlier   : {us['earlier: cv2.moments'] / us['blob_features']:.2f}x")
     print(f"  NumPy clip / Python clip  : {us['clip in NumPy'] / us['clip_polygon (Python)']:.2f}x")
+    if pinhole.kernel is not None:
+        ratio = us["polygons (Python)"] / us["polygons (kernel)"]
+        print(f"  Python / kernel polygons  : {ratio:.1f}x")
+    else:
+        print("  (the kernel is not built: both polygon rows are the Python reference)")
     profiler = cProfile.Profile()
-    profiler.runcall(lambda: [blob_features(camera.render(*case)) for case in cases])
+    profiler.runcall(python_path(lambda items: [look(camera, *case) for case in items]), cases)
     out = io.StringIO()
     pstats.Stats(profiler, stream=out).sort_stats("tottime").print_stats(10)
     print(out.getvalue())

@@ -1,20 +1,23 @@
 """How fast the world runs: actions per second of the experiment's walk, on one core.
 
-Prints, at the default world (its camera: the 64 x 48 panorama), the rate of
+Prints, at the default world (its camera: the 32 x 24 forward pinhole), the rate of
 
 - ``act``: ``World.step`` alone (physics, bumper, wall reflex), the ball respawned after
   a touch;
-- ``act + render + features``: a camera image and its nine blob features before every
-  action, what :class:`berkeley.env.BallReachEnv` does at every step;
+- ``act + look``: :func:`berkeley.features.look` (the label image and the nine features
+  read off it, no BGR picture) before every action, what
+  :class:`berkeley.env.BallReachEnv` does at every step; and the same with the
+  pinhole's compiled kernel switched off (``act + look, Python path``: its polygons and
+  the label sums from the Python reference);
 - ``run_life``: the paper's experiment as :func:`berkeley.experiment.run_life` runs it
   (the features of the kept series only, worked out at their touch), first under the
   earlier series rules (series dropped at a wall, whole series: the same work as the
   earlier loop), then under the default ones (series kept past walls, a memory of 40
   frames: only the remembered frames are drawn);
 
-each beside the earlier implementation, measured in the same run: the features by one
-``cv2.moments`` per colour (:func:`_moments_features`, a copy of the old path) and, for
-the experiment, a look before every action (:func:`_eager_life`). The ratio is new /
+each beside the earlier implementation, measured in the same run: a BGR render and its
+features by one ``cv2.moments`` per colour (:func:`_moments_features`, a copy of the old
+path) and, for the experiment, a look before every action (:func:`_eager_life`). The ratio is new /
 old. ``World.step`` itself is shared by both, so its own gain (about 5 % of ``act``,
 from precomputed motions) is not in the ratios.
 
@@ -26,8 +29,9 @@ actions/s for the experiment (the paper's 58,223 actions in under 6 s).
 Then the environment (issue 21): steps/s of ``gymnasium.make("berkeley/BallReach-v0")``
 (with Gymnasium's checker, order and time-limit wrappers), of the unwrapped
 :class:`berkeley.env.BallReachEnv`, and of the learner's direct path
-(:class:`berkeley.reaching._ReachTask`), each beside a plain pymunk loop with an equally
-sized frame measured in the same run (:class:`_PlainLoop`: the same bodies and solver
+(:class:`berkeley.reaching._ReachTask`), for a pinhole also ``gym.make`` with its
+compiled kernel switched off (the Python path), each beside a plain pymunk loop with an
+equally sized frame measured in the same run (:class:`_PlainLoop`: the same bodies and solver
 settings, velocities set every substep through pymunk's public API, the panorama
 ray-cast pixel by pixel, one ``cv2.moments`` per colour). Target: ``gym.make`` at least
 3.5x the plain loop. ``/proc/loadavg`` is printed before and after.
@@ -57,8 +61,8 @@ import gymnasium  # noqa: E402
 import numpy as np  # noqa: E402
 import pymunk  # noqa: E402
 
-from berkeley import ENV_ID  # noqa: E402
-from berkeley.cameras import make_camera  # noqa: E402
+from berkeley import ENV_ID, features  # noqa: E402
+from berkeley.cameras import make_camera, pinhole  # noqa: E402
 from berkeley.config import (  # noqa: E402
     ACTIONS,
     BACKGROUND,
@@ -70,7 +74,7 @@ from berkeley.config import (  # noqa: E402
 )
 from berkeley.env import BallReachEnv  # noqa: E402
 from berkeley.experiment import run_life  # noqa: E402
-from berkeley.features import blob_features  # noqa: E402
+from berkeley.features import look  # noqa: E402
 from berkeley.paper import RANDOM_ACTIONS  # noqa: E402
 from berkeley.world import World  # noqa: E402
 
@@ -130,17 +134,36 @@ def _eager_life(n_actions: int, seed: int, config: WorldConfig) -> dict:
 
 
 # ------------------------------------------------------------------ the loops timed
-def _walk(n_actions: int, features: Callable[[np.ndarray], np.ndarray] | None) -> None:
-    """Step a fresh seeded world; before each action, look if ``features`` is given."""
+def _walk(n_actions: int, see: Callable[[object, tuple, tuple], object] | None) -> None:
+    """Step a fresh seeded world; before each action, ``see(camera, pose, ball)`` if given."""
     rng = np.random.default_rng(SEED)
     config = WorldConfig()
     world, camera = World(config), make_camera(config)
     world.reset(rng)
     for action in rng.integers(len(ACTIONS), size=n_actions):
-        if features is not None:
-            features(camera.render(world.pose, world.ball_xy))
+        if see is not None:
+            see(camera, world.pose, world.ball_xy)
         if world.step(int(action)).touched_ball:
             world.respawn_ball()
+
+
+def _render_moments(camera: object, pose: tuple, ball: tuple) -> np.ndarray:
+    """The earlier look: a BGR picture, then one cv2.moments per colour."""
+    return _moments_features(camera.render(pose, ball))
+
+
+def _python_path(work: Callable[[], object]) -> Callable[[], object]:
+    """``work`` with the pinhole's compiled kernel switched off (its Python reference)."""
+
+    def run() -> None:
+        saved = pinhole.kernel, features._kernel()
+        pinhole.kernel = features.kernel = None
+        try:
+            work()
+        finally:
+            pinhole.kernel, features.kernel = saved
+
+    return run
 
 
 # ------------------------------------------------------------------ the environment
@@ -307,6 +330,9 @@ def _env_rates(config: WorldConfig, n_steps: int, repeats: int) -> None:
         "BallReachEnv, unwrapped": lambda: _env_steps(BallReachEnv(config, max_steps=100), n_steps),
         "plain pymunk loop": lambda: _plain_steps(config, n_steps),
     }
+    if config.camera.model == "pinhole" and pinhole.kernel is not None:
+        python = {"gym.make, Python camera": _python_path(variants["gymnasium.make (checked)"])}
+        variants = {**dict(list(variants.items())[:1]), **python, **variants}
     try:  # the learner's direct path (absent before issue 21: the benchmark runs there too)
         from berkeley.reaching import _ReachTask
 
@@ -351,8 +377,9 @@ def main(n_actions: int = 10_000) -> None:
         assert np.array_equal(ours["features"], theirs["features"])
     variants: dict[str, Callable[[], object]] = {
         "act": lambda: _walk(n_actions, None),
-        "act + render + features": lambda: _walk(n_actions, blob_features),
-        "earlier: cv2.moments features": lambda: _walk(n_actions, _moments_features),
+        "act + look": lambda: _walk(n_actions, look),
+        "act + look, Python path": _python_path(lambda: _walk(n_actions, look)),
+        "earlier: render + cv2.moments": lambda: _walk(n_actions, _render_moments),
         "run_life (the experiment)": lambda: run_life(n_actions, SEED, config, **earlier_rules),
         "earlier: look every action": lambda: _eager_life(n_actions, SEED, config),
         "run_life, default rules": lambda: run_life(n_actions, SEED, config),
@@ -371,14 +398,15 @@ def main(n_actions: int = 10_000) -> None:
     print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
     names = (
         "act",
-        "act + render + features",
+        "act + look",
+        "act + look, Python path",
         "run_life (the experiment)",
         "run_life, default rules",
     )
     for name in names:
         print(f"  {name:29s}: {rate[name]:9,.0f} actions/s")
     pairs = [
-        ("act + render + features", "earlier: cv2.moments features"),
+        ("act + look", "earlier: render + cv2.moments"),
         ("run_life (the experiment)", "earlier: look every action"),
     ]
     for new, old in pairs:
