@@ -51,7 +51,13 @@ From a label image
 The cameras draw a label image before any colour (:mod:`berkeley.cameras.labels`), and
 :func:`label_features` reads the features off it: one comparison gives the same
 (3, H, W) stack of masks that the colour cells give for the BGR picture, and the same
-sums read it, so the two agree to the last bit (``tests/test_features.py``).
+sums read it, so the two agree to the last bit (``tests/test_features.py``). Where the
+pinhole's compiled kernel is built (``berkeley/cameras/_pinhole_kernel.c``, an optional
+extension), one pass of C over the labels does those integer sums instead (about 1 us
+for 32 x 24 labels, a tenth of the NumPy path's time); the counts and sums are the same
+integers, divided once, so the features are the same bits either way
+(``tests/test_pinhole_kernel.py``). NumPy's ``bincount`` with the columns and rows as
+weights was tried first: exact too, but each call costs several microseconds.
 :func:`look`, the robot's one way of seeing, asks the camera for its frame's features
 (the pinhole reads its labels so; the panorama sums its bands without drawing them), so
 no BGR image is made unless a caller asks for a picture.

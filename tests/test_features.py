@@ -13,7 +13,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from test_pinhole_kernel import require_the_kernel
 
+from berkeley import features
 from berkeley.cameras import make_camera
 from berkeley.cameras.labels import PALETTE, paint
 from berkeley.config import (
@@ -252,6 +254,7 @@ def test_each_region_is_painted_in_its_colour():
     assert not PALETTE.flags.writeable
 
 
+@pytest.mark.parametrize("path", ["python", "compiled"])  # label_features' two paths
 @settings(max_examples=60, deadline=None)
 @given(
     st.integers(8, 70),
@@ -259,12 +262,19 @@ def test_each_region_is_painted_in_its_colour():
     st.integers(0, 2**32 - 1),
     st.floats(0.0, 1.0),
 )
-def test_label_features_are_blob_features_of_the_picture_bit_for_bit(h, w, seed, ball_share):
+def test_label_features_are_blob_features_of_the_picture_bit_for_bit(path, h, w, seed, ball_share):
     rng = np.random.default_rng(seed)
     labels = rng.integers(0, 6, (h, w)).astype(np.uint8)
     labels[rng.random((h, w)) < ball_share] = REGIONS.index("ball")
     expected = blob_features(paint(labels))
-    assert label_features(labels).tobytes() == expected.tobytes()
+    if path == "compiled":
+        require_the_kernel()
+    saved = features._kernel()
+    features.kernel = saved if path == "compiled" else None
+    try:
+        assert label_features(labels).tobytes() == expected.tobytes()
+    finally:
+        features.kernel = saved
     # by hand, for the ball: the mean column and row of its pixels, and their count
     v, u = np.nonzero(labels == REGIONS.index("ball"))
     if len(v):
