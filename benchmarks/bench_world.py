@@ -330,9 +330,6 @@ def _env_rates(config: WorldConfig, n_steps: int, repeats: int) -> None:
         "BallReachEnv, unwrapped": lambda: _env_steps(BallReachEnv(config, max_steps=100), n_steps),
         "plain pymunk loop": lambda: _plain_steps(config, n_steps),
     }
-    if config.camera.model == "pinhole" and pinhole.kernel is not None:
-        python = {"gym.make, Python camera": _python_path(variants["gymnasium.make (checked)"])}
-        variants = {**dict(list(variants.items())[:1]), **python, **variants}
     try:  # the learner's direct path (absent before issue 21: the benchmark runs there too)
         from berkeley.reaching import _ReachTask
 
@@ -340,6 +337,10 @@ def _env_rates(config: WorldConfig, n_steps: int, repeats: int) -> None:
         variants = {**dict(list(variants.items())[:2]), "direct path (learner)": task} | variants
     except ImportError:
         pass
+    if config.camera.model == "pinhole" and pinhole.kernel is not None:  # then the plain loop
+        plain = variants.pop("plain pymunk loop")
+        variants["gym.make, Python camera"] = _python_path(variants["gymnasium.make (checked)"])
+        variants["plain pymunk loop"] = plain
     print(f"/proc/loadavg before: {_loadavg()}")
     best = dict.fromkeys(variants, float("inf"))
     for _ in range(repeats):

@@ -53,8 +53,8 @@ The cameras draw a label image before any colour (:mod:`berkeley.cameras.labels`
 (3, H, W) stack of masks that the colour cells give for the BGR picture, and the same
 sums read it, so the two agree to the last bit (``tests/test_features.py``). Where the
 pinhole's compiled kernel is built (``berkeley/cameras/_pinhole_kernel.c``, an optional
-extension), one pass of C over the labels does those integer sums instead (about 1 us
-for 32 x 24 labels, a tenth of the NumPy path's time); the counts and sums are the same
+extension), one pass of C over the labels does those integer sums instead (about 2 us
+for 32 x 24 labels, against 20 to 30 us through NumPy); the counts and sums are the same
 integers, divided once, so the features are the same bits either way
 (``tests/test_pinhole_kernel.py``). NumPy's ``bincount`` with the columns and rows as
 weights was tried first: exact too, but each call costs several microseconds.
