@@ -269,7 +269,10 @@ static PyObject *polygons(PyObject *self, PyObject *const *args, Py_ssize_t narg
     double x = in[0], y = in[1], theta = in[2], bx = in[3], by = in[4];
 
     /* _pose_frame */
-    double c = cos(theta), s = sin(theta);
+    /* cos and sin as Python's math calls them: read through a volatile, so that the
+     * compiler cannot merge the two into one sincos (another libm's may differ) */
+    volatile double heading = theta;
+    double c = cos(heading), s = sin(heading);
     double ct = P->cos_tilt, st = P->sin_tilt;
     double ox = x + P->forward * c, oy = y + P->forward * s, oz = P->height;
     double hi;
