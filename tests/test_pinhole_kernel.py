@@ -20,6 +20,7 @@ import shutil
 import sysconfig
 from pathlib import Path
 
+import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -203,8 +204,6 @@ def test_the_frames_are_the_same_either_way(monkeypatch, path: str) -> None:
 
 
 def cv2_fill(image: np.ndarray, vertices: np.ndarray, code: int) -> None:
-    import cv2
-
     cv2.fillConvexPoly(image, vertices, code, cv2.LINE_8, 8)
 
 
