@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-try:  # the compiled loop, where the install (or scripts/build_chimerge_kernel.py) built it
+try:  # the compiled loop, where the install (or scripts/build_kernels.py) built it
     from berkeley import _chimerge_kernel as kernel
 except ImportError:  # pragma: no cover - depends on the build
     kernel = None

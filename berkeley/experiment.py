@@ -81,6 +81,7 @@ SIMULATION_MODULES = (
     "bumper",
     "cameras",
     "cameras._panorama_kernel",
+    "cameras._pinhole_kernel",
     "cameras.labels",
     "cameras.panoramic",
     "cameras.pinhole",

@@ -55,7 +55,7 @@ def require_the_compiled_loop():
     pytest.fail(
         f"the compiled loop is not built, though a C compiler ({compiler}) and the Python "
         "headers are here: pip install -e . builds it (python "
-        "scripts/build_chimerge_kernel.py for a checkout on PYTHONPATH)"
+        "scripts/build_kernels.py for a checkout on PYTHONPATH)"
     )
 
 

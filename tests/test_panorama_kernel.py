@@ -69,7 +69,7 @@ def require_the_kernel() -> None:
     pytest.fail(
         f"the panorama kernel is not built, though a C compiler ({compiler}) and the Python "
         "headers are here: pip install -e . builds it (python "
-        "scripts/build_chimerge_kernel.py for a checkout on PYTHONPATH)"
+        "scripts/build_kernels.py for a checkout on PYTHONPATH)"
     )
 
 

@@ -74,7 +74,7 @@ Two paths to the features
 -------------------------
 :meth:`PanoramicCamera.features` runs a compiled kernel where one is built
 (``_panorama_kernel.c``, an optional extension that ``pip install`` builds where a C
-compiler is, ``scripts/build_chimerge_kernel.py`` in place), else the Python path above,
+compiler is, ``scripts/build_kernels.py`` in place), else the Python path above,
 which stays the reference. The kernel does a frame's work in one call: the walls'
 distances, the band edges (by NumPy's own binary search, whose memory of the previous
 key matters where rows look past the vertical), the goal columns, the ball's box and
@@ -110,7 +110,7 @@ from berkeley.config import (
     WorldConfig,
 )
 
-try:  # the compiled features, where the install (or scripts/build_chimerge_kernel.py) built them
+try:  # the compiled features, where the install (or scripts/build_kernels.py) built them
     from berkeley.cameras import _panorama_kernel as kernel
 except ImportError:  # pragma: no cover - depends on the build
     kernel = None

@@ -1,15 +1,17 @@
-"""Rebuild ChiMerge's compiled loop in place (``berkeley/_chimerge_kernel.c``).
+"""Rebuild the compiled kernels in place: every extension ``pyproject.toml`` declares.
 
-    python scripts/build_chimerge_kernel.py
+    python scripts/build_kernels.py
 
-``pip install -e .`` (and ``pip install .``) already builds it, as the optional
-extension that ``pyproject.toml`` declares (``[tool.setuptools] ext-modules``). This
+The kernels are ChiMerge's merge loop (``berkeley/_chimerge_kernel.c``) and the two
+cameras' frames (``berkeley/cameras/_pinhole_kernel.c``, ``_panorama_kernel.c``).
+``pip install -e .`` (and ``pip install .``) already builds them, as the optional
+extensions that ``pyproject.toml`` declares (``[tool.setuptools] ext-modules``). This
 script is for a checkout used without reinstalling: one put first on ``PYTHONPATH``
-beside another install, or after an edit of the C file. It builds the extension declared
+beside another install, or after an edit of a C file. It builds the extensions declared
 in ``pyproject.toml``, so the two never differ. Needs a C compiler (GCC or Clang) and
-the Python headers; without the compiled loop ChiMerge runs its Python loop with the
-same results (``berkeley/_chimerge_engine.py``), several times slower on 1e5
-continuous values (``benchmarks/bench_chimerge.py``).
+the Python headers. Without a kernel the library runs its Python path, with the same
+results bit for bit and more slowly (``benchmarks/bench_chimerge.py``,
+``bench_camera.py``, ``bench_world.py`` print both).
 """
 
 from __future__ import annotations
