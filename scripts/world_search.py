@@ -238,7 +238,8 @@ def _finished(s: Any) -> int:
     return sum(t.state == optuna.trial.TrialState.COMPLETE for t in s.get_trials(deepcopy=False))
 
 
-# The best world of the first screens (notebook 06): the search starts from it.
+# The best world of the first screens (notebook 06): the search starts from it, and from
+# the default world (DEFAULT_POINT, this world refined by hand).
 KNOWN = {
     "wall_height": 0.52, "camera_share": 0.33, "hfov_deg": 140.0, "tilt_deg": 4.45,
     "forward": 0.13, "res": "32x24", "field_length": 3.57, "field_aspect": 0.94,
@@ -260,6 +261,7 @@ def screen(
     _requeue_stale(s, url)
     if not s.trials:
         s.enqueue_trial(KNOWN)
+        s.enqueue_trial(DEFAULT_POINT)
     procs = [
         multiprocessing.Process(
             target=_worker, args=(url, name, k, trials, actions, heartbeat), name=f"worker-{k}"
