@@ -46,7 +46,7 @@ SPACE: dict[str, tuple] = {
     "ball_wall_margin": ("float", 0.15, 1.0),  # m (at most 40 % of the field's width)
     "clearance_share": ("float", 0.0, 1.0),  # the ball's clearance, across its valid range
     "wall_policy": ("choice", ("discard", "keep")),
-    "memory": ("choice", (0, 20, 30, 40, 60, 80, 100, 150)),  # 0: the whole series
+    "memory": ("choice", (0, 20, 30, 40, 50, 60, 80, 100, 150)),  # 0: the whole series
     "after_touch": ("choice", ("respawn", "leave")),
 }
 #: the library's default world as a point of :data:`SPACE` (:mod:`berkeley.config`,

@@ -51,6 +51,17 @@ def test_the_default_point_is_the_library_default_world() -> None:
     assert world_of(POINT) == world_from_params(POINT)
 
 
+def test_the_default_point_lies_in_the_space() -> None:
+    # a new study starts from it (scripts/world_search.py), so Optuna must accept it
+    assert set(DEFAULT_POINT) == set(SPACE)
+    for name, spec in SPACE.items():
+        value = DEFAULT_POINT[name]
+        if spec[0] == "float":
+            assert spec[1] <= value <= spec[2], name
+        else:
+            assert value in spec[1], name
+
+
 def test_every_corner_of_the_space_is_a_valid_world() -> None:
     lows = {k: (v[1] if v[0] == "float" else v[1][0]) for k, v in SPACE.items()}
     highs = {k: (v[2] if v[0] == "float" else v[1][-1]) for k, v in SPACE.items()}
