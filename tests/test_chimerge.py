@@ -9,19 +9,16 @@ scikit-learn's own estimator checks.
 
 from __future__ import annotations
 
-import os
-import shutil
 import sys
-import sysconfig
 from contextlib import contextmanager
 from fractions import Fraction
-from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.stats
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kernels import require_kernel
 from sklearn.base import clone
 from sklearn.exceptions import NotFittedError
 from sklearn.linear_model import LogisticRegression
@@ -36,27 +33,9 @@ from berkeley.chimerge import ChiMerge, chimerge, pair_chi2
 from berkeley.paper import CHI2_THRESHOLD, SIGNIFICANCE, TABLE4, table4_examples
 
 
-def c_compiler() -> str | None:
-    """The C compiler setuptools would build the kernel with, if it and the Python
-    headers are here; else None."""
-    command = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "").split()
-    headers = Path(sysconfig.get_paths()["include"], "Python.h")
-    found = shutil.which(command[0]) if command else None
-    return found if found and headers.is_file() else None
-
-
 def require_the_compiled_loop():
     """Skip only where the kernel cannot be built; where it can, a missing one fails."""
-    if engine.kernel is not None:
-        return
-    compiler = c_compiler()
-    if compiler is None:
-        pytest.skip("no C compiler or no Python headers: the compiled loop cannot be built")
-    pytest.fail(
-        f"the compiled loop is not built, though a C compiler ({compiler}) and the Python "
-        "headers are here: pip install -e . builds it (python "
-        "scripts/build_kernels.py for a checkout on PYTHONPATH)"
-    )
+    require_kernel(engine.kernel, "ChiMerge's compiled loop")
 
 
 @contextmanager

@@ -19,16 +19,14 @@ import bisect
 import copy
 import dataclasses
 import math
-import os
 import pickle
-import shutil
-import sysconfig
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kernels import require_kernel
 from test_frozen_cameras import WORLDS, scenes
 
 from berkeley.cameras import PanoramicCamera, panoramic
@@ -50,27 +48,9 @@ PANORAMAS["sector 30, 17 x 9"] = DEFAULT.replace(
 CAMERAS = {name: PanoramicCamera(config) for name, config in PANORAMAS.items()}
 
 
-def c_compiler() -> str | None:
-    """The C compiler setuptools would build the kernel with, if it and the Python
-    headers are here; else None."""
-    command = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "").split()
-    headers = Path(sysconfig.get_paths()["include"], "Python.h")
-    found = shutil.which(command[0]) if command else None
-    return found if found and headers.is_file() else None
-
-
 def require_the_kernel() -> None:
     """Skip only where the kernel cannot be built; where it can, a missing one fails."""
-    if panoramic.kernel is not None:
-        return
-    compiler = c_compiler()
-    if compiler is None:
-        pytest.skip("no C compiler or no Python headers: the panorama kernel cannot be built")
-    pytest.fail(
-        f"the panorama kernel is not built, though a C compiler ({compiler}) and the Python "
-        "headers are here: pip install -e . builds it (python "
-        "scripts/build_kernels.py for a checkout on PYTHONPATH)"
-    )
+    require_kernel(panoramic.kernel, "the panorama kernel")
 
 
 def assert_same(camera: PanoramicCamera, pose, ball) -> np.ndarray:

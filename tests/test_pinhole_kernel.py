@@ -15,16 +15,13 @@ is (as ChiMerge's compiled loop, tests/test_chimerge.py).
 from __future__ import annotations
 
 import math
-import os
-import shutil
-import sysconfig
-from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from kernels import require_kernel
 
 from berkeley import features
 from berkeley.cameras import PinholeCamera, pinhole
@@ -53,27 +50,10 @@ CONFIGS = {
 CAMERAS = {name: PinholeCamera(config) for name, config in CONFIGS.items()}
 
 
-def c_compiler() -> str | None:
-    """The C compiler setuptools would build the kernel with, if it and the Python
-    headers are here; else None."""
-    command = (os.environ.get("CC") or sysconfig.get_config_var("CC") or "").split()
-    headers = Path(sysconfig.get_paths()["include"], "Python.h")
-    found = shutil.which(command[0]) if command else None
-    return found if found and headers.is_file() else None
-
-
 def require_the_kernel() -> None:
     """Skip only where the kernel cannot be built; where it can, a missing one fails."""
-    if pinhole.kernel is not None and features._kernel() is not None:
-        return
-    compiler = c_compiler()
-    if compiler is None:
-        pytest.skip("no C compiler or no Python headers: the pinhole kernel cannot be built")
-    pytest.fail(
-        f"the pinhole kernel is not built, though a C compiler ({compiler}) and the Python "
-        "headers are here: pip install -e . builds it (python "
-        "scripts/build_kernels.py for a checkout on PYTHONPATH)"
-    )
+    require_kernel(pinhole.kernel, "the pinhole kernel")
+    require_kernel(features._kernel(), "the pinhole kernel's label sums")
 
 
 def use_path(monkeypatch: pytest.MonkeyPatch, path: str) -> None:
