@@ -83,6 +83,7 @@ SIMULATION_MODULES = (
     "cameras._panorama_kernel",
     "cameras._pinhole_kernel",
     "cameras.labels",
+    "cameras.mount",
     "cameras.panoramic",
     "cameras.pinhole",
     "config",

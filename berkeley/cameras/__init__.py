@@ -4,7 +4,8 @@
   OpenCV polygons (configured by :class:`berkeley.config.PinholeConfig`);
 - :mod:`berkeley.cameras.panoramic`: :class:`PanoramicCamera`, the circle around the
   robot or a sector of it, unwrapped (:class:`berkeley.config.PanoramaConfig`, the
-  default).
+  default);
+- :mod:`berkeley.cameras.mount`: where either camera sits on the robot.
 
 Both render BGR images in the same colours, read by the same
 :func:`berkeley.features.blob_features`; :func:`berkeley.features.look` is the one path

@@ -99,6 +99,7 @@ import numpy as np
 
 from berkeley._validate import as_floats
 from berkeley.cameras.labels import paint
+from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
     BALL,
     BLUE_GOAL,
@@ -115,7 +116,6 @@ try:  # the compiled features, where the install (or scripts/build_kernels.py) b
 except ImportError:  # pragma: no cover - depends on the build
     kernel = None
 
-_WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
 _BOX_MARGIN = 1e-6  # of a pixel: how far the ball's box reaches beyond its exact bounds
 
@@ -214,7 +214,7 @@ class PanoramicCamera:
             width=field.width,
             goal_half=self._goal_half,
             forward=cam.forward,
-            clearance=_WALL_CLEARANCE,
+            clearance=WALL_CLEARANCE,
             height=cam.height,
             radius=self.config.ball.radius,
             radius2=self.config.ball.radius**2,
@@ -335,14 +335,7 @@ class PanoramicCamera:
         return np.cos(heading, out=self._cs[0]), np.sin(heading, out=self._cs[1])
 
     def _origin(self, x: float, y: float, theta: float) -> tuple[float, float, float]:
-        cam, field = self.config.camera, self.config.field
-        ox = min(
-            max(x + cam.forward * math.cos(theta), _WALL_CLEARANCE), field.length - _WALL_CLEARANCE
-        )
-        oy = min(
-            max(y + cam.forward * math.sin(theta), _WALL_CLEARANCE), field.width - _WALL_CLEARANCE
-        )
-        return ox, oy, cam.height
+        return camera_origin(self.config, x, y, math.cos(theta), math.sin(theta))
 
     def _ball(
         self,

@@ -57,9 +57,8 @@ camera, the circle along which the grazing rays touch the sphere is clipped to t
 frustum like the faces (its image is then not always an ellipse). A ball behind the
 camera is not drawn; a camera inside the ball sees only red.
 
-If the robot's centre is so close to a wall that the camera would sit in or behind it
-(pymunk lets bodies overlap by ``physics.collision_slop``), the camera is moved back to
-1 mm inside the field: a real camera cannot see through the wall it touches.
+The camera never sits in a wall: :func:`berkeley.cameras.mount.camera_origin` moves it
+back to 1 mm inside the field if the robot's centre is that close.
 
 Two paths to the same polygons
 ------------------------------
@@ -88,6 +87,7 @@ import cv2
 import numpy as np
 
 from berkeley._validate import as_floats
+from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
     BALL,
     BLUE_GOAL,
@@ -109,7 +109,6 @@ except ImportError:  # pragma: no cover - depends on the build
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
 _BALL_VERTICES = 32  # vertices of the polygon that draws the ball's outline
-_WALL_CLEARANCE = 1e-3  # m: the camera stays at least this far inside the walls
 
 # The unit circle as a polygon for the ball's outline, its radius scaled so that its area
 # is the circle's (a regular n-gon of radius rho has area (n / 2) rho^2 sin(2 pi / n)).
@@ -290,17 +289,14 @@ class PinholeCamera:
         self, x: float, y: float, theta: float
     ) -> tuple[tuple[float, float, float], Rotation]:
         """:meth:`frame` of a checked pose, as tuples (the arithmetic the kernel repeats)."""
-        cam, field = self.config.camera, self.config.field
         c, s = math.cos(theta), math.sin(theta)
         ct, st = self._cos_tilt, self._sin_tilt
-        x = min(max(x + cam.forward * c, _WALL_CLEARANCE), field.length - _WALL_CLEARANCE)
-        y = min(max(y + cam.forward * s, _WALL_CLEARANCE), field.width - _WALL_CLEARANCE)
         rotation = (
             (s, -c, 0.0),  # X: to the robot's right
             (-st * c, -st * s, -ct),  # Y: down in the image
             (ct * c, ct * s, -st),  # Z: the heading, pitched down by the tilt
         )
-        return (x, y, cam.height), rotation
+        return camera_origin(self.config, x, y, c, s), rotation
 
     def project(self, pose: Sequence[float], points: np.ndarray) -> np.ndarray:
         """Pixel coordinates of world points seen from ``pose`` (pinhole, no clipping).
@@ -550,7 +546,7 @@ class PinholeCamera:
         cam, field = self.config.camera, self.config.field
         head = [
             cam.forward, field.length, field.width, cam.height, self._cos_tilt,
-            self._sin_tilt, _WALL_CLEARANCE, self.config.ball.radius, self.focal_px,
+            self._sin_tilt, WALL_CLEARANCE, self.config.ball.radius, self.focal_px,
             *self.principal_point, *self._fixed_intrinsics, float(1 << _SHIFT),
             float(self.width_px), float(self.height_px), _CLIP_MARGIN_PX,
             float(WALL), float(BALL),
