@@ -174,8 +174,8 @@ class _PlainLoop:
     the default config) in one pymunk space; an action sets the robot's velocity and
     turn rate before every substep through pymunk's public API (no guide joints, no
     bumper, no reflex); a ball touch (a contact callback) respawns the ball. After every
-    action an equally sized frame: the default camera's panorama ray-cast pixel by pixel
-    (floor, wall or sky per pixel from its ray, the ball by each ray's miss distance),
+    action an equally sized frame, ray-cast pixel by pixel over the camera's own field of
+    view (floor, wall or sky per pixel from its ray, the ball by each ray's miss distance),
     coloured, then one mask and ``cv2.moments`` per colour, as a first version would.
     """
 

@@ -1,10 +1,10 @@
 """The robot's cameras: one module per model, and :func:`make_camera` to build either.
 
 - :mod:`berkeley.cameras.pinhole`: :class:`PinholeCamera`, a forward pinhole drawn with
-  OpenCV polygons (configured by :class:`berkeley.config.PinholeConfig`);
+  OpenCV polygons (configured by :class:`berkeley.config.PinholeConfig`, the default);
 - :mod:`berkeley.cameras.panoramic`: :class:`PanoramicCamera`, the circle around the
   robot or a sector of it, unwrapped (:class:`berkeley.config.PanoramaConfig`, the
-  default);
+  earlier default);
 - :mod:`berkeley.cameras.mount`: where either camera sits on the robot.
 
 Both render BGR images in the same colours, read by the same

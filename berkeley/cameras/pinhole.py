@@ -19,8 +19,9 @@ with the principal point at the image centre, ``c_x = (W - 1) / 2``, ``c_y = (H 
 (pixel centres sit at integer coordinates, the top-left pixel's centre at ``(0, 0)``),
 and focal length ``f = (W / 2) / tan(hfov / 2)`` pixels (:attr:`PinholeConfig.focal_px`).
 
-An example, :data:`berkeley.config.PINHOLE_CAMERA` (the library's first default; the
-default is now the panorama of :mod:`berkeley.cameras.panoramic`): 80 x 60 pixels, horizontal
+An example, :data:`berkeley.config.PINHOLE_CAMERA` (the library's first default, kept as
+a comparison; the default is :class:`~berkeley.config.PinholeConfig`'s 32 x 24 pinhole,
+140 deg wide, which the world search chose): 80 x 60 pixels, horizontal
 field of view 90 deg, so ``f = 40`` px, vertical field of view ``2 atan(30 / 40) =
 73.7`` deg, principal point ``(39.5, 29.5)``. The camera is 0.35 m high and 0.15 m
 ahead of the centre (the robot's front edge), tilted 30 deg down: the horizon lies on
