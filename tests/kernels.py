@@ -15,6 +15,13 @@ from typing import Any
 
 import pytest
 
+try:
+    import tomllib
+except ImportError:  # Python 3.10: pytest's own dependency
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+
 
 def c_compiler() -> str | None:
     """The C compiler setuptools would build a kernel with, if it and the Python headers
@@ -37,3 +44,14 @@ def require_kernel(kernel: Any, what: str) -> None:
         "here: pip install -e . builds it (python scripts/build_kernels.py for a checkout "
         "on PYTHONPATH)"
     )
+
+
+def assert_declared(name: str, source: str) -> None:
+    """A camera kernel is an optional extension of ``pyproject.toml``, compiled without
+    fused multiply-adds (one rounds once where Python rounds twice: no bit may differ)."""
+    declared = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
+    modules = declared["tool"]["setuptools"]["ext-modules"]
+    (entry,) = [m for m in modules if m["name"] == name]
+    assert entry["sources"] == [source]
+    assert entry["optional"] is True
+    assert "-ffp-contract=off" in entry["extra-compile-args"]

@@ -20,24 +20,17 @@ import copy
 import dataclasses
 import math
 import pickle
-from pathlib import Path
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from kernels import require_kernel
+from kernels import assert_declared, require_kernel
 from test_frozen_cameras import WORLDS, scenes
 
 from berkeley.cameras import PanoramicCamera, panoramic
 from berkeley.config import BALL, PanoramaConfig
 
-try:
-    import tomllib
-except ImportError:  # Python 3.10: pytest's own dependency
-    import tomli as tomllib
-
-ROOT = Path(__file__).resolve().parents[1]
 PANORAMAS = {name: c for name, c in WORLDS.items() if isinstance(c.camera, PanoramaConfig)}
 DEFAULT = PANORAMAS["default panorama"]
 PANORAMAS["no goals"] = DEFAULT.replace(field=dataclasses.replace(DEFAULT.field, goals=False))
@@ -68,13 +61,7 @@ def kernel() -> None:
 
 
 def test_the_kernel_is_declared_an_optional_extension_without_fused_products() -> None:
-    declared = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
-    modules = declared["tool"]["setuptools"]["ext-modules"]
-    (entry,) = [m for m in modules if m["name"] == "berkeley.cameras._panorama_kernel"]
-    assert entry["sources"] == ["berkeley/cameras/_panorama_kernel.c"]
-    assert entry["optional"] is True
-    # a fused multiply-add rounds once where Python rounds twice: not one bit may differ
-    assert "-ffp-contract=off" in entry["extra-compile-args"]
+    assert_declared("berkeley.cameras._panorama_kernel", "berkeley/cameras/_panorama_kernel.c")
 
 
 def test_features_take_the_kernel_where_it_is_built(kernel, monkeypatch) -> None:

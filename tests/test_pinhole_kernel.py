@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from kernels import require_kernel
+from kernels import assert_declared, require_kernel
 
 from berkeley import features
 from berkeley.cameras import PinholeCamera, pinhole
@@ -54,6 +54,10 @@ def require_the_kernel() -> None:
     """Skip only where the kernel cannot be built; where it can, a missing one fails."""
     require_kernel(pinhole.kernel, "the pinhole kernel")
     require_kernel(features._kernel(), "the pinhole kernel's label sums")
+
+
+def test_the_kernel_is_declared_an_optional_extension_without_fused_products() -> None:
+    assert_declared("berkeley.cameras._pinhole_kernel", "berkeley/cameras/_pinhole_kernel.c")
 
 
 def use_path(monkeypatch: pytest.MonkeyPatch, path: str) -> None:
