@@ -17,14 +17,14 @@ Printed: the versions that matter (pyzmq, libzmq, jupyter_client, nbclient, ipyk
 tornado), the machine's load, cells executed, stalls, stalls per 1,000 cells, and the
 client's median wall time per cell as a ratio to the kernel's.
 
-``--client sliced``: the same runs through ``berkeley.book``'s kernel client whose
-channels poll in short slices (when the library has one), so that a missed wake-up costs
-one slice, not a timeout.
+``--wake``: the same runs with ``berkeley.book.wake_after_send`` installed (the kernel
+client reads the shell socket's events after each send, so a reply that landed during
+the send wakes it), as the book build and nbmake have it.
 
 Run: ``python benchmarks/bench_notebook_stalls.py [--runs 10] [--cells 60] [--timeout 5]
-[--seed 0] [--client plain|sliced]``. Any Python with nbclient, ipykernel, matplotlib and
+[--seed 0] [--wake]``. Any Python with nbclient, ipykernel, matplotlib and
 ipywidgets runs it (a scratch venv of other pyzmq versions, say); it needs nothing else of
-the library unless ``--client sliced``.
+the library unless ``--wake``.
 """
 
 from __future__ import annotations
@@ -90,24 +90,13 @@ def _kernel_seconds(cell: nbformat.NotebookNode) -> float | None:
     return (parse(end.replace("Z", "+00:00")) - parse(start.replace("Z", "+00:00"))).total_seconds()
 
 
-def _client(nb: nbformat.NotebookNode, timeout: float, kind: str) -> NotebookClient:
-    options = dict(timeout=timeout, kernel_name="python3", record_timing=True)
-    if kind == "sliced":
-        from berkeley.book import sliced_notebook_client
-
-        return sliced_notebook_client(nb, **options)
-    return NotebookClient(nb, **options)
-
-
-def run_once(
-    cells: int, seed: int, timeout: float, kind: str
-) -> tuple[list[float], list[float], list[str]]:
+def run_once(cells: int, seed: int, timeout: float) -> tuple[list[float], list[float], list[str]]:
     """Execute the notebook once; return each cell's client wall time, kernel time, kind."""
     nb = make_notebook(cells, seed)
     started: dict[int, float] = {}
     walls: dict[int, float] = {}
 
-    client = _client(nb, timeout, kind)
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", record_timing=True)
     client.on_cell_execute = lambda cell, cell_index: started.__setitem__(
         cell_index, time.monotonic()
     )
@@ -143,19 +132,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cells", type=int, default=60)
     parser.add_argument("--timeout", type=float, default=5.0)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--client", choices=("plain", "sliced"), default="plain")
+    parser.add_argument("--wake", action="store_true", help="berkeley.book.wake_after_send")
     args = parser.parse_args(argv)
+    if args.wake:
+        from berkeley.book import wake_after_send
+
+        wake_after_send()
     print(versions())
     print(
-        f"load {os.getloadavg()[0]:.2f}; client {args.client}; runs {args.runs} x "
-        f"{args.cells} cells; timeout {args.timeout:g} s; seed {args.seed}",
+        f"load {os.getloadavg()[0]:.2f}; wake_after_send {'on' if args.wake else 'off'}; "
+        f"runs {args.runs} x {args.cells} cells; timeout {args.timeout:g} s; seed {args.seed}",
         flush=True,
     )
     cells = stalls = 0
     ratios: list[float] = []
     began = time.monotonic()
     for run in range(args.runs):
-        walls, kernels, kinds = run_once(args.cells, args.seed + run, args.timeout, args.client)
+        walls, kernels, kinds = run_once(args.cells, args.seed + run, args.timeout)
         stalled = [
             f"{i}:{kinds[i]}:{w:.1f}s"
             for i, (w, k) in enumerate(zip(walls, kernels, strict=True))

@@ -125,6 +125,46 @@ def warm_matplotlib() -> None:
     subprocess.run([sys.executable, "-c", "import matplotlib.pyplot"], check=True)
 
 
+def wake_after_send() -> None:
+    """Make kernel clients in this process see a reply that lands while they send.
+
+    A cell with an Output widget (``interact``, as notebook 04 has) makes nbclient send
+    comm messages on the shell channel while it awaits that cell's ``execute_reply`` on
+    the same socket. jupyter_client's ``Session.send`` sends on a blocking shadow of the
+    asyncio socket, and a send runs libzmq's pending commands, which clears the socket's
+    edge-triggered ``ZMQ_FD``: a reply that has just arrived is then never announced to
+    the event loop, and the client finds it only when its poll times out, so the cell
+    waits the whole cell timeout (for ever, with none; nbclient issue #312, open). Every
+    jupyter_client 8.x and nbclient 0.11 do this; no version pin helps.
+
+    The remedy libzmq documents: read ``ZMQ_EVENTS`` after a send. pyzmq's asyncio
+    socket, on that read, wakes a poll waiting on a message already there. This wraps
+    ``AsyncZMQSocketChannel.send`` so (once per process; calling again does nothing).
+    Installed by ``conftest.py`` for nbmake and by :func:`setup` for the book build.
+    ``benchmarks/bench_notebook_stalls.py --wake`` measures it.
+    """
+    import zmq
+    from jupyter_client.channels import AsyncZMQSocketChannel
+
+    plain_send = AsyncZMQSocketChannel.send
+    if getattr(plain_send, "wakes_after_send", False):
+        return
+
+    @functools.wraps(plain_send)
+    def send(self: AsyncZMQSocketChannel, msg: dict) -> None:
+        plain_send(self, msg)
+        self.socket.get(zmq.EVENTS)  # the asyncio socket's get: wakes a waiting poll
+
+    send.wakes_after_send = True  # type: ignore[attr-defined]
+    AsyncZMQSocketChannel.send = send  # type: ignore[method-assign]
+
+
+def setup(app: object) -> dict[str, bool]:
+    """Sphinx extension (``book/_config.yml``): :func:`wake_after_send` in the build."""
+    wake_after_send()
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
+
+
 def build(book: Path | None = None) -> int:
     """Build the whole site into ``book/_build/html``; return jupyter-book's exit code.
 
