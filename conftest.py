@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 from hypothesis import settings
 
+from berkeley.book import wake_after_send
+
 # Property tests: no per-example deadline (CI's two cores are shared with notebooks and
 # the book build) and a fixed example stream, so a run is as repeatable as the rest.
 settings.register_profile("berkeley", deadline=None, derandomize=True)
@@ -22,6 +24,10 @@ settings.load_profile("berkeley")
 os.environ.setdefault(
     "BERKELEY_CACHE", str(Path(__file__).resolve().parent / ".cache" / "berkeley")
 )
+
+# nbmake executes notebooks in this process: without this, a cell with an Output widget
+# sometimes waits the whole --nbmake-timeout for a reply that came at once (berkeley/book.py).
+wake_after_send()
 
 # Jupyter kernels talk over localhost TCP ports that each client picks for itself; two
 # kernels started at the same moment in two xdist workers can pick the same port, and a

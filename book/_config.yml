@@ -85,7 +85,8 @@ sphinx:
     # which keeps cell outputs from loading anything from another host, `execution`
     # (book/_ext/execution.py: how each notebook ran, _build/execution.json) and `live`
     # (book/_ext/live.py: a widget on a page without a kernel becomes one line saying
-    # where its live version runs, next to the player that works without one).
+    # where its live version runs, next to the player that works without one), and
+    # `berkeley.book` (its setup: wake_after_send, below).
     extensions:
       - sphinx_togglebutton
       - sphinx_copybutton
@@ -98,6 +99,10 @@ sphinx:
       - offline
       - execution
       - live
+      # berkeley/book.py: kernel clients here read the shell socket's events after each
+      # send, so a cell with an Output widget no longer waits the whole timeout for a
+      # reply that came at once (benchmarks/bench_notebook_stalls.py)
+      - berkeley.book
     # book/vendor/ (filled by scripts/build_book.py from node_modules) is copied into
     # _build/html/_static/, so the pages load every script from the site itself.
     # book/assets/ holds the book's own small scripts.
