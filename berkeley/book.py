@@ -134,8 +134,9 @@ def wake_after_send() -> None:
     asyncio socket, and a send runs libzmq's pending commands, which clears the socket's
     edge-triggered ``ZMQ_FD``: a reply that has just arrived is then never announced to
     the event loop, and the client finds it only when its poll times out, so the cell
-    waits the whole cell timeout (for ever, with none; nbclient issue #312, open). Every
-    jupyter_client 8.x and nbclient 0.11 do this; no version pin helps.
+    waits the whole cell timeout (for ever, with none; nbclient issue #312, open). The
+    newest releases do this (jupyter_client 8.10.0, its shadow send since 7.x at least;
+    nbclient 0.11.0; pyzmq 27.3.0), and ipykernel 6 needs jupyter_client 8: no pin helps.
 
     The remedy libzmq documents: read ``ZMQ_EVENTS`` after a send. pyzmq's asyncio
     socket, on that read, wakes a poll waiting on a message already there. This wraps
