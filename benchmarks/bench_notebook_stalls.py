@@ -21,6 +21,14 @@ client's median wall time per cell as a ratio to the kernel's.
 client reads the shell socket's events after each send, so a reply that landed during
 the send wakes it), as the book build and nbmake have it.
 
+Measured 2026-12-20 (2 cores, load 2.5-3.1; ``--runs 20 --cells 60 --seed 100``,
+1,200 cells, about 240 of them widgets): every stall was a widget cell waiting exactly
+the 5 s timeout. ipykernel 6.31.0, jupyter_client 8.10.0, nbclient 0.11.0:
+
+- pyzmq 27.3.0 (libzmq 4.3.5): 12 stalls, 10.0 per 1,000 cells; with ``--wake``: 0;
+- pyzmq 26.4.0 (libzmq 4.3.5), 720 cells: 8.3 per 1,000; pyzmq 25.1.2 (libzmq 4.3.4),
+  720 cells: 9.7 per 1,000 (so no pyzmq pin helps).
+
 Run: ``python benchmarks/bench_notebook_stalls.py [--runs 10] [--cells 60] [--timeout 5]
 [--seed 0] [--wake]``. Any Python with nbclient, ipykernel, matplotlib and
 ipywidgets runs it (a scratch venv of other pyzmq versions, say); it needs nothing else of
