@@ -27,7 +27,9 @@ the 5 s timeout. ipykernel 6.31.0, jupyter_client 8.10.0, nbclient 0.11.0:
 
 - pyzmq 27.3.0 (libzmq 4.3.5): 12 stalls, 10.0 per 1,000 cells; with ``--wake``: 0;
 - pyzmq 26.4.0 (libzmq 4.3.5), 720 cells: 8.3 per 1,000; pyzmq 25.1.2 (libzmq 4.3.4),
-  720 cells: 9.7 per 1,000 (so no pyzmq pin helps).
+  720 cells: 9.7 per 1,000 (so no pyzmq pin helps);
+- ipykernel 7.4.0 (pyzmq 27.3.0), 720 cells: 9.7 per 1,000; with ``--wake``, 1,920
+  cells (seeds 100 and 200): 0.
 
 Run: ``python benchmarks/bench_notebook_stalls.py [--runs 10] [--cells 60] [--timeout 5]
 [--seed 0] [--wake]``. Any Python with nbclient, ipykernel, matplotlib and
