@@ -50,7 +50,8 @@ SPACE: dict[str, tuple] = {
     "after_touch": ("choice", ("respawn", "leave")),
 }
 #: the library's default world as a point of :data:`SPACE` (:mod:`berkeley.config`,
-#: :mod:`berkeley.experiment`): the screen's trial 1, refined by hand on its two seeds at
+#: :mod:`berkeley.experiment`): trial 1 of an earlier, 39-world screen (the search of
+#: ``world_search.csv`` starts from it, as its trial 1), refined by hand on its two seeds at
 #: 20,000 actions (80 x 60 -> 32 x 24 px: 10-18 intervals; memory 40 -> 50: the class
 #: shares; ball margin 0.78 -> 0.90 m: f8), then run at full size on seeds 0-4
 #: (``world_finals.csv``)
