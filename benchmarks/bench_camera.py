@@ -137,7 +137,7 @@ def python_path(work: Callable) -> Callable:
     """``work`` with the pinhole's compiled kernel switched off (its Python reference)."""
 
     def run(item: object) -> object:
-        saved = pinhole.kernel, features._kernel()
+        saved = pinhole.kernel, features.kernel
         pinhole.kernel = features.kernel = None
         try:
             return work(item)

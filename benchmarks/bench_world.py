@@ -156,7 +156,7 @@ def _python_path(work: Callable[[], object]) -> Callable[[], object]:
     """``work`` with the pinhole's compiled kernel switched off (its Python reference)."""
 
     def run() -> None:
-        saved = pinhole.kernel, features._kernel()
+        saved = pinhole.kernel, features.kernel
         pinhole.kernel = features.kernel = None
         try:
             work()

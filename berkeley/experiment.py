@@ -77,6 +77,7 @@ AFTER_TOUCH = "respawn"
 # it stands in for give the same numbers bit for bit (their tests), so one dataset serves
 # both. A module listed here that is not found is left out of the key.
 SIMULATION_MODULES = (
+    "_features_kernel",
     "_validate",
     "bumper",
     "cameras",

@@ -52,12 +52,13 @@ The cameras draw a label image before any colour (:mod:`berkeley.cameras.labels`
 :func:`label_features` reads the features off it: one comparison gives the same
 (3, H, W) stack of masks that the colour cells give for the BGR picture, and the same
 sums read it, so the two agree to the last bit (``tests/test_features.py``). Where the
-pinhole's compiled kernel is built (``berkeley/cameras/_pinhole_kernel.c``, an optional
-extension), one pass of C over the labels does those integer sums instead (about 2 us
+compiled kernel is built (``berkeley/_features_kernel.c``, an optional extension), one
+pass of C over the labels does those integer sums instead (about 2 us
 for 32 x 24 labels, against 20 to 30 us through NumPy); the counts and sums are the same
 integers, divided once, so the features are the same bits either way
-(``tests/test_pinhole_kernel.py``). NumPy's ``bincount`` with the columns and rows as
-weights was tried first: exact too, but each call costs several microseconds.
+(``tests/test_features.py``, ``tests/test_pinhole_kernel.py``). NumPy's ``bincount``
+with the columns and rows as weights was tried first: exact too, but each call costs
+several microseconds.
 :func:`look`, the robot's one way of seeing, asks the camera for its frame's features
 (the pinhole reads its labels so; the panorama sums its bands without drawing them), so
 no BGR image is made unless a caller asks for a picture.
@@ -65,7 +66,8 @@ no BGR image is made unless a caller asks for a picture.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import Protocol
 
 import cv2
 import numpy as np
@@ -73,8 +75,11 @@ import numpy as np
 from berkeley._validate import as_finite_1d
 from berkeley.config import BALL, FLOOR, GREEN, RED, WALL, WHITE
 
-if TYPE_CHECKING:
-    from berkeley.cameras import PanoramicCamera, PinholeCamera
+try:  # the compiled sums, where the install (or scripts/build_kernels.py) built them
+    from berkeley import _features_kernel as kernel
+except ImportError:  # pragma: no cover - depends on the build
+    kernel = None
+
 
 FEATURE_IDS: tuple[str, ...] = ("f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8", "f9")
 FEATURE_NAMES: tuple[str, ...] = (
@@ -216,30 +221,14 @@ def label_features(labels: np.ndarray) -> np.ndarray:
         )
     if 0 in labels.shape:
         raise ValueError(f"labels must not be empty, got shape {labels.shape}")
-    sums = _kernel()
-    if sums is None:
+    if kernel is None:
         return _from_masks((labels == _CODES).view(np.uint8))
     features = np.empty(9)
-    sums.label_features(labels, _CODE_BYTES, features)
+    kernel.label_features(labels, _CODE_BYTES, features)
     return features
 
 
-# The compiled sums of label_features (berkeley/cameras/_pinhole_kernel.c), looked up on
-# first use: importing them here would import berkeley.cameras, which imports this module.
-kernel: Any = ...  # ... until looked up; then the module, or None where it is not built
-_CODE_BYTES = bytes(_CODES.ravel().tolist())
-
-
-def _kernel() -> Any:
-    """The compiled kernel, or None where it is not built (looked up once)."""
-    global kernel
-    if kernel is ...:
-        try:
-            from berkeley.cameras import _pinhole_kernel as found
-        except ImportError:  # pragma: no cover - depends on the build
-            found = None
-        kernel = found
-    return kernel
+_CODE_BYTES = bytes(_CODES.ravel().tolist())  # the kernel's codes: red, green, white
 
 
 def _from_masks(masks: np.ndarray) -> np.ndarray:
@@ -261,8 +250,17 @@ def _from_masks(masks: np.ndarray) -> np.ndarray:
     return np.array(features, dtype=float)
 
 
+class Camera(Protocol):
+    """What :func:`look` needs of a camera: its frame's nine features (both
+    :class:`berkeley.cameras.PinholeCamera` and :class:`berkeley.cameras.PanoramicCamera`
+    have them). Named here, so that this module need not import the cameras, which
+    import it."""
+
+    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray: ...
+
+
 def look(
-    camera: PinholeCamera | PanoramicCamera,
+    camera: Camera,
     pose: tuple[float, float, float],
     ball_xy: tuple[float, float],
 ) -> np.ndarray:

@@ -2,8 +2,9 @@
 
     python scripts/build_kernels.py
 
-The kernels are ChiMerge's merge loop (``berkeley/_chimerge_kernel.c``) and the two
-cameras' frames (``berkeley/cameras/_pinhole_kernel.c``, ``_panorama_kernel.c``).
+The kernels are ChiMerge's merge loop (``berkeley/_chimerge_kernel.c``), the two
+cameras' frames (``berkeley/cameras/_pinhole_kernel.c``, ``_panorama_kernel.c``) and the
+label image's feature sums (``berkeley/_features_kernel.c``).
 ``pip install -e .`` (and ``pip install .``) already builds them, as the optional
 extensions that ``pyproject.toml`` declares (``[tool.setuptools] ext-modules``). This
 script is for a checkout used without reinstalling: one put first on ``PYTHONPATH``

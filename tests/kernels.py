@@ -46,12 +46,13 @@ def require_kernel(kernel: Any, what: str) -> None:
     )
 
 
-def assert_declared(name: str, source: str) -> None:
-    """A camera kernel is an optional extension of ``pyproject.toml``, compiled without
-    fused multiply-adds (one rounds once where Python rounds twice: no bit may differ)."""
+def assert_declared(name: str, source: str, fused_ok: bool = False) -> None:
+    """A kernel is an optional extension of ``pyproject.toml``; one whose floating-point
+    sums must round as Python's is compiled without fused multiply-adds (one rounds once
+    where Python rounds twice: no bit may differ)."""
     declared = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
     modules = declared["tool"]["setuptools"]["ext-modules"]
     (entry,) = [m for m in modules if m["name"] == name]
     assert entry["sources"] == [source]
     assert entry["optional"] is True
-    assert "-ffp-contract=off" in entry["extra-compile-args"]
+    assert fused_ok or "-ffp-contract=off" in entry["extra-compile-args"]

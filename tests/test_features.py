@@ -269,7 +269,7 @@ def test_label_features_are_blob_features_of_the_picture_bit_for_bit(path, h, w,
     expected = blob_features(paint(labels))
     if path == "compiled":
         require_the_kernel()
-    saved = features._kernel()
+    saved = features.kernel
     features.kernel = saved if path == "compiled" else None
     try:
         assert label_features(labels).tobytes() == expected.tobytes()

@@ -53,11 +53,13 @@ CAMERAS = {name: PinholeCamera(config) for name, config in CONFIGS.items()}
 def require_the_kernel() -> None:
     """Skip only where the kernel cannot be built; where it can, a missing one fails."""
     require_kernel(pinhole.kernel, "the pinhole kernel")
-    require_kernel(features._kernel(), "the pinhole kernel's label sums")
+    require_kernel(features.kernel, "the features kernel (label sums)")
 
 
 def test_the_kernel_is_declared_an_optional_extension_without_fused_products() -> None:
     assert_declared("berkeley.cameras._pinhole_kernel", "berkeley/cameras/_pinhole_kernel.c")
+    # the label sums' kernel (integer sums, one division each) needs no such flag
+    assert_declared("berkeley._features_kernel", "berkeley/_features_kernel.c", fused_ok=True)
 
 
 def use_path(monkeypatch: pytest.MonkeyPatch, path: str) -> None:
@@ -281,4 +283,6 @@ def test_the_kernel_refuses_wrong_buffers() -> None:
     with pytest.raises(ValueError, match="room"):  # a frame needs more than 3 vertices
         kernel.polygons(camera._kernel_params, np.empty((3, 2), np.int32), *args)
     with pytest.raises(ValueError, match="out"):
-        kernel.label_features(np.zeros((2, 2), np.uint8), features._CODE_BYTES, np.empty(8))
+        features.kernel.label_features(
+            np.zeros((2, 2), np.uint8), features._CODE_BYTES, np.empty(8)
+        )
