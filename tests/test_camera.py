@@ -374,16 +374,17 @@ def test_clip_polygon_cuts_a_square_in_half():
     assert clip_polygon(beyond, [(-1.0, 0.0, 0.0)]) == []  # keep x <= 0: nothing left
 
 
-@pytest.mark.parametrize(
-    ("pose", "ball_xy", "name"),
-    [
-        ((1.0, 1.0), (2.0, 1.0), "pose"),
-        ((1.0, float("nan"), 0.0), (2.0, 1.0), "pose"),
-        ("abc", (2.0, 1.0), "pose"),
-        ((1.0, 1.0, 0.0), (2.0,), "ball_xy"),
-        ((1.0, 1.0, 0.0), (2.0, float("inf")), "ball_xy"),
-    ],
-)
+# a bad pose or ball, and the argument the error must name (tests/test_pinhole_kernel.py too)
+BAD_POSES_AND_BALLS = [
+    ((1.0, 1.0), (2.0, 1.0), "pose"),
+    ((1.0, float("nan"), 0.0), (2.0, 1.0), "pose"),
+    ("abc", (2.0, 1.0), "pose"),
+    ((1.0, 1.0, 0.0), (2.0,), "ball_xy"),
+    ((1.0, 1.0, 0.0), (2.0, float("inf")), "ball_xy"),
+]
+
+
+@pytest.mark.parametrize(("pose", "ball_xy", "name"), BAD_POSES_AND_BALLS)
 def test_bad_pose_or_ball_names_the_argument(pose, ball_xy, name):
     with pytest.raises(ValueError, match=name):
         CAMERA.render(pose, ball_xy)

@@ -22,6 +22,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from kernels import assert_declared, require_kernel
+from test_camera import BAD_POSES_AND_BALLS
 
 from berkeley import features
 from berkeley.cameras import PinholeCamera, pinhole
@@ -248,11 +249,7 @@ def test_label_features_hand_computed() -> None:
 @pytest.mark.parametrize(
     ("pose", "ball_xy", "name"),
     [
-        ((1.0, 1.0), (2.0, 1.0), "pose"),
-        ((1.0, float("nan"), 0.0), (2.0, 1.0), "pose"),
-        ("abc", (2.0, 1.0), "pose"),
-        ((1.0, 1.0, 0.0), (2.0,), "ball_xy"),
-        ((1.0, 1.0, 0.0), (2.0, float("inf")), "ball_xy"),
+        *BAD_POSES_AND_BALLS,
         ((1.0, 1.0), (2.0,), "ball_xy"),  # both bad: the ball is checked first
     ],
 )

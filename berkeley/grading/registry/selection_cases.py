@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, Outcome, as_number, close
+from .spec import Case, Exercise, Hint, as_number, close, matches_model
 
 REL, ABS = 1e-7, 1e-9
 
@@ -81,11 +81,7 @@ def _wrong_models(x: np.ndarray, y: np.ndarray) -> dict[str, list[float]]:
 
 
 def _detect(name: str):
-    def detect(case: Case, expected: float, got: Outcome) -> bool:
-        models = _wrong_models(*case.args)[name]
-        return got.answered and any(close(m, got.value, REL, ABS) for m in models)
-
-    return detect
+    return matches_model(_wrong_models, name, REL, ABS)
 
 
 HINTS = (
@@ -236,11 +232,7 @@ def _variation_models(feature: np.ndarray, series: np.ndarray, scale: float) -> 
 
 
 def _variation_detect(name: str):
-    def detect(case: Case, expected: float, got: Outcome) -> bool:
-        models = _variation_models(*case.args)[name]
-        return got.answered and any(close(m, got.value, V_REL, V_ABS) for m in models)
-
-    return detect
+    return matches_model(_variation_models, name, V_REL, V_ABS)
 
 
 VARIATION_HINTS = (

@@ -283,6 +283,27 @@ def close(expected: float, got: float, rel: float, abs_: float) -> bool:
     return math.isclose(got, expected, rel_tol=rel, abs_tol=abs_)
 
 
+def matches_model(
+    models: Callable[..., dict[str, list[Any]]],
+    name: str,
+    rel: float | None = None,
+    abs_: float = 0.0,
+) -> Callable[[Case, Any, Outcome], bool]:
+    """A :class:`Hint`'s test: the learner answered one of mistake model ``name``'s
+    values for the case's arguments (``models(*case.args)[name]``), within ``rel`` and
+    ``abs_`` (:func:`close`), or exactly when ``rel`` is None."""
+
+    def detect(case: Case, expected: Any, got: Outcome) -> bool:
+        if not got.answered:
+            return False
+        wrong = models(*case.args)[name]
+        if rel is None:
+            return got.value in wrong
+        return any(close(m, got.value, rel, abs_) for m in wrong)
+
+    return detect
+
+
 def all_close(expected: np.ndarray, got: np.ndarray, rel: float, abs_: float) -> bool:
     """Element-wise :func:`close` of two equally shaped arrays."""
     expected, got = np.asarray(expected, float), np.asarray(got, float)

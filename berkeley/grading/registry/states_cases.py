@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, MalformedError, Outcome, as_number, show
+from .spec import Case, Exercise, Hint, MalformedError, as_number, matches_model, show
 
 F3 = 2  # f3, the red area, in the feature vector f1..f9
 
@@ -105,10 +105,7 @@ def _models(value: float, bounds: list[float]) -> dict[str, list[int]]:
 
 
 def _detect(name: str):
-    def detect(case: Case, expected: int, got: Outcome) -> bool:
-        return got.answered and got.value in _models(*case.args)[name]
-
-    return detect
+    return matches_model(_models, name)  # states are whole numbers: exact
 
 
 HINTS = (
