@@ -61,6 +61,8 @@ DEFAULT_POINT: dict[str, Any] = {
     "ball_wall_margin": 0.9, "clearance_share": 0.26, "wall_policy": "keep", "memory": 50,
     "after_touch": "respawn",
 }  # fmt: skip
+#: the experiment's default series rules, as :func:`world_from_params` gives a point's
+DEFAULT_RULES = {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH}
 #: the frame rule of this search (:mod:`berkeley.frames`): a forward camera sees the ball
 #: in about half its frames, so only "ball" can give Table 4's small first interval
 FRAMES = "ball"
@@ -108,8 +110,9 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
 
 
 def world_of(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
-    """The world a row of the search names: :func:`world_from_params`, except that
-    :data:`DEFAULT_POINT` is ``WorldConfig()`` with the experiment's default series rules.
+    """The world a row of the search names: :func:`world_from_params`, except that a
+    point that is the default world (:func:`is_default`, e.g. :data:`DEFAULT_POINT`) is
+    ``WorldConfig()`` with the experiment's default series rules.
 
     The point holds the default world to two decimals of its shares (its field width is
     ``3.57 * 0.94 = 3.3557999999999995`` m, its ball clearance 0.55501 m), while
@@ -117,9 +120,8 @@ def world_of(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
     by less than a millimetre, but a different clearance places every new ball
     differently, so the default world's finals are run on the library's own numbers.
     """
-    if p == DEFAULT_POINT:
-        rules = {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH}
-        return WorldConfig(), rules
+    if is_default(p):
+        return WorldConfig(), dict(DEFAULT_RULES)
     return world_from_params(p)
 
 
@@ -194,15 +196,8 @@ def chosen_trial(finals: list[dict[str, Any]]) -> int:
 def is_default(p: dict[str, Any]) -> bool:
     """Whether the point ``p`` is the library's default world and series rules, to the
     four decimals the defaults are written with in :mod:`berkeley.config`."""
-    from berkeley import experiment
-
     config, rules = world_from_params(p)
-    defaults = {
-        "wall_policy": experiment.WALL_POLICY,
-        "memory": experiment.MEMORY,
-        "after_touch": experiment.AFTER_TOUCH,
-    }
-    return rules == defaults and _close(config.to_dict(), WorldConfig().to_dict())
+    return rules == DEFAULT_RULES and _close(config.to_dict(), WorldConfig().to_dict())
 
 
 def _close(a: Any, b: Any) -> bool:
