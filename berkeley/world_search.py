@@ -16,8 +16,12 @@ This module holds the parts the script, the tests and notebook 06 share:
   search of the panorama, ``panorama_search.csv`` and ``panorama_finals.csv``).
 
 The search's objectives are the two shortfalls of :meth:`berkeley.fidelity.Fidelity.shortfalls`
-(Table 3, the fingerprints) with the paper's state reaching the ball as a constraint
-(:func:`reach_shortfall`): a world where f3's intervals alone do not steer is infeasible.
+(Table 3, the fingerprints, with the image's width against Table 2, :func:`width_shortfall`).
+The paper's claims are its constraints, in this order: the paper's state reaches the ball
+(:func:`reach_shortfall`), and the rule of eq. (1) selects f3 alone with f2 rejected for
+its small variation (:func:`selection_shortfall`), on our data and on the paper's own
+Tables 2-3 read at the world's image size. A world that misses a claim is infeasible,
+however close its fingerprints.
 """
 
 from __future__ import annotations
@@ -27,9 +31,16 @@ import math
 from importlib import resources
 from typing import Any
 
+from berkeley import paper
 from berkeley.config import BallConfig, FieldConfig, PinholeConfig, RobotConfig, WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.reaching import MAX_ACTIONS_SHARE, MIN_SUCCESS
+from berkeley.selection import (
+    MIN_VARIATION,
+    SelectionResult,
+    paper_scales,
+    select_from_summary,
+)
 
 # name -> ("float", low, high) | ("choice", options). The camera is a forward pinhole:
 # the search of the panorama (berkeley/data/panorama_search.csv) found worlds with every
@@ -40,7 +51,9 @@ SPACE: dict[str, tuple] = {
     "hfov_deg": ("float", 40.0, 150.0),  # the pinhole's horizontal field of view
     "tilt_deg": ("float", -10.0, 45.0),  # the axis's downward pitch
     "forward": ("float", 0.0, 0.15),  # m ahead of the robot's centre (0.15: its front)
-    "res": ("choice", ("80x60", "64x48", "48x36", "32x24")),  # image, width x height px
+    # image, width x height px: at least 35 rows, or the paper's own f2 passes the variation
+    # rule on its Table 2 (sqrt(2.9) / 34 > 0.05) and the rule cannot reproduce its selection
+    "res": ("choice", ("48x36", "56x42", "64x48", "72x54", "80x60")),
     "field_length": ("float", 2.5, 6.0),  # m
     "field_aspect": ("float", 0.6, 1.0),  # width / length
     "ball_wall_margin": ("float", 0.15, 1.0),  # m (at most 40 % of the field's width)
@@ -156,6 +169,55 @@ def reach_shortfall(success: float, actions: float, random_actions: float) -> fl
     """
     need = random_actions * MAX_ACTIONS_SHARE
     return max(0.0, MIN_SUCCESS - success) / MIN_SUCCESS + max(0.0, actions - need) / need
+
+
+#: f3's r must clear the threshold by this much on every seed: a world whose selection
+#: rides on the threshold would lose it on the next seed
+SELECTION_MARGIN = 0.02
+
+
+def selection_shortfall(selection: SelectionResult, margin: float = SELECTION_MARGIN) -> float:
+    """How far the rule's selection misses the paper's (0 when met), in units of r and
+    of the variation: f3's r at least ``margin`` above the threshold, f2's variation
+    under the minimum (the paper's reason for dropping it), no feature but f3 selected.
+
+    Examples
+    --------
+    >>> from berkeley.selection import select_from_summary
+    >>> from berkeley.paper import TABLE2, TABLE3
+    >>> selection_shortfall(select_from_summary(TABLE3, TABLE2, scale=paper_scales((64, 48))))
+    0.0
+    >>> small = select_from_summary(TABLE3, TABLE2, scale=paper_scales((32, 24)))
+    >>> small.selected, round(selection_shortfall(small), 4)  # f2: 0.0710 - 0.05 + 0.005 + 0.1
+    (['f2', 'f3'], 0.126)
+    """
+    rows = {row.id: row for row in selection.rows}
+    f3, f2 = rows["f3"], rows["f2"]
+    short = max(0.0, selection.r_threshold + margin - f3.r) if not math.isnan(f3.r) else 1.0
+    short += max(0.0, MIN_VARIATION - f3.variation) if not math.isnan(f3.variation) else 0.0
+    if not f2.variation < MIN_VARIATION:  # NaN (no scale) counts as not rejected
+        short += (f2.variation - MIN_VARIATION if not math.isnan(f2.variation) else 0.0) + 0.005
+    others = [row for row in selection.rows if row.selected and row.id != "f3"]
+    return short + 0.1 * len(others)
+
+
+def paper_selection(image_size: tuple[int, int]) -> SelectionResult:
+    """The rule on the paper's own Tables 3 (r) and 2 (variance), read as if its image
+    were ``image_size`` (:func:`berkeley.selection.paper_scales`)."""
+    return select_from_summary(paper.TABLE3, paper.TABLE2, scale=paper_scales(image_size))
+
+
+def width_shortfall(red_x_variance: float) -> float:
+    """How far red x's variance (px^2) is outside 2x of Table 2's 271.8 (0 inside), in
+    doublings: the image's width against the paper's (a uniform centroid over W pixels
+    has variance W^2 / 12).
+
+    >>> width_shortfall(271.8), width_shortfall(135.9 / 2)
+    (0.0, 1.0)
+    """
+    if not red_x_variance > 0:
+        return 10.0
+    return max(0.0, abs(math.log2(red_x_variance / paper.TABLE2["f1"])) - 1.0)
 
 
 def load_table(name: str = "world_search.csv") -> list[dict[str, Any]]:

@@ -9,15 +9,18 @@ reaching behaviour (Optuna).
 The paper leaves the world open (camera, field, what happens at walls and after a
 touch, how far back a touch reaches). This script lets a real optimiser choose:
 
-1. ``screen``: Optuna's TPE sampler (seeded, multi-objective, with a constraint)
+1. ``screen``: Optuna's TPE sampler (seeded, multi-objective, with constraints)
    proposes worlds (:data:`berkeley.world_search.SPACE`, a forward pinhole camera, only
    the frames with the ball in the tables). Each is run on two seeds at a small size
-   (20,000 actions) and scored by :meth:`berkeley.fidelity.Fidelity.shortfalls`, summed
-   into two objectives: Table 3 and the fingerprints. A world whose shortfalls are
-   small enough (:data:`REACH_SCREEN`) is then screened for reaching at a small training
-   budget (:data:`SCREEN_REACH`): the paper's state, f3's intervals alone, must reach
-   the ball (:func:`berkeley.world_search.reach_shortfall` <= 0 is Optuna's constraint;
-   a world never screened for reaching counts as infeasible).
+   (``--actions``) and scored by :meth:`berkeley.fidelity.Fidelity.shortfalls`, summed
+   into two objectives: Table 3 and the fingerprints. The paper's claims are the
+   constraints (each ``<= 0`` is met): the rule of eq. (1) selects f3 alone, f2 dropped
+   for its small variation, on both seeds (:func:`berkeley.world_search.selection_shortfall`)
+   and on the paper's own tables at the world's image size; a world that meets both is
+   then screened for reaching at a small training budget (:data:`SCREEN_REACH`): the
+   paper's state, f3's intervals alone, must reach the ball
+   (:func:`berkeley.world_search.reach_shortfall`; a world never screened for reaching
+   counts as infeasible).
 2. ``final``: the best few feasible worlds at the paper's size (58,223 actions) on
    several seeds, every target's figure, and reaching at full size on three learning
    seeds.
@@ -57,13 +60,18 @@ from berkeley.fidelity import NEAR_ZERO, STRONG, fidelity
 from berkeley.frames import table_frames
 from berkeley.reaching import ReachSettings, learn_to_reach, mean_actions, random_baseline
 from berkeley.reproduce import table4_samples
+from berkeley.selection import blob_scales, select_features
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
 from berkeley.world_search import (
     DEFAULT_POINT,
     FRAMES,
     SPACE,
+    is_default,
+    paper_selection,
     reach_shortfall,
+    selection_shortfall,
+    width_shortfall,
     world_of,
 )
 
@@ -71,12 +79,12 @@ ROOT = Path(__file__).resolve().parents[1]
 WORK = ROOT / "search"  # the default study and the finals' raw results (git-ignored)
 FINALS = WORK / "finals.jsonl"
 DATA = ROOT / "berkeley" / "data"
-STUDY = "world-search-pinhole"
+STUDY = "world-search-claims"  # the paper's claims as constraints (the earlier: -pinhole)
 SCREEN_SEEDS = (0, 1)
 TABLE3_KEYS = [f for f in STRONG] + [f"{f} visible" for f in STRONG] + list(NEAR_ZERO)
-REACH_SCREEN = 5.0  # both shortfalls summed below this: screen the world for reaching
 SCREEN_REACH = ReachSettings(episodes=300, eval_starts=100)  # one learning seed
 FINAL_REACH_SEEDS = (0, 1, 2)
+CONSTRAINTS = ("reach", "selection", "paper_selection")
 HEARTBEAT_S = 10  # s; a database study: a worker silent for 3 heartbeats has died
 
 
@@ -107,11 +115,27 @@ def measure(p: dict[str, Any], actions: int, seed: int) -> tuple[dict[str, Any],
     tables = tables_of(p, actions, seed)
     fit = fidelity(tables, table4_samples(tables, seed=0), frames=FRAMES)
     short = fit.shortfalls()
+    config, _ = world_of(p)
+    size = (config.camera.width_px, config.camera.height_px)
+    selection = select_features(
+        tables.features, tables.stimulus, tables.series, ids=FEATURE_IDS,
+        scale=blob_scales(tables.features, size),
+    )  # fmt: skip
+    rows = {row.id: row for row in selection.rows}
+    red_x_variance = float(tables.feature("f1").var())
     figures = {
         "seed": seed,
         "seconds": round(time.perf_counter() - start, 2),
         "table3_shortfall": sum(short[k] for k in TABLE3_KEYS),
-        "fingerprint_shortfall": sum(v for k, v in short.items() if k not in TABLE3_KEYS),
+        "fingerprint_shortfall": sum(v for k, v in short.items() if k not in TABLE3_KEYS)
+        + width_shortfall(red_x_variance),
+        "selected": " ".join(selection.selected) or "none",
+        "selection_shortfall": round(selection_shortfall(selection), 4),
+        "paper_selected": " ".join(paper_selection(size).selected) or "none",
+        "paper_selection_shortfall": round(selection_shortfall(paper_selection(size)), 4),
+        "variation f2": round(rows["f2"].variation, 4),
+        "variation f3": round(rows["f3"].variation, 4),
+        "variance f1": round(red_x_variance, 1),
         "targets_met": sum(t["met"] for t in fit.targets()),
         "targets": len(fit.targets()),
         "series": fit.series_per_paper_run,
@@ -195,7 +219,8 @@ def study(url: str | None, name: str, seed: int, heartbeat: int = HEARTBEAT_S) -
 
 
 def objective(actions: int):
-    """Two shortfalls to minimise, and reaching as the constraint ``reach <= 0``."""
+    """Two shortfalls to minimise, and the paper's claims as constraints (each ``<= 0``):
+    reaching, the selection on our data, the selection on the paper's tables."""
 
     def run(trial: Any) -> tuple[float, float]:
         p = propose(trial)
@@ -203,14 +228,19 @@ def objective(actions: int):
             measured = [measure(p, actions, seed) for seed in SCREEN_SEEDS]
         except ValueError as error:  # an impossible world (invalid geometry, too few rows)
             trial.set_user_attr("error", f"{type(error).__name__}: {error}")
-            trial.set_constraint("reach", 1.0)
+            for key in CONSTRAINTS:
+                trial.set_constraint(key, 1.0)
             return 100.0, 100.0
         for figures, _ in measured:
             trial.set_user_attr(f"seed{figures['seed']}", figures)
         t3 = float(np.mean([f["table3_shortfall"] for f, _ in measured]))
         fp = float(np.mean([f["fingerprint_shortfall"] for f, _ in measured]))
+        # the paper's claims, worst seed: the selection on our data and on its own tables
+        selection = max(f["selection_shortfall"] for f, _ in measured)
+        trial.set_constraint("selection", selection)
+        trial.set_constraint("paper_selection", measured[0][0]["paper_selection_shortfall"])
         shortfall = 1.0  # not screened for reaching: infeasible
-        if t3 + fp < REACH_SCREEN:
+        if selection <= 0:  # the claims come before the fingerprints: every such world
             reached = reach(p, measured[0][1], (0,), SCREEN_REACH)
             trial.set_user_attr("reach", reached)
             shortfall = reached["reach_shortfall"]
@@ -238,14 +268,24 @@ def _finished(s: Any) -> int:
     return sum(t.state == optuna.trial.TrialState.COMPLETE for t in s.get_trials(deepcopy=False))
 
 
-# The best world of the first screens (notebook 06): the search starts from it, and from
-# the default world (DEFAULT_POINT, this world refined by hand).
-KNOWN = {
-    "wall_height": 0.52, "camera_share": 0.33, "hfov_deg": 140.0, "tilt_deg": 4.45,
-    "forward": 0.13, "res": "32x24", "field_length": 3.57, "field_aspect": 0.94,
-    "ball_wall_margin": 0.78, "clearance_share": 0.26, "wall_policy": "keep", "memory": 40,
-    "after_touch": "respawn",
-}  # fmt: skip
+# Where the screen starts (enqueued as its first trials): the library's default world and
+# the earlier screen's (world-search-pinhole) three worlds with the highest r(f3) that
+# reached, each moved to the smallest image the paper's selection allows (48 x 36).
+KNOWN = [
+    DEFAULT_POINT | {"res": "48x36"},
+    {"wall_height": 0.69, "camera_share": 0.44, "hfov_deg": 141.72, "tilt_deg": -5.3,
+     "forward": 0.14, "res": "48x36", "field_length": 3.35, "field_aspect": 0.87,
+     "ball_wall_margin": 0.98, "clearance_share": 0.1, "wall_policy": "keep", "memory": 20,
+     "after_touch": "respawn"},
+    {"wall_height": 0.73, "camera_share": 0.4, "hfov_deg": 142.94, "tilt_deg": -6.03,
+     "forward": 0.15, "res": "48x36", "field_length": 3.08, "field_aspect": 0.89,
+     "ball_wall_margin": 0.96, "clearance_share": 0.04, "wall_policy": "keep", "memory": 20,
+     "after_touch": "respawn"},
+    {"wall_height": 0.81, "camera_share": 0.37, "hfov_deg": 140.07, "tilt_deg": -9.21,
+     "forward": 0.15, "res": "48x36", "field_length": 3.14, "field_aspect": 0.92,
+     "ball_wall_margin": 0.93, "clearance_share": 0.0, "wall_policy": "keep", "memory": 30,
+     "after_touch": "respawn"},
+]  # fmt: skip
 
 
 def screen(
@@ -260,8 +300,8 @@ def screen(
     s = study(url, name, seed=0, heartbeat=heartbeat)
     _requeue_stale(s, url)
     if not s.trials:
-        s.enqueue_trial(KNOWN)
-        s.enqueue_trial(DEFAULT_POINT)
+        for point in KNOWN:
+            s.enqueue_trial(point)
     procs = [
         multiprocessing.Process(
             target=_worker, args=(url, name, k, trials, actions, heartbeat), name=f"worker-{k}"
@@ -294,8 +334,19 @@ def ranked(s: Any) -> list[Any]:
     """Complete trials, feasible first (reaching screened and met), then fewest
     shortfalls summed over both objectives."""
     done = [t for t in s.trials if t.values is not None and "error" not in t.user_attrs]
-    reach_of = lambda t: t.user_attrs.get("reach", {}).get("reach_shortfall", 9.0)  # noqa: E731
-    return sorted(done, key=lambda t: (reach_of(t) > 0, sum(t.values)))
+    return sorted(done, key=lambda t: (not _feasible(t), sum(t.values)))
+
+
+def _feasible(t: Any) -> bool:
+    """Every claim met: reaching screened and met, and both selections (our data, the
+    paper's tables) as the paper's."""
+    reached = t.user_attrs.get("reach", {}).get("reach_shortfall", 9.0) <= 0
+    seeds = [t.user_attrs[f"seed{k}"] for k in SCREEN_SEEDS if f"seed{k}" in t.user_attrs]
+    chosen = bool(seeds) and all(
+        s.get("selection_shortfall", 9.0) <= 0 and s.get("paper_selection_shortfall", 9.0) <= 0
+        for s in seeds
+    )
+    return reached and chosen
 
 
 def rounded(params: dict[str, Any]) -> dict[str, Any]:
@@ -307,11 +358,15 @@ def rounded(params: dict[str, Any]) -> dict[str, Any]:
 def final(url: str | None, name: str, top: int, seeds: list[int], default: bool) -> None:
     """The ``top`` best worlds (rounded) at the paper's size on ``seeds``, with reaching at
     full size (appended, resumable: a (trial, seed) already in the file is not run again);
-    with ``default``, the library's default world (``DEFAULT_POINT``, trial -1) instead."""
+    with ``default``, the library's default world instead: ``WorldConfig()`` and the
+    experiment's default rules (:func:`berkeley.world_search.world_of` of ``DEFAULT_POINT``,
+    which must describe them), as trial ``-1``."""
     have = set()
     if FINALS.exists():
         have = {(r["trial"], r["seed"]) for r in map(json.loads, FINALS.read_text().splitlines())}
     if default:
+        if not is_default(DEFAULT_POINT):
+            raise SystemExit("DEFAULT_POINT no longer describes WorldConfig(): mend one of them")
         worlds = [(-1, DEFAULT_POINT)]
     else:
         worlds = [(t.number, rounded(t.params)) for t in ranked(study(url, name, seed=0))[:top]]
@@ -382,12 +437,18 @@ def _mean_figures(runs: list[dict[str, Any]]) -> dict[str, Any]:
         "ratio f2/f1",
         "ratio f5/f4",
         "ratio f8/f7",
+        "variation f2",
+        "variation f3",
+        "variance f1",
     ]
     keys += [f"r {f}" for f in FEATURE_IDS] + [f"rvis {f}" for f in FEATURE_IDS]
     for key in keys:
         values = [r[key] for r in runs if r.get(key) is not None]
         out[key] = round(float(np.mean(values)), 4) if values else ""
     out["intervals"] = " ".join(str(r["interval_draws"][0]) for r in runs)
+    out["selected"] = " / ".join(r.get("selected", "") for r in runs)
+    out["selection_shortfall"] = max(r.get("selection_shortfall", 9.0) for r in runs)
+    out["paper_selected"] = runs[0].get("paper_selected", "")
     return out
 
 
@@ -418,7 +479,7 @@ def main(argv: list[str] | None = None) -> int:
         "--heartbeat", type=int, default=HEARTBEAT_S, help="s between a database worker's beats"
     )
     commands["final"].add_argument("--top", type=int, default=5)
-    commands["final"].add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
+    commands["final"].add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     commands["final"].add_argument(
         "--default", action="store_true", help="the library's default world (DEFAULT_POINT)"
     )
