@@ -355,10 +355,19 @@ def rounded(params: dict[str, Any]) -> dict[str, Any]:
     return {k: round(v, 2) if isinstance(v, float) else v for k, v in params.items()}
 
 
-def final(url: str | None, name: str, top: int, seeds: list[int], default: bool) -> None:
+def final(
+    url: str | None,
+    name: str,
+    top: int,
+    seeds: list[int],
+    default: bool,
+    trials: list[int] | None = None,
+) -> None:
     """The ``top`` best worlds (rounded) at the paper's size on ``seeds``, with reaching at
     full size (appended, resumable: a (trial, seed) already in the file is not run again);
-    with ``default``, the library's default world instead: ``WorldConfig()`` and the
+    ``trials`` names the screened worlds instead of the ``top`` (e.g. to run several
+    ``final`` processes side by side, each on its own worlds); with ``default``, the
+    library's default world instead: ``WorldConfig()`` and the
     experiment's default rules (:func:`berkeley.world_search.world_of` of ``DEFAULT_POINT``,
     which must describe them), as trial ``-1``."""
     have = set()
@@ -369,7 +378,9 @@ def final(url: str | None, name: str, top: int, seeds: list[int], default: bool)
             raise SystemExit("DEFAULT_POINT no longer describes WorldConfig(): mend one of them")
         worlds = [(-1, DEFAULT_POINT)]
     else:
-        worlds = [(t.number, rounded(t.params)) for t in ranked(study(url, name, seed=0))[:top]]
+        chosen = ranked(study(url, name, seed=0))
+        chosen = [t for t in chosen if t.number in trials] if trials else chosen[:top]
+        worlds = [(t.number, rounded(t.params)) for t in chosen]
     for number, params in worlds:
         for seed in seeds:
             if (number, seed) in have:
@@ -479,6 +490,7 @@ def main(argv: list[str] | None = None) -> int:
         "--heartbeat", type=int, default=HEARTBEAT_S, help="s between a database worker's beats"
     )
     commands["final"].add_argument("--top", type=int, default=5)
+    commands["final"].add_argument("--trials", type=int, nargs="+", default=None)
     commands["final"].add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     commands["final"].add_argument(
         "--default", action="store_true", help="the library's default world (DEFAULT_POINT)"
@@ -487,7 +499,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.command == "screen":
         screen(args.storage, args.study, args.trials, args.actions, args.workers, args.heartbeat)
     elif args.command == "final":
-        final(args.storage, args.study, args.top, args.seeds, args.default)
+        final(args.storage, args.study, args.top, args.seeds, args.default, args.trials)
     else:
         table(args.storage, args.study)
     return 0
