@@ -30,20 +30,25 @@ its own world and its own seed from :class:`numpy.random.SeedSequence`. The spli
 depends on how many cores run them, so ``n_jobs`` changes the speed, not the numbers.
 Lives run in parallel through joblib, so a bigger machine (or a Dask/Ray joblib backend)
 runs them unchanged. Results are cached (:mod:`berkeley.cache`) under a key made of every
-parameter that shapes them and of the source code of the modules that simulate
-(:data:`SIMULATION_MODULES`), so editing the simulation never reuses a stale dataset.
+parameter that shapes them, of the code of the modules that simulate
+(:data:`SIMULATION_MODULES`; their docstrings and comments left out) and of the versions
+of pymunk, NumPy and OpenCV, so editing the simulation never reuses a stale dataset.
 """
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import os
+import re
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
+import pymunk
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
@@ -317,7 +322,12 @@ def run_experiment(
 
 
 def code_hash() -> str:
-    """SHA-256 of the source of :data:`SIMULATION_MODULES`, computed once per process."""
+    """SHA-256 of the code of :data:`SIMULATION_MODULES`, computed once per process.
+
+    It follows behaviour, not bytes: each module's code without its docstrings, comments
+    and layout (:func:`_code`), so editing a docstring keeps every cached dataset and
+    editing a line of code drops them.
+    """
     return _code_hash(SIMULATION_MODULES)
 
 
@@ -327,19 +337,59 @@ def _code_hash(modules: tuple[str, ...]) -> str:
     for name in modules:
         source = _source(name)
         if source is not None:
-            digest.update(f"{name}\0{len(source)}\0".encode())
-            digest.update(source)
+            code = _code(source, c_source=_is_c(name))
+            digest.update(f"{name}\0{len(code)}\0".encode())
+            digest.update(code)
     return digest.hexdigest()[:16]
 
 
-def _source(module: str) -> bytes | None:
-    """The source of ``berkeley.<module>`` as bytes: a package's ``__init__.py``, a
-    module's ``.py`` file, or a compiled kernel's ``.c`` file; None if there is none."""
+def _is_c(module: str) -> bool:
+    path = _source_path(module)
+    return path is not None and path.suffix == ".c"
+
+
+def _source_path(module: str) -> Path | None:
+    """The file of ``berkeley.<module>``: a package's ``__init__.py``, a module's ``.py``
+    file, or a compiled kernel's ``.c`` file; None if there is none."""
     base = Path(__file__).parent.joinpath(*module.split("."))
     for path in (base / "__init__.py", base.with_suffix(".py"), base.with_suffix(".c")):
         if path.is_file():
-            return path.read_bytes()
+            return path
     return None
+
+
+def _source(module: str) -> bytes | None:
+    """The source of ``berkeley.<module>`` as bytes (:func:`_source_path`), or None."""
+    path = _source_path(module)
+    return None if path is None else path.read_bytes()
+
+
+# a C string or character literal (kept), or a comment (dropped)
+_C_TOKENS = re.compile(rb'"(?:\\.|[^"\\])*"|\'(?:\\.|[^\'\\])*\'|/\*.*?\*/|//[^\n]*', re.S)
+
+
+def _code(source: bytes, *, c_source: bool = False) -> bytes:
+    """What of a module's source decides behaviour: its syntax tree without docstrings
+    (``ast.dump``, which holds neither comments nor line numbers), or for C the text
+    without comments, each line's whitespace runs collapsed and blank lines dropped."""
+    if c_source:
+        kept = _C_TOKENS.sub(lambda m: m[0] if m[0][:1] in b"\"'" else b" ", source)
+        lines = (b" ".join(line.split()) for line in kept.splitlines())
+        return b"\n".join(line for line in lines if line)
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()
+
+
+def library_versions() -> dict[str, str]:
+    """The versions of the libraries that simulate and draw (pymunk, NumPy, OpenCV): a
+    new release may move a contact or a pixel, so each is part of the cache key."""
+    return {"numpy": np.__version__, "opencv": cv2.__version__, "pymunk": pymunk.version}
 
 
 def _params(
@@ -348,6 +398,7 @@ def _params(
     return {
         "berkeley": __version__,
         "code": code_hash(),  # editing the simulation changes the key, not only a release
+        "libraries": library_versions(),
         "n_actions": n_actions,
         "seed": seed,
         "lives": LIVES,

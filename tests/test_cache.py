@@ -14,6 +14,7 @@ import stat
 import subprocess
 import sys
 import time
+from importlib import metadata
 from pathlib import Path
 
 import numpy as np
@@ -231,20 +232,82 @@ def test_the_key_holds_the_source_of_every_module_that_simulates() -> None:
     assert experiment._source("no_such_module") is None
 
 
-def test_editing_a_module_changes_the_key(monkeypatch: pytest.MonkeyPatch) -> None:
-    before = cache.cache_key(_params())
+def _key_with(monkeypatch: pytest.MonkeyPatch, module: str, edit) -> str:
+    """The cache key when ``berkeley.<module>``'s source reads ``edit(source)``."""
     real = experiment._source
-    edited = {"world": real("world") + b"\n# a changed line\n"}
-    monkeypatch.setattr(experiment, "_source", lambda m: edited.get(m) or real(m))
+    monkeypatch.setattr(experiment, "_source", lambda m: edit(real(m)) if m == module else real(m))
     experiment._code_hash.cache_clear()
     try:
-        after = cache.cache_key(_params())
-        assert after != before
-        edited.clear()
-        experiment._code_hash.cache_clear()
-        assert cache.cache_key(_params()) == before  # the same code, the same key
+        return cache.cache_key(_params())
     finally:
+        monkeypatch.setattr(experiment, "_source", real)
         experiment._code_hash.cache_clear()
+
+
+WORLD_DOC = b'"""The simulated world'
+
+
+def test_a_code_edit_changes_the_key_and_a_docstring_or_comment_edit_does_not(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    before = cache.cache_key(_params())
+    assert experiment._source("world").startswith(WORLD_DOC)  # the edits below hit something
+    same = {
+        "a comment": lambda s: s + b"\n# a changed line\n",
+        "the module's docstring": lambda s: s.replace(WORLD_DOC, WORLD_DOC + b", edited", 1),
+        "a function's docstring": lambda s: s.replace(b'    """', b'    """Edited. ', 1),
+        "blank lines": lambda s: s.replace(b"\n\n", b"\n\n\n\n"),
+    }
+    for what, edit in same.items():
+        assert edit(experiment._source("world")) != experiment._source("world"), what
+        assert _key_with(monkeypatch, "world", edit) == before, what
+    changed = {
+        "a new constant": lambda s: s + b"\nGIVE_WAY = 2e-3\n",
+        "a changed number": lambda s: s.replace(b"1e-3", b"2e-3", 1),
+    }
+    for what, edit in changed.items():
+        assert edit(experiment._source("world")) != experiment._source("world"), what
+        assert _key_with(monkeypatch, "world", edit) != before, what
+    assert cache.cache_key(_params()) == before  # the same code, the same key
+
+
+def test_a_c_comment_edit_keeps_the_key_and_a_c_code_edit_does_not(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    kernel = "cameras._pinhole_kernel"
+    before = cache.cache_key(_params())
+    assert b"/*" in experiment._source(kernel) and b"#define CIRCLE 32" in experiment._source(
+        kernel
+    )
+
+    def comment(s: bytes) -> bytes:
+        return s.replace(b"/*", b"/* edited, and // not code\n", 1) + b"\n// more\n"
+
+    assert _key_with(monkeypatch, kernel, comment) == before
+    assert _key_with(monkeypatch, kernel, lambda s: s.replace(b"CIRCLE 32", b"CIRCLE 33")) != before
+    string_edit = b'static const char *s = "/* a */";\n'
+    assert _key_with(monkeypatch, kernel, lambda s: s + string_edit) != before
+    assert experiment._code(string_edit, c_source=True) == string_edit.strip()  # not a comment
+
+
+def test_the_key_holds_the_versions_of_pymunk_numpy_and_opencv(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import cv2
+    import pymunk
+
+    versions = _params()["libraries"]
+    assert versions == {
+        "numpy": metadata.version("numpy"),
+        "opencv": cv2.__version__,
+        "pymunk": metadata.version("pymunk"),
+    }
+    before = cache.cache_key(_params())
+    for module, attribute in ((pymunk, "version"), (np, "__version__"), (cv2, "__version__")):
+        with monkeypatch.context() as patch:
+            patch.setattr(module, attribute, "0.0.1")
+            assert cache.cache_key(_params()) != before, module.__name__
+    assert cache.cache_key(_params()) == before
 
 
 def test_the_hash_is_computed_once_per_process(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -268,13 +331,13 @@ print(cache.cache_key(experiment._params(800, 0, WorldConfig(), rules)))
 """
 
 
-def _key_of_copy(tmp_path: Path, edit: bytes | None) -> str:
-    """The key that a copy of the package (with ``edit`` appended to world.py) computes."""
-    copy = tmp_path / ("edited" if edit else "plain")
+def _key_of_copy(tmp_path: Path, name: str, edit=None) -> str:
+    """The key that a copy of the package (world.py's source put through ``edit``) computes."""
+    copy = tmp_path / name
     shutil.copytree(Path(berkeley.__file__).parent, copy / "berkeley")
+    world = copy / "berkeley" / "world.py"
     if edit:
-        with open(copy / "berkeley" / "world.py", "ab") as handle:
-            handle.write(edit)
+        world.write_bytes(edit(world.read_bytes()))
     env = {**os.environ, "PYTHONPATH": str(copy)}
     out = subprocess.run(  # run from the copy: "-c" puts the working folder first on sys.path
         [sys.executable, "-c", _KEY_SCRIPT],
@@ -290,5 +353,18 @@ def _key_of_copy(tmp_path: Path, edit: bytes | None) -> str:
 def test_a_copy_of_the_package_with_an_edited_module_has_another_key(tmp_path: Path) -> None:
     rules = {"wall_policy": "discard", "memory": None, "after_touch": "respawn"}
     here = cache.cache_key(experiment._params(800, 0, WorldConfig(), rules))
-    assert _key_of_copy(tmp_path, None) == here  # where the code lives does not matter
-    assert _key_of_copy(tmp_path, b"\nGIVE_WAY = 2e-3  # a changed constant\n") != here
+    assert _key_of_copy(tmp_path, "plain") == here  # where the code lives does not matter
+    code = _key_of_copy(tmp_path, "code", lambda s: s + b"\nGIVE_WAY = 2e-3  # changed\n")
+    assert code != here
+
+
+def test_a_copy_with_an_edited_docstring_and_comment_has_the_same_key(tmp_path: Path) -> None:
+    rules = {"wall_policy": "discard", "memory": None, "after_touch": "respawn"}
+    here = cache.cache_key(experiment._params(800, 0, WorldConfig(), rules))
+
+    def prose(source: bytes) -> bytes:
+        edited = source.replace(WORLD_DOC, WORLD_DOC + b" (edited)", 1) + b"\n# a comment\n"
+        assert edited != source
+        return edited
+
+    assert _key_of_copy(tmp_path, "prose", prose) == here

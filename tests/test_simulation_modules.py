@@ -94,7 +94,7 @@ def test_editing_look_changes_the_key(monkeypatch) -> None:
     monkeypatch.setattr(
         experiment,
         "_source",
-        lambda m: real(m) + b"\n# edited look\n" if m == "features" else real(m),
+        lambda m: real(m) + b"\nEDITED_LOOK = 1\n" if m == "features" else real(m),
     )
     experiment._code_hash.cache_clear()
     try:
