@@ -11,6 +11,10 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+# scikit-learn's array-API checks (of ChiMerge among its conventions) run only when SciPy
+# was imported with its array-API support on: before anything imports scipy or sklearn.
+os.environ["SCIPY_ARRAY_API"] = "1"
+
 import pytest
 from hypothesis import settings
 

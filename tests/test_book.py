@@ -137,12 +137,13 @@ _PLAIN_RUN_ID = uuid.uuid4().hex
 def built_html() -> Path:
     """Build the book once for this run (``berkeley book``); return ``book/_build/html``.
 
-    Skips while none of the course notebooks the toc lists exists yet (they land after
-    the book). Workers of one run share the build through a lock and a stamp file.
+    Fails when a page the toc lists has no source (a book without its notebooks is a
+    broken book, not a skipped test). Workers of one run share the build through a lock
+    and a stamp file.
     """
-    notebooks = [p for p in PAGES if p.startswith("notebooks/")]
-    if notebooks and all(source_of(p) is None for p in notebooks):
-        pytest.skip("the course notebooks the toc lists are not written yet")
+    missing = [p for p in PAGES if source_of(p) is None]
+    if missing:
+        pytest.fail(f"pages the toc lists have no source (.md or .ipynb): {missing}")
     BUILD.mkdir(exist_ok=True)
     stamp, log = BUILD / ".test-run", BUILD / "build.log"
     with open(BUILD / ".test-build.lock", "w") as lock:

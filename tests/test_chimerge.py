@@ -16,7 +16,7 @@ from fractions import Fraction
 import numpy as np
 import pytest
 import scipy.stats
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from kernels import require_kernel
 from sklearn.base import clone
@@ -178,8 +178,7 @@ def test_pair_chi2_equals_scipy_without_empty_classes(pair):
 @given(st.lists(st.tuples(st.integers(0, 30), st.integers(0, 30)), min_size=2, max_size=8))
 def test_pair_chi2_is_the_nearest_float_to_the_exact_value(cells):
     a, b = [c[0] for c in cells], [c[1] for c in cells]
-    if sum(a) == 0 or sum(b) == 0:
-        return
+    assume(sum(a) > 0 and sum(b) > 0)
     for empty in ("skip", "kerber", "floor"):
         assert pair_chi2(a, b, empty) == float(chi2_exact(a, b, empty))
 
@@ -282,8 +281,7 @@ labelled_examples = st.integers(2, 60).flatmap(
 @given(labelled_examples, st.sampled_from([0.5, 2.0, 4.6, 7.81, 50.0]))
 def test_property_equals_reference_and_invariants(compiled, examples, threshold):
     values, labels = (np.array(v) for v in examples)
-    if len(set(labels.tolist())) < 2:
-        return
+    assume(len(set(labels.tolist())) >= 2)
     with engine_loop(compiled):
         result = assert_matches_reference(values.astype(float), labels, threshold)
     assert (result.chi2 >= threshold).all()  # every final pair passes the threshold
@@ -303,8 +301,7 @@ def test_property_equals_reference_and_invariants(compiled, examples, threshold)
 @given(labelled_examples, st.randoms(use_true_random=False))
 def test_property_result_does_not_depend_on_input_order(examples, random):
     values, labels = (np.array(v) for v in examples)
-    if len(set(labels.tolist())) < 2:
-        return
+    assume(len(set(labels.tolist())) >= 2)
     order = list(range(len(values)))
     random.shuffle(order)
     first = chimerge(values, labels, 3.0)
@@ -475,6 +472,15 @@ def test_scikit_learn_conventions(estimator, check):
     check(estimator)
 
 
+def test_scipy_was_imported_with_its_array_api_support() -> None:
+    # conftest.py sets SCIPY_ARRAY_API=1 first; without it scikit-learn refuses dispatch
+    # and its array-API checks never run
+    import sklearn
+
+    with sklearn.config_context(array_api_dispatch=True):
+        assert sklearn.get_config()["array_api_dispatch"]
+
+
 # --------------------------------------------------------------------------------------
 # bad input
 # --------------------------------------------------------------------------------------
@@ -585,8 +591,7 @@ random_examples = st.integers(2, 80).flatmap(
 @given(random_examples, st.floats(0.05, 30.0))
 def test_property_random_continuous_features_equal_the_reference(compiled, examples, threshold):
     values, labels = (np.array(v) for v in examples)
-    if len(set(labels.tolist())) < 2:
-        return
+    assume(len(set(labels.tolist())) >= 2)
     with engine_loop(compiled):
         assert_matches_reference(values, labels, threshold)
 
@@ -610,8 +615,7 @@ def test_property_tie_heavy_features_equal_the_reference(compiled, example, thre
     for i in random.sample(range(n), n // 10):  # a few flips break the pattern
         labels[i] = random.choice([1, 2, 3])
     values = np.arange(n) // per_value * 0.5
-    if len(set(labels.tolist())) < 2:
-        return
+    assume(len(set(labels.tolist())) >= 2)
     with engine_loop(compiled):
         assert_matches_reference(values, labels, threshold)
 
@@ -623,11 +627,9 @@ def test_property_threshold_equal_to_a_chi2_equals_the_reference(compiled, examp
     # Adversarial: the threshold is (the float nearest) one of the pairs' own chi2, so
     # "strictly below" is decided on exact values at, or a rounding error from, equality.
     values, labels = (np.array(v) for v in examples)
-    if len(set(labels.tolist())) < 2:
-        return
+    assume(len(set(labels.tolist())) >= 2)
     positive = sorted({c for c in _pairs_chi2(values.astype(float), labels) if c > 0})
-    if not positive:
-        return
+    assume(positive)
     exact = data.draw(st.sampled_from(positive))
     threshold = data.draw(st.sampled_from([float(exact), np.nextafter(float(exact), 0)]))
     options = data.draw(

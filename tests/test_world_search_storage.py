@@ -85,4 +85,6 @@ def test_two_workers_share_a_study_survive_a_kill_and_resume() -> None:
         assert len(retried) == 1 and retried[0].params == failed[0].params
         for t in trials:
             if t.state == state.COMPLETE:
-                assert len(t.values) == 2 and "seed0" in t.user_attrs or "error" in t.user_attrs
+                assert len(t.values) == 2  # both shortfalls, measured or the error's 100s
+                # its figures or the error that stopped them, never both, never neither
+                assert ("seed0" in t.user_attrs) != ("error" in t.user_attrs), t.user_attrs
