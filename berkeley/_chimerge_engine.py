@@ -43,10 +43,11 @@ from typing import Any
 
 import numpy as np
 
-try:  # the compiled loop, where the install (or scripts/build_kernels.py) built it
-    from berkeley import _chimerge_kernel as kernel
-except ImportError:  # pragma: no cover - depends on the build
-    kernel = None
+from berkeley import _kernels
+
+# the compiled loop, where built (pip install, scripts/build_kernels.py) from
+# today's C source; else None, and the Python path runs
+kernel = _kernels.load("_chimerge_kernel")
 
 KERBER_EXPECTED = Fraction(1, 10)  # Kerber's E_ij for a class empty in a pair
 FLOOR_EXPECTED = Fraction(1, 2)  # the "floor" option's smallest E_ij

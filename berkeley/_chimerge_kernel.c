@@ -16,6 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The SHA-256 of this file, which the build sets (berkeley/_kernel_build.py); the
+   library loads the kernel only if it matches today's file (berkeley/_kernels.py). */
+#ifndef BERKELEY_SOURCE_SHA256
+#define BERKELEY_SOURCE_SHA256 ""
+#endif
+
 typedef __int128 i128;
 typedef unsigned __int128 u128;
 static const i128 LIMIT = (i128)1 << 126;
@@ -345,4 +351,11 @@ static PyMethodDef methods[] = {
 
 static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_chimerge_kernel", NULL, -1, methods};
 
-PyMODINIT_FUNC PyInit__chimerge_kernel(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__chimerge_kernel(void) {
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddStringConstant(m, "SOURCE_SHA256", BERKELEY_SOURCE_SHA256) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

@@ -13,6 +13,12 @@
 #include <Python.h>
 #include <string.h>
 
+/* The SHA-256 of this file, which the build sets (berkeley/_kernel_build.py); the
+   library loads the kernel only if it matches today's file (berkeley/_kernels.py). */
+#ifndef BERKELEY_SOURCE_SHA256
+#define BERKELEY_SOURCE_SHA256 ""
+#endif
+
 PyDoc_STRVAR(label_features_doc,
 "label_features(labels, codes, out)\n\n"
 "f1..f9 of a 2-D uint8 label image (any strides) into the float64 buffer out (9):\n"
@@ -94,4 +100,11 @@ static struct PyModuleDef module = {
     -1, methods,
 };
 
-PyMODINIT_FUNC PyInit__features_kernel(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__features_kernel(void) {
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddStringConstant(m, "SOURCE_SHA256", BERKELEY_SOURCE_SHA256) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

@@ -72,13 +72,13 @@ from typing import Protocol
 import cv2
 import numpy as np
 
+from berkeley import _kernels
 from berkeley._validate import as_finite_1d
 from berkeley.config import BALL, FLOOR, GREEN, RED, WALL, WHITE
 
-try:  # the compiled sums, where the install (or scripts/build_kernels.py) built them
-    from berkeley import _features_kernel as kernel
-except ImportError:  # pragma: no cover - depends on the build
-    kernel = None
+# the compiled sums, where built (pip install, scripts/build_kernels.py) from
+# today's C source; else None, and the Python path runs
+kernel = _kernels.load("_features_kernel")
 
 
 FEATURE_IDS: tuple[str, ...] = ("f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8", "f9")

@@ -13,11 +13,17 @@ in ``pyproject.toml``, so the two never differ. Needs a C compiler (GCC or Clang
 the Python headers. Without a kernel the library runs its Python path, with the same
 results bit for bit and more slowly (``benchmarks/bench_chimerge.py``,
 ``bench_camera.py``, ``bench_world.py`` print both).
+
+It rebuilds a kernel whenever its C file's content differs from the one it was built
+from (``berkeley/_kernel_build.py``: the digest each kernel carries), whatever the
+files' modification times say; ``--force`` rebuilds every kernel.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +37,16 @@ except ImportError:  # Python 3.10: pytest's own dependency
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def _hashed_build_ext() -> type:
+    """:class:`berkeley._kernel_build.HashedBuildExt` of this checkout, loaded by path."""
+    spec = importlib.util.spec_from_file_location(
+        "_kernel_build", ROOT / "berkeley" / "_kernel_build.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.HashedBuildExt
+
+
 def declared_extensions() -> list[Extension]:
     """The extensions of ``pyproject.toml``'s ``[tool.setuptools] ext-modules``, required:
     here a failed build is an error, not a skip."""
@@ -40,11 +56,18 @@ def declared_extensions() -> list[Extension]:
     return [Extension(**{**kw, "optional": False}) for kw in options]
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     os.chdir(ROOT)
-    dist = Distribution({"name": "berkeley", "ext_modules": declared_extensions()})
+    dist = Distribution(
+        {
+            "name": "berkeley",
+            "ext_modules": declared_extensions(),
+            "cmdclass": {"build_ext": _hashed_build_ext()},
+        }
+    )
     command = dist.get_command_obj("build_ext")
     command.inplace = True
+    command.force = "--force" in (sys.argv[1:] if argv is None else argv)
     command.ensure_finalized()
     command.run()
     print("built", *(command.get_ext_fullpath(ext.name) for ext in dist.ext_modules))

@@ -15,8 +15,9 @@ from pathlib import Path
 from berkeley import experiment
 
 ROOT = Path(experiment.__file__).parent
-# reached by the walk but deciding nothing a frame holds: the cache only stores the result
-NOT_SIMULATION = {"cache"}
+# reached by the walk but deciding nothing a frame holds: the cache only stores the result;
+# _kernels only chooses between a kernel and its Python path, which agree bit for bit
+NOT_SIMULATION = {"cache", "_kernels"}
 
 
 def _path(module: str) -> Path:
@@ -33,6 +34,16 @@ def _is_module(module: str) -> bool:
     return _path(module).exists()
 
 
+def _loads_a_kernel(node: ast.AST) -> bool:
+    return (
+        isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Attribute)
+        and ast.unparse(node.func) == "_kernels.load"
+        and bool(node.args)
+        and isinstance(node.args[0], ast.Constant)
+    )
+
+
 def berkeley_imports(module: str) -> set[str]:
     """The ``berkeley`` modules one module's source imports, as names below ``berkeley``."""
     found: set[str] = set()
@@ -44,6 +55,8 @@ def berkeley_imports(module: str) -> set[str]:
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             # from berkeley.x import y: module x, and y too if y is a module of x
             names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+        elif _loads_a_kernel(node):  # _kernels.load("x"): a compiled kernel, berkeley.x
+            names = [f"berkeley.{node.args[0].value}"]
         else:
             continue
         for name in names:
@@ -68,7 +81,7 @@ def test_the_walk_finds_imports_it_is_shown() -> None:
     # world.py imports bumper, config and robot (its own import lines say so)
     assert {"bumper", "config", "robot", "_validate"} <= berkeley_imports("world")
     assert {"cameras.panoramic", "cameras.pinhole"} <= berkeley_imports("cameras")
-    # a compiled kernel is imported in a try block, and found by its C source
+    # a compiled kernel is loaded through _kernels.load, and found by its C source
     assert "cameras._panorama_kernel" in berkeley_imports("cameras.panoramic")
     assert _path("cameras._panorama_kernel").suffix == ".c"
 

@@ -23,6 +23,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The SHA-256 of this file, which the build sets (berkeley/_kernel_build.py); the
+   library loads the kernel only if it matches today's file (berkeley/_kernels.py). */
+#ifndef BERKELEY_SOURCE_SHA256
+#define BERKELEY_SOURCE_SHA256 ""
+#endif
+
 typedef struct {
     PyObject_HEAD
     Py_ssize_t w, h;
@@ -339,6 +345,10 @@ PyMODINIT_FUNC PyInit__panorama_kernel(void) {
     if (PyType_Ready(&PanoramaType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
+    if (PyModule_AddStringConstant(m, "SOURCE_SHA256", BERKELEY_SOURCE_SHA256) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
     Py_INCREF(&PanoramaType);
     if (PyModule_AddObject(m, "Panorama", (PyObject *)&PanoramaType) < 0) {
         Py_DECREF(&PanoramaType);

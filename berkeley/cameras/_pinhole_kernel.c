@@ -21,6 +21,12 @@
 #include <math.h>
 #include <string.h>
 
+/* The SHA-256 of this file, which the build sets (berkeley/_kernel_build.py); the
+   library loads the kernel only if it matches today's file (berkeley/_kernels.py). */
+#ifndef BERKELEY_SOURCE_SHA256
+#define BERKELEY_SOURCE_SHA256 ""
+#endif
+
 #define CIRCLE 32      /* _BALL_VERTICES */
 #define MAX_CLIP 512 /* room for one polygon while it is clipped: each pass at most doubles it, 32 -> 512 */
 #define MAX_SPANS 16   /* polygons of one frame: the faces and the ball */
@@ -330,4 +336,11 @@ static struct PyModuleDef module = {
     -1, methods,
 };
 
-PyMODINIT_FUNC PyInit__pinhole_kernel(void) { return PyModule_Create(&module); }
+PyMODINIT_FUNC PyInit__pinhole_kernel(void) {
+    PyObject *m = PyModule_Create(&module);
+    if (m != NULL && PyModule_AddStringConstant(m, "SOURCE_SHA256", BERKELEY_SOURCE_SHA256) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
+    return m;
+}

@@ -97,6 +97,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from berkeley import _kernels
 from berkeley._validate import as_floats
 from berkeley.cameras.labels import paint
 from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
@@ -111,10 +112,9 @@ from berkeley.config import (
     WorldConfig,
 )
 
-try:  # the compiled features, where the install (or scripts/build_kernels.py) built them
-    from berkeley.cameras import _panorama_kernel as kernel
-except ImportError:  # pragma: no cover - depends on the build
-    kernel = None
+# the compiled features, where built (pip install, scripts/build_kernels.py) from
+# today's C source; else None, and the Python path runs
+kernel = _kernels.load("cameras._panorama_kernel")
 
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
 _BOX_MARGIN = 1e-6  # of a pixel: how far the ball's box reaches beyond its exact bounds

@@ -87,6 +87,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from berkeley import _kernels
 from berkeley._validate import as_floats
 from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
@@ -102,10 +103,9 @@ from berkeley.config import (
 )
 from berkeley.features import label_features
 
-try:  # the compiled polygons, where the install (or scripts/build_kernels.py) built them
-    from berkeley.cameras import _pinhole_kernel as kernel
-except ImportError:  # pragma: no cover - depends on the build
-    kernel = None
+# the compiled polygons, where built (pip install, scripts/build_kernels.py) from
+# today's C source; else None, and the Python path runs
+kernel = _kernels.load("cameras._pinhole_kernel")
 
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
