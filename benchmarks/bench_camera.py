@@ -2,13 +2,13 @@
 
 First, for each camera (the 64 x 48 panorama, the default 32 x 24 pinhole and the
 80 x 60 pinhole), :func:`berkeley.features.look` (the label image and the nine features
-read off it, what the environment and the experiment do for every frame) and ``render``
-(the BGR picture) beside the renderer they replaced, a frozen copy of it kept in
-``tests/frozen_cameras.py`` and read by :func:`berkeley.features.blob_features`, as
-before. The ratio new / frozen is the figure to watch (target for ``look``: at most
-0.25); the features are checked equal, bit for bit, on every timed scene. For the
-pinholes also ``look`` with the compiled kernel switched off (its polygons and the label
-sums from the Python reference), and the ratio compiled / Python.
+read off it, what the environment and the experiment do for every frame) beside the
+picture's path: ``render`` (the BGR picture) read by
+:func:`berkeley.features.blob_features`. The ratio look / picture's path is the figure
+to watch; the features are checked equal, bit for bit, on every timed scene (that both
+are today's features is tests/test_golden_scenes.py's job). For the pinholes also
+``look`` with the compiled kernel switched off (its polygons and the label sums from the
+Python reference), and the ratio compiled / Python.
 
 Then, for the pinhole (80 x 60 image),
 
@@ -64,9 +64,7 @@ from berkeley.features import blob_features, look  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-sys.path.insert(0, str(HERE.parent / "tests"))
 from bench_world import _moments_features  # noqa: E402
-from frozen_cameras import frozen_camera  # noqa: E402
 
 REPEATS = 7
 
@@ -147,21 +145,17 @@ def python_path(work: Callable) -> Callable:
     return run
 
 
-def compare_with_frozen(name: str, config: WorldConfig, n_scenes: int) -> None:
-    """look and render of one camera beside the frozen renderer they replaced."""
-    camera, frozen = make_camera(config), frozen_camera(config)
+def compare_paths(name: str, config: WorldConfig, n_scenes: int) -> None:
+    """look of one camera beside the picture's path (render the BGR picture, then read it)."""
+    camera = make_camera(config)
     cases = scenes(n_scenes, seed=1)
     for case in cases:  # the same features, bit for bit, on every timed scene
-        assert look(camera, *case).tobytes() == blob_features(frozen.render(*case)).tobytes()
+        assert look(camera, *case).tobytes() == blob_features(camera.render(*case)).tobytes()
     works = {
         "look (labels + features)": (lambda case: look(camera, *case), cases),
-        "frozen: render + blob_features": (
-            lambda case: blob_features(frozen.render(*case)),
-            cases,
-        ),
+        "render + blob_features": (lambda case: blob_features(camera.render(*case)), cases),
         "labels": (lambda case: camera.labels(*case), cases),
         "render (BGR)": (lambda case: camera.render(*case), cases),
-        "frozen: render (BGR)": (lambda case: frozen.render(*case), cases),
     }
     compiled = isinstance(camera, PinholeCamera) and pinhole.kernel is not None
     if compiled:
@@ -173,10 +167,8 @@ def compare_with_frozen(name: str, config: WorldConfig, n_scenes: int) -> None:
     print(f"{name}: {n_scenes} random scenes, best of {REPEATS}, one core, CPU time")
     for label, value in us.items():
         print(f"  {label:32s}: {value:7.1f} us  {1e6 / value:9,.0f} /s")
-    look_ratio = us["look (labels + features)"] / us["frozen: render + blob_features"]
-    render_ratio = us["render (BGR)"] / us["frozen: render (BGR)"]
-    print(f"  look / frozen render + features : {look_ratio:.3f}  (target <= 0.25)")
-    print(f"  render / frozen render          : {render_ratio:.3f}")
+    look_ratio = us["look (labels + features)"] / us["render + blob_features"]
+    print(f"  look / render + blob_features   : {look_ratio:.3f}")
     if compiled:
         kernel_ratio = us["look (labels + features)"] / us["look, Python path"]
         print(f"  look / look through Python      : {kernel_ratio:.3f}")
@@ -187,11 +179,9 @@ def main(n_scenes: int = 2000) -> None:
     load = ", ".join(f"{x:.2f}" for x in os.getloadavg())
     print(f"load average (1, 5, 15 min): {load} on {os.cpu_count()} cores")
     panorama = WorldConfig(camera=PanoramaConfig())
-    compare_with_frozen("panorama 64 x 48 (PanoramaConfig())", panorama, n_scenes)
-    compare_with_frozen("pinhole 32 x 24 (the default world)", WorldConfig(), n_scenes)
-    compare_with_frozen(
-        "pinhole 80 x 60 (PINHOLE_CAMERA)", WorldConfig(camera=PINHOLE_CAMERA), n_scenes
-    )
+    compare_paths("panorama 64 x 48 (PanoramaConfig())", panorama, n_scenes)
+    compare_paths("pinhole 32 x 24 (the default world)", WorldConfig(), n_scenes)
+    compare_paths("pinhole 80 x 60 (PINHOLE_CAMERA)", WorldConfig(camera=PINHOLE_CAMERA), n_scenes)
     camera = PinholeCamera(WorldConfig(camera=PINHOLE_CAMERA))  # the pinhole's clipper is timed
     cases = scenes(n_scenes)
     images = [camera.render(pose, ball) for pose, ball in cases]

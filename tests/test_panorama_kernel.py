@@ -1,10 +1,10 @@
 """The panorama's compiled features (berkeley/cameras/_panorama_kernel.c) against its Python path.
 
 Independent fact used: the Python path itself (``PanoramicCamera._features_python``,
-which tests/test_frozen_cameras.py holds to the frozen renderer bit for bit, and
+which tests/test_golden_scenes.py holds to the golden frames bit for bit, and
 tests/test_panorama.py to a per-pixel ray caster). The kernel must give the same nine
 float64s, bit for bit, on random scenes (Hypothesis, and 2,000 seeded scenes per world)
-of the panorama worlds of tests/test_frozen_cameras.py and a field without goals, and
+of the panorama worlds of tests/golden.py and a field without goals, and
 on each case the Python path treats apart: the seam (the ball's box wraps round), a
 sector whose ball lies behind or on both sides, a heading along an axis, a camera within
 the ball's vertical cylinder, rows past the vertical (where the rows' tangents do not
@@ -23,10 +23,10 @@ import pickle
 
 import numpy as np
 import pytest
+from golden import WORLDS, scenes
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from kernels import assert_declared, require_kernel
-from test_frozen_cameras import WORLDS, scenes
 
 from berkeley.cameras import PanoramicCamera, panoramic
 from berkeley.config import BALL, PanoramaConfig

@@ -2,8 +2,8 @@
 reference, bit for bit.
 
 Independent fact used: the Python reference itself (``PinholeCamera._reference_polygons``
-and NumPy's sums in ``label_features``), which tests/test_frozen_cameras.py and
-tests/test_camera.py tie to the frozen renderer and to a ray caster. Here the kernel must
+and NumPy's sums in ``label_features``), which tests/test_golden_scenes.py and
+tests/test_camera.py tie to the golden frames and to a ray caster. Here the kernel must
 give the same polygons (every fixed-point vertex, every span, the background) and the
 same features to the last bit, on random scenes (Hypothesis) and on the hard cases: the
 ball cut by the image's border, beside, behind and around the camera, robots pressed

@@ -64,7 +64,7 @@ distance). Each ray of that box (widened by a millionth of a pixel, far more tha
 rounding) is tested exactly as above; outside it no ray can meet the ball. (Where the
 box cannot be bounded, a camera within the ball's vertical cylinder, or rows looking
 past the vertical, every pixel is tested.) The result is the same image, pixel for
-pixel, as testing every ray (``tests/test_frozen_cameras.py``).
+pixel, as testing every ray (``tests/test_golden_scenes.py``).
 
 The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
 (a band's area and its sums of x and y are sums of whole runs) and takes the ball's
@@ -84,9 +84,7 @@ fused multiply-adds, so its nine numbers are the Python path's bit for bit
 in Python and is handed in: the columns' cosines and sines of the heading, per frame,
 and the rows' tangents, cosines and sines, when the camera is made. The pictures
 (:meth:`labels`, :meth:`render`) are drawn in Python. ``benchmarks/bench_camera.py``
-times ``look`` against drawing every pixel and reading its colours (the frozen renderer
-it replaced): about a twentieth of that time with the kernel, a quarter to a third by
-the Python path.
+times ``look`` against drawing the BGR picture and reading its colours.
 """
 
 from __future__ import annotations
