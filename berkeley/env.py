@@ -35,7 +35,7 @@ from berkeley import ENV_ID, MAX_EPISODE_STEPS
 from berkeley._validate import check_instance
 from berkeley.cameras import make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import look
+from berkeley.features import look, observation_high
 from berkeley.topdown import render_topdown
 from berkeley.world import StepResult, World
 
@@ -272,5 +272,5 @@ def _observation_space(config: WorldConfig, observation: str) -> spaces.Box:
     width, height = config.camera.width_px, config.camera.height_px
     if observation == "image":
         return spaces.Box(0, 255, (height, width, 3), dtype=np.uint8)
-    high = np.array([width - 1, height - 1, width * height] * 3, dtype=np.float32)
+    high = observation_high(width, height).astype(np.float32)
     return spaces.Box(np.zeros_like(high), high, dtype=np.float32)

@@ -66,7 +66,8 @@ no BGR image is made unless a caller asks for a picture.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Protocol
 
 import cv2
@@ -81,19 +82,108 @@ from berkeley.config import BALL, FLOOR, GREEN, RED, WALL, WHITE
 kernel = _kernels.load("_features_kernel")
 
 
-FEATURE_IDS: tuple[str, ...] = ("f1", "f2", "f3", "f4", "f5", "f6", "f7", "f8", "f9")
-FEATURE_NAMES: tuple[str, ...] = (
-    "red x",
-    "red y",
-    "red area",
-    "green x",
-    "green y",
-    "green area",
-    "white x",
-    "white y",
-    "white area",
+@dataclass(frozen=True)
+class Feature:
+    """One row of the feature schema: one moment of the pixels of one colour.
+
+    Attributes
+    ----------
+    id : str
+        ``"f1"`` ... (the paper's name).
+    colour : {"red", "green", "white"}
+        Whose pixels: the ball's, the floor's or the walls' (:data:`COLOUR_CODES`).
+    moment : {"x", "y", "area"}
+        Their mean column, mean row, or number.
+    """
+
+    id: str
+    colour: str
+    moment: str
+
+    @property
+    def name(self) -> str:
+        """``"red x"``, ``"red area"``, ...: the colour and the moment."""
+        return f"{self.colour} {self.moment}"
+
+    @property
+    def is_area(self) -> bool:
+        """An area is 0 when its colour is not in view (the "absent" flag)."""
+        return self.moment == "area"
+
+
+# The one schema of the features: every other module reads ids, names, areas, scales and
+# observation bounds from here. A feature of another colour needs that colour in
+# COLOUR_CODES (and in the cameras' moments); another moment of these colours, a rule
+# in from_moments, scales and observation_high.
+FEATURES: tuple[Feature, ...] = (
+    Feature("f1", "red", "x"),
+    Feature("f2", "red", "y"),
+    Feature("f3", "red", "area"),
+    Feature("f4", "green", "x"),
+    Feature("f5", "green", "y"),
+    Feature("f6", "green", "area"),
+    Feature("f7", "white", "x"),
+    Feature("f8", "white", "y"),
+    Feature("f9", "white", "area"),
 )
-COLOURS: tuple[str, ...] = ("red", "green", "white")  # the order of the blobs in f1..f9
+FEATURE_IDS: tuple[str, ...] = tuple(f.id for f in FEATURES)
+FEATURE_NAMES: tuple[str, ...] = tuple(f.name for f in FEATURES)
+N_FEATURES = len(FEATURES)
+# the colours, in the order a camera gives their moments (count, sum of x, sum of y)
+COLOURS: tuple[str, ...] = tuple(dict.fromkeys(f.colour for f in FEATURES))
+# the label codes (berkeley.config.REGIONS) each colour counts, and its BGR picture colour
+COLOUR_CODES: dict[str, int] = {"red": BALL, "green": FLOOR, "white": WALL}
+COLOUR_BGR: dict[str, tuple[int, int, int]] = {"red": RED, "green": GREEN, "white": WHITE}
+AREAS: tuple[str, ...] = tuple(f.id for f in FEATURES if f.is_area)
+# each feature's area: the one that is 0 when the feature's colour is out of view
+AREA_OF: dict[str, str] = {
+    f.id: next(a.id for a in FEATURES if a.is_area and a.colour == f.colour) for f in FEATURES
+}
+_COLOUR_INDEX = tuple(COLOURS.index(f.colour) for f in FEATURES)
+
+Moments = Sequence[tuple[int, int, int]]  # per colour of COLOURS: (count, sum x, sum y)
+
+
+def from_moments(moments: Moments, width: int, height: int) -> np.ndarray:
+    """f1..f9 from each colour's moments in a ``width`` x ``height`` image.
+
+    x and y are ``sum / count`` (one division of exact integers, so every path that
+    counts the same pixels gives the same bits), the area is the count; an absent colour
+    (count 0) has x, y at the image centre ``((W - 1) / 2, (H - 1) / 2)``.
+
+    >>> from_moments([(4, 2, 6), (0, 0, 0), (1, 3, 0)], 4, 3).tolist()
+    [0.5, 1.5, 4.0, 1.5, 1.0, 0.0, 3.0, 0.0, 1.0]
+    """
+    centre = {"x": (width - 1) / 2, "y": (height - 1) / 2}
+    out = []
+    for feature, k in zip(FEATURES, _COLOUR_INDEX, strict=True):
+        count, sum_x, sum_y = moments[k]
+        if feature.is_area:
+            out.append(count)
+        elif count:
+            out.append((sum_x if feature.moment == "x" else sum_y) / count)
+        else:
+            out.append(centre[feature.moment])
+    return np.array(out, dtype=float)
+
+
+def scales(image_size: tuple[int, int], mean_area: Mapping[str, float]) -> np.ndarray:
+    """What each feature's variation is measured against (:mod:`berkeley.selection`): a
+    centroid against the image's extent on its axis, an area against ``mean_area[id]``."""
+    width, height = image_size
+    extent = {"x": width, "y": height}
+    return np.array(
+        [mean_area[f.id] if f.is_area else extent[f.moment] for f in FEATURES], dtype=float
+    )
+
+
+def observation_high(width: int, height: int) -> np.ndarray:
+    """The largest value of each feature in a ``width`` x ``height`` image (the lowest
+    is 0): the last column, the last row, every pixel."""
+    high = {"x": width - 1, "y": height - 1, "area": width * height}
+    return np.array([high[f.moment] for f in FEATURES], dtype=float)
+
+
 TOLERANCE = 31  # noise (levels per channel) every colour tolerates; checked below
 
 _QUARTER = 0xC0  # the top two bits of a channel: which quarter of 0..255 it lies in
@@ -125,10 +215,10 @@ def _check_colours(colours: tuple[tuple[int, int, int], ...]) -> None:
             )
 
 
-_check_colours((RED, GREEN, WHITE))
-_CELLS = np.array([_cell(RED), _cell(GREEN), _cell(WHITE)], dtype=np.uint32)[:, None, None]
-# the codes of the label image that are red, green and white: ball, floor, wall
-_CODES = np.array([BALL, FLOOR, WALL], dtype=np.uint8)[:, None, None]
+_check_colours(tuple(COLOUR_BGR[c] for c in COLOURS))
+_CELLS = np.array([_cell(COLOUR_BGR[c]) for c in COLOURS], dtype=np.uint32)[:, None, None]
+# the codes of the label image that are each colour's (red: ball, green: floor, white: wall)
+_CODES = np.array([COLOUR_CODES[c] for c in COLOURS], dtype=np.uint8)[:, None, None]
 
 
 def _check_image(image_bgr: np.ndarray) -> np.ndarray:
@@ -221,33 +311,41 @@ def label_features(labels: np.ndarray) -> np.ndarray:
         )
     if 0 in labels.shape:
         raise ValueError(f"labels must not be empty, got shape {labels.shape}")
+    return from_moments(label_moments(labels), labels.shape[1], labels.shape[0])
+
+
+def label_moments(labels: np.ndarray) -> list[tuple[int, int, int]]:
+    """Each colour's (count, sum of x, sum of y) in a checked label image: one pass of
+    the compiled kernel where it is built, else NumPy's sums (the same integers)."""
     if kernel is None:
-        return _from_masks((labels == _CODES).view(np.uint8))
-    features = np.empty(9)
-    kernel.label_features(labels, _CODE_BYTES, features)
-    return features
+        return _moments_of_masks((labels == _CODES).view(np.uint8))
+    out = np.empty(3 * len(COLOURS), dtype=np.int64)
+    kernel.label_moments(labels, _CODE_BYTES, out)
+    return [tuple(m) for m in out.reshape(-1, 3).tolist()]
 
 
-_CODE_BYTES = bytes(_CODES.ravel().tolist())  # the kernel's codes: red, green, white
+_CODE_BYTES = bytes(_CODES.ravel().tolist())  # the kernel's codes, one per colour
 
 
-def _from_masks(masks: np.ndarray) -> np.ndarray:
-    """f1..f9 of a (3, H, W) uint8 stack of 0 / 1 masks (red, green, white)."""
-    _, height, width = masks.shape
-    stack = masks.reshape(3 * height, width)  # colour k's rows: k H .. k H + H - 1
+def _moments_of_masks(masks: np.ndarray) -> list[tuple[int, int, int]]:
+    """Each colour's (count, sum of x, sum of y) of a (colours, H, W) uint8 0 / 1 stack."""
+    n, height, width = masks.shape
+    stack = masks.reshape(n * height, width)  # colour k's rows: k H .. k H + H - 1
     # pixels per row of each colour: one sum along every row of the stack
-    per_row = cv2.reduce(stack, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(3, height)
+    per_row = cv2.reduce(stack, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(n, height)
     # pixels per column of each colour: the same along the rows of the transposed stack
-    flipped = cv2.transpose(stack).reshape(3 * width, height)  # row w 3 + k: column w, colour k
-    per_column = cv2.reduce(flipped, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(width, 3)
+    flipped = cv2.transpose(stack).reshape(n * width, height)  # row w n + k: column w, colour k
+    per_column = cv2.reduce(flipped, 1, cv2.REDUCE_SUM, dtype=cv2.CV_32S).reshape(width, n)
     areas = per_row.sum(axis=1).tolist()  # exact integers, like every sum here
     sums_y = (per_row @ np.arange(height)).tolist()
     sums_x = (np.arange(width) @ per_column).tolist()
-    centre = ((width - 1) / 2, (height - 1) / 2)  # the placeholder of an absent colour
-    features = []
-    for area, sum_x, sum_y in zip(areas, sums_x, sums_y, strict=True):
-        features += (sum_x / area, sum_y / area, area) if area else (*centre, 0)
-    return np.array(features, dtype=float)
+    return list(zip(areas, sums_x, sums_y, strict=True))
+
+
+def _from_masks(masks: np.ndarray) -> np.ndarray:
+    """f1..f9 of a (colours, H, W) uint8 stack of 0 / 1 masks."""
+    _, height, width = masks.shape
+    return from_moments(_moments_of_masks(masks), width, height)
 
 
 class Camera(Protocol):
@@ -305,6 +403,8 @@ def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:
         E.g. ``[("f1", "red x", 79.5), ...]``.
     """
     arr = as_finite_1d("values", values, allow_nan=True)  # NaN: an undefined r, say
-    if arr.shape != (9,):
-        raise ValueError(f"values must hold one number per feature, shape (9,), got {arr.shape}")
+    if arr.shape != (N_FEATURES,):
+        raise ValueError(
+            f"values must hold one number per feature, shape ({N_FEATURES},), got {arr.shape}"
+        )
     return list(zip(FEATURE_IDS, FEATURE_NAMES, arr.tolist(), strict=True))

@@ -36,7 +36,7 @@ from berkeley import paper
 from berkeley._validate import check_choice, check_instance, check_int
 from berkeley.chimerge import ChiMergeResult, chimerge
 from berkeley.experiment import Dataset
-from berkeley.features import FEATURE_IDS
+from berkeley.features import AREA_OF, FEATURE_IDS
 from berkeley.frames import FRAME_RULES, FRAMES
 from berkeley.selection import pearson_r_or_nan
 from berkeley.stimulus import N_CLASSES
@@ -59,8 +59,6 @@ PAPER_FIRST_SHARE = float(paper.TABLE4.counts[0].sum() / paper.TABLE4.counts.sum
 FIRST_FACTOR = 3.0
 RATIO_FACTOR = 3.0  # each variance ratio within this factor of the paper's
 RATIOS = (("f2", "f1"), ("f5", "f4"), ("f8", "f7"))
-AREA_OF = {"f1": "f3", "f2": "f3", "f3": "f3", "f4": "f6", "f5": "f6", "f6": "f6"}
-AREA_OF |= {"f7": "f9", "f8": "f9", "f9": "f9"}
 
 #: the paper's Table 4 class shares: [0.389, 0.132, 0.111, ...]
 PAPER_CLASS_SHARES = paper.TABLE4.counts.sum(axis=0) / paper.TABLE4.counts.sum()

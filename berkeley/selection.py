@@ -65,6 +65,7 @@ from berkeley._validate import (
     check_same_length,
     check_seed,
 )
+from berkeley.features import AREAS, FEATURE_IDS, scales
 from berkeley.tables import markdown_table
 
 R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
@@ -181,11 +182,11 @@ def blob_scales(features: ArrayLike, image_size: tuple[int, int]) -> np.ndarray:
     array([ 64.,  32.,  20.,  64.,  32., 200.,  64.,  32.,  50.])
     """
     values = as_finite_2d("features", features)
-    if values.shape[1] != 9:
+    if values.shape[1] != len(FEATURE_IDS):
         raise ValueError(f"features must have the 9 columns f1..f9, got {values.shape[1]}")
-    width, height = (check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
-    areas = values[:, 2::3].mean(axis=0)
-    return np.array([[width, height, a] for a in areas], dtype=float).ravel()
+    size = tuple(check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
+    means = values[:, [FEATURE_IDS.index(f) for f in AREAS]].mean(axis=0)
+    return scales(size, dict(zip(AREAS, means.tolist(), strict=True)))
 
 
 def paper_scales(image_size: tuple[int, int]) -> dict[str, float]:
@@ -204,10 +205,7 @@ def paper_scales(image_size: tuple[int, int]) -> dict[str, float]:
     counts = paper.TABLE4.counts.sum(axis=1)
     mean_f3 = float((middles * counts).sum() / counts.sum())
     areas = {"f3": mean_f3, "f6": math.nan, "f9": math.nan}
-    out = {}
-    for k, f in enumerate(paper.FEATURE_IDS):
-        out[f] = areas[f] if k % 3 == 2 else float(width if k % 3 == 0 else height)
-    return out
+    return dict(zip(FEATURE_IDS, scales((width, height), areas).tolist(), strict=True))
 
 
 def _scale(scale: ArrayLike | None, k: int) -> np.ndarray:

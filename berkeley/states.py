@@ -47,9 +47,7 @@ from berkeley._validate import check_instance, check_int
 from berkeley.chimerge import ChiMergeResult
 from berkeley.config import WorldConfig
 from berkeley.env import BallReachEnv
-from berkeley.features import FEATURE_IDS
-
-AREAS = ("f3", "f6", "f9")  # the areas: 0 when their colour is not in view
+from berkeley.features import AREAS, FEATURE_IDS
 
 StateSpace = Mapping[str, Sequence[float]]
 """Feature id -> ascending interval lower bounds, e.g. ``{"f3": [0.0, 12.0, 40.0]}``."""

@@ -79,8 +79,8 @@ def test_without_the_kernel_features_take_the_python_path(monkeypatch) -> None:
     camera = PanoramicCamera(DEFAULT)
     monkeypatch.setattr(panoramic, "kernel", None)
     calls = []
-    python = camera._features_python
-    monkeypatch.setattr(camera, "_features_python", lambda *a: calls.append(a) or python(*a))
+    python = camera._moments_python
+    monkeypatch.setattr(camera, "_moments_python", lambda *a: calls.append(a) or python(*a))
     camera.features((1.0, 1.2, 0.3), (2.0, 1.0))
     assert len(calls) == 1
 
@@ -232,10 +232,10 @@ def test_bad_input_is_named_on_both_paths(monkeypatch, compiled, pose, ball, mes
 
 def test_the_kernels_own_arguments_are_checked(kernel) -> None:
     camera = PanoramicCamera(DEFAULT)
-    with pytest.raises(ValueError, match="out must hold 9 float64 values"):
-        camera._kernel.features(1.0, 1.2, 0.0, 2.0, 1.2, np.empty(8))
-    with pytest.raises(TypeError, match="features"):
-        camera._kernel.features(1.0, 1.2, 0.0, 2.0, 1.2)
+    with pytest.raises(ValueError, match="out must hold 9 int64 values"):
+        camera._kernel.moments(1.0, 1.2, 0.0, 2.0, 1.2, np.empty(8, np.int64))
+    with pytest.raises(TypeError, match="moments"):
+        camera._kernel.moments(1.0, 1.2, 0.0, 2.0, 1.2)
     with pytest.raises(TypeError, match="a Panorama is made once"):
         camera._kernel.__init__()
     with pytest.raises(ValueError, match="cs must hold"):

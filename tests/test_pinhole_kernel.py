@@ -280,6 +280,6 @@ def test_the_kernel_refuses_wrong_buffers() -> None:
     with pytest.raises(ValueError, match="room"):  # a frame needs more than 3 vertices
         kernel.polygons(camera._kernel_params, np.empty((3, 2), np.int32), *args)
     with pytest.raises(ValueError, match="out"):
-        features.kernel.label_features(
-            np.zeros((2, 2), np.uint8), features._CODE_BYTES, np.empty(8)
+        features.kernel.label_moments(
+            np.zeros((2, 2), np.uint8), features._CODE_BYTES, np.empty(8, np.int64)
         )

@@ -1,7 +1,7 @@
-/* The panorama's nine features of one frame, compiled (optional).
+/* The panorama's moments of one frame, compiled (optional).
  *
  * The same numbers, bit for bit, as PanoramicCamera's Python path in
- * berkeley/cameras/panoramic.py (_scene, _ball, _box_rows, _box_columns, features):
+ * berkeley/cameras/panoramic.py (_scene, _ball, _box_rows, _box_columns, moments):
  * every float is computed by the same + - * / sqrt, comparisons, floor/ceil and libm
  * functions (cos, sin, atan2, asin, the ones Python's math module calls), in the same
  * order, and built with -ffp-contract=off so that no product and sum are fused. What
@@ -141,9 +141,10 @@ static void box_rows(Panorama *p, double elevation, double half, Py_ssize_t *fir
     *stop = (Py_ssize_t)((h < b) ? h : b);
 }
 
-/* The nine features of one frame into out; -1 with a Python error set on failure. */
-static int frame_features(Panorama *p, double x, double y, double theta, double bx, double by,
-                          double *out) {
+/* Each colour's (count, sum of x, sum of y) of one frame into out (red, green, white);
+   -1 with a Python error set on failure. */
+static int frame_moments(Panorama *p, double x, double y, double theta, double bx, double by,
+                         int64_t *out) {
     const Py_ssize_t w = p->w, h = p->h;
     const double *c = (const double *)p->cs.buf, *s = c + w;
     double ox = clamp(x + p->forward * cos(theta), p->clearance, p->length - p->clearance);
@@ -204,11 +205,10 @@ static int frame_features(Panorama *p, double x, double y, double theta, double 
             }
         }
     }
-    double cx = (double)(w - 1) / 2, cy = (double)(h - 1) / 2; /* an absent colour's place */
     for (int k = 0; k < 3; k++) {
-        out[3 * k] = area[k] ? (double)sum_x[k] / (double)area[k] : cx;
-        out[3 * k + 1] = area[k] ? (double)sum_y[k] / (double)area[k] : cy;
-        out[3 * k + 2] = (double)area[k];
+        out[3 * k] = area[k];
+        out[3 * k + 1] = sum_x[k];
+        out[3 * k + 2] = sum_y[k];
     }
     return 0;
 }
@@ -291,9 +291,9 @@ done:
     return ok;
 }
 
-static PyObject *Panorama_features(Panorama *self, PyObject *const *args, Py_ssize_t nargs) {
+static PyObject *Panorama_moments(Panorama *self, PyObject *const *args, Py_ssize_t nargs) {
     if (nargs != 6) {
-        PyErr_SetString(PyExc_TypeError, "features(x, y, theta, bx, by, out)");
+        PyErr_SetString(PyExc_TypeError, "moments(x, y, theta, bx, by, out)");
         return NULL;
     }
     if (!self->has_cs) {
@@ -307,20 +307,21 @@ static PyObject *Panorama_features(Panorama *self, PyObject *const *args, Py_ssi
     }
     Py_buffer out;
     if (PyObject_GetBuffer(args[5], &out, PyBUF_WRITABLE) < 0) return NULL;
-    if (out.len != 9 * (Py_ssize_t)sizeof(double)) {
+    if (out.len != 9 * (Py_ssize_t)sizeof(int64_t)) {
         PyBuffer_Release(&out);
-        PyErr_SetString(PyExc_ValueError, "out must hold 9 float64 values");
+        PyErr_SetString(PyExc_ValueError, "out must hold 9 int64 values");
         return NULL;
     }
-    int failed = frame_features(self, v[0], v[1], v[2], v[3], v[4], (double *)out.buf);
+    int failed = frame_moments(self, v[0], v[1], v[2], v[3], v[4], (int64_t *)out.buf);
     PyBuffer_Release(&out);
     if (failed) return NULL;
     Py_RETURN_NONE;
 }
 
 static PyMethodDef Panorama_methods[] = {
-    {"features", (PyCFunction)(void (*)(void))Panorama_features, METH_FASTCALL,
-     "features(x, y, theta, bx, by, out): one frame's f1..f9 into out (9 float64s), from "
+    {"moments", (PyCFunction)(void (*)(void))Panorama_moments, METH_FASTCALL,
+     "moments(x, y, theta, bx, by, out): one frame's (count, sum x, sum y) of red, green "
+     "and white into out (9 int64s), from "
      "the columns' cos and sin of the heading in the held buffer."},
     {NULL, NULL, 0, NULL},
 };
@@ -338,7 +339,7 @@ static PyTypeObject PanoramaType = {
 
 static struct PyModuleDef module = {
     PyModuleDef_HEAD_INIT, "_panorama_kernel",
-    "The panorama's nine features of one frame, compiled (see panoramic.py).", -1, NULL,
+    "The panorama's moments of one frame, compiled (see panoramic.py).", -1, NULL,
 };
 
 PyMODINIT_FUNC PyInit__panorama_kernel(void) {

@@ -109,10 +109,17 @@ from berkeley.config import (
     PanoramaConfig,
     WorldConfig,
 )
+from berkeley.features import COLOUR_CODES, COLOURS, Moments, from_moments
 
-# the compiled features, where built (pip install, scripts/build_kernels.py) from
+# the compiled moments, where built (pip install, scripts/build_kernels.py) from
 # today's C source; else None, and the Python path runs
 kernel = _kernels.load("cameras._panorama_kernel")
+
+# the regions whose moments the panorama sums, in its order: the ball's, the floor's, the
+# walls' (the goals count as none); the schema's colours must be these, in this order
+_SUMMED = (BALL, FLOOR, WALL)
+if tuple(COLOUR_CODES[c] for c in COLOURS) != _SUMMED:  # pragma: no cover - a schema edit
+    raise ImportError("the panorama sums the ball, floor and wall: teach it the new colours")
 
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
 _BOX_MARGIN = 1e-6  # of a pixel: how far the ball's box reaches beyond its exact bounds
@@ -483,15 +490,27 @@ class PanoramicCamera:
         return len(rows), sum(columns), sum(rows)
 
     def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The nine features f1..f9 of the frame :meth:`labels` draws, without drawing it.
+        """The nine features f1..f9 of the frame :meth:`labels` draws, without drawing it:
+        :func:`berkeley.features.from_moments` of :meth:`moments`.
+
+        Returns
+        -------
+        ndarray, shape (9,), dtype float64
+            As :func:`berkeley.features.blob_features` of :meth:`render`.
+        """
+        return from_moments(self.moments(pose, ball_xy), self.width_px, self.height_px)
+
+    def moments(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
+        """Each colour's (count, sum of x, sum of y) in the frame :meth:`labels` draws,
+        without drawing it.
 
         Per column the floor is rows ``first_floor .. H - 1`` and the wall rows
         ``last_sky .. goal_top - 1``, so each band's area and sums of x and y are sums
         of whole runs (``a + (a + 1) + ... + (b - 1) = (b (b - 1) - a (a - 1)) / 2``);
         the ball's pixels are counted in its box and taken off the band each lies on.
         Every sum is of integers, so the result is that of
-        :func:`berkeley.features.label_features` of the labels, bit for bit. The
-        compiled kernel, where it is built, computes the same (see the module docstring).
+        :func:`berkeley.features.label_moments` of the labels. The compiled kernel,
+        where it is built, computes the same (see the module docstring).
 
         Parameters
         ----------
@@ -502,20 +521,25 @@ class PanoramicCamera:
 
         Returns
         -------
-        ndarray, shape (9,), dtype float64
-            As :func:`berkeley.features.blob_features` of :meth:`render`.
+        list of (int, int, int)
+            One per colour of :data:`berkeley.features.COLOURS` (red, green, white).
         """
         if kernel is None or self._kernel is None:
-            return self._features_python(pose, ball_xy)
+            return self._moments_python(pose, ball_xy)
         bx, by = as_floats("ball_xy", ball_xy, 2)  # validated here, as the Python path does
         x, y, theta = as_floats("pose", pose, 3)
         self._column_headings(theta)  # the kernel reads them from self._cs
-        out = np.empty(9)
-        self._kernel.features(x, y, theta, bx, by, out)
-        return out
+        out = np.empty(9, dtype=np.int64)
+        self._kernel.moments(x, y, theta, bx, by, out)
+        return [tuple(m) for m in out.reshape(3, 3).tolist()]
 
     def _features_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """:meth:`features` in Python: the reference the compiled kernel equals bit for bit."""
+        """:meth:`features` by the Python path: the reference the kernel equals bit for bit."""
+        moments = self._moments_python(pose, ball_xy)
+        return from_moments(moments, self.width_px, self.height_px)
+
+    def _moments_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
+        """:meth:`moments` in Python."""
         scene = self._scene(pose, ball_xy)
         h, w = self.height_px, self.width_px
         # per edge (last_sky, goal_top, first_floor): its sum over the columns, the same
@@ -534,22 +558,7 @@ class PanoramicCamera:
         ]
         if scene.ball_rows:
             area[0], sum_x[0], sum_y[0] = self._ball_sums(scene, area, sum_x, sum_y)
-        cx, cy = (w - 1) / 2, (h - 1) / 2  # the placeholder of an absent colour
-        a_red, a_green, a_white = area
-        return np.array(
-            [
-                sum_x[0] / a_red if a_red else cx,
-                sum_y[0] / a_red if a_red else cy,
-                a_red,
-                sum_x[1] / a_green if a_green else cx,
-                sum_y[1] / a_green if a_green else cy,
-                a_green,
-                sum_x[2] / a_white if a_white else cx,
-                sum_y[2] / a_white if a_white else cy,
-                a_white,
-            ],
-            dtype=float,
-        )
+        return list(zip(area, sum_x, sum_y, strict=True))
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The panoramic image at a robot pose with the ball at ``ball_xy``.

@@ -101,7 +101,7 @@ from berkeley.config import (
     PinholeConfig,
     WorldConfig,
 )
-from berkeley.features import label_features
+from berkeley.features import Moments, from_moments, label_moments
 
 # the compiled polygons, where built (pip install, scripts/build_kernels.py) from
 # today's C source; else None, and the Python path runs
@@ -561,9 +561,14 @@ class PinholeCamera:
         return np.array(head + planes + _UNIT_CIRCLE.ravel().tolist() + faces, float).tobytes()
 
     def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The nine features f1..f9 of the frame: :func:`berkeley.features.label_features`
-        of :meth:`labels` (no BGR picture is made)."""
-        return label_features(self.labels(pose, ball_xy))
+        """The nine features f1..f9 of the frame: :func:`berkeley.features.from_moments`
+        of :meth:`moments` (no BGR picture is made)."""
+        return from_moments(self.moments(pose, ball_xy), self.width_px, self.height_px)
+
+    def moments(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
+        """Each colour's (count, sum of x, sum of y) in the frame:
+        :func:`berkeley.features.label_moments` of :meth:`labels`."""
+        return label_moments(self.labels(pose, ball_xy))
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The camera image at a robot pose with the ball at ``ball_xy``.

@@ -13,11 +13,12 @@ import cv2
 import numpy as np
 
 from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, WorldConfig
+from berkeley.features import COLOUR_BGR
 
 from .spec import Case, Exercise, Hint, Outcome, all_close, as_vector
 
 ABS = 1e-6
-COLOURS = {"red": RED, "green": GREEN, "white": WHITE}
+COLOURS = COLOUR_BGR  # the schema's colours, in the order of f1..f9
 
 
 def _reference(image_bgr: np.ndarray) -> np.ndarray:

@@ -8,9 +8,11 @@ from typing import Any
 
 import numpy as np
 
+from berkeley.features import FEATURE_IDS
+
 from .spec import Case, Exercise, Hint, MalformedError, as_number, matches_model, show
 
-F3 = 2  # f3, the red area, in the feature vector f1..f9
+F3 = FEATURE_IDS.index("f3")  # f3, the red area, in the feature vector f1..f9
 
 
 @cache
@@ -25,7 +27,7 @@ def _reference(value: float, bounds: list[float]) -> int:
 
     space = state_spaces("f3", bounds, _world())["f3 (paper)"]
     code, _ = _space_code(space)
-    features = [0.0] * 9
+    features = [0.0] * len(FEATURE_IDS)
     features[F3] = float(value)
     return int(code(features))
 
