@@ -1,7 +1,7 @@
 """How fast the robot looks: camera renders and blob features per second, on one core.
 
 First, for each camera (the 64 x 48 panorama, the default 32 x 24 pinhole and the
-80 x 60 pinhole), :func:`berkeley.features.look` (the label image and the nine features
+80 x 60 pinhole), :func:`berkeley.cameras.look` (the label image and the nine features
 read off it, what the environment and the experiment do for every frame) beside the
 picture's path: ``render`` (the BGR picture) read by
 :func:`berkeley.features.blob_features`. The ratio look / picture's path is the figure
@@ -51,7 +51,13 @@ import cv2  # noqa: E402
 import numpy as np  # noqa: E402
 
 from berkeley import features  # noqa: E402
-from berkeley.cameras import PinholeCamera, clip_polygon, make_camera, pinhole  # noqa: E402
+from berkeley.cameras import (  # noqa: E402
+    PinholeCamera,
+    clip_polygon,
+    look,
+    make_camera,
+    pinhole,
+)
 from berkeley.config import (  # noqa: E402
     GREEN,
     PINHOLE_CAMERA,
@@ -60,7 +66,7 @@ from berkeley.config import (  # noqa: E402
     PanoramaConfig,
     WorldConfig,
 )
-from berkeley.features import blob_features, look  # noqa: E402
+from berkeley.features import blob_features  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))

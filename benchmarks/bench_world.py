@@ -4,7 +4,7 @@ Prints, at the default world (its camera: the 32 x 24 forward pinhole), the rate
 
 - ``act``: ``World.step`` alone (physics, bumper, wall reflex), the ball respawned after
   a touch;
-- ``act + look``: :func:`berkeley.features.look` (the label image and the nine features
+- ``act + look``: :func:`berkeley.cameras.look` (the label image and the nine features
   read off it, no BGR picture) before every action, what
   :class:`berkeley.env.BallReachEnv` does at every step; and the same with the
   pinhole's compiled kernel switched off (``act + look, Python path``: its polygons and
@@ -62,7 +62,7 @@ import numpy as np  # noqa: E402
 import pymunk  # noqa: E402
 
 from berkeley import ENV_ID, features  # noqa: E402
-from berkeley.cameras import make_camera, pinhole  # noqa: E402
+from berkeley.cameras import look, make_camera, pinhole  # noqa: E402
 from berkeley.config import (  # noqa: E402
     ACTIONS,
     BACKGROUND,
@@ -74,7 +74,6 @@ from berkeley.config import (  # noqa: E402
 )
 from berkeley.env import BallReachEnv  # noqa: E402
 from berkeley.experiment import run_life  # noqa: E402
-from berkeley.features import look  # noqa: E402
 from berkeley.paper import RANDOM_ACTIONS  # noqa: E402
 from berkeley.world import World  # noqa: E402
 

@@ -164,15 +164,18 @@ class RobotConfig:
 
 
 @dataclass(frozen=True)
-class _CameraMount:
-    """What every camera model shares: its resolution and where it sits on the robot.
+class CameraConfig:
+    """What every camera model's config shares: its resolution and where it sits on the
+    robot. A model's config derives from it, adds its own fields and a ``model`` name,
+    and its camera registers for it (:mod:`berkeley.cameras.base`).
 
     Either model sits ``forward`` ahead of the robot's centre, ``height`` above the
     ground, below the walls' top (checked by the camera), its middle row (pinhole: its
     axis) pitched ``tilt_deg`` down. Height and tilt decide where the horizon and the
     ball fall in the image, hence which features correlate with touch. Not a camera of
-    its own: a world takes a :class:`PinholeConfig` or a :class:`PanoramaConfig`, and
-    :func:`berkeley.cameras.make_camera` builds the one its ``model`` names.
+    its own: a world takes a model's config (:class:`PinholeConfig`,
+    :class:`PanoramaConfig`), and :func:`berkeley.cameras.make_camera` builds the camera
+    registered for its type.
     """
 
     # Defaults: the panorama of the first world search (berkeley/data/panorama_search.csv,
@@ -199,7 +202,7 @@ class _CameraMount:
 
 
 @dataclass(frozen=True)
-class PinholeConfig(_CameraMount):
+class PinholeConfig(CameraConfig):
     """A forward pinhole camera (:mod:`berkeley.cameras.pinhole`).
 
     Square pixels, principal point at the image centre ``((W - 1) / 2, (H - 1) / 2)``,
@@ -227,7 +230,7 @@ class PinholeConfig(_CameraMount):
 
 
 @dataclass(frozen=True)
-class PanoramaConfig(_CameraMount):
+class PanoramaConfig(CameraConfig):
     """A panoramic camera (:mod:`berkeley.cameras.panoramic`).
 
     Every column an azimuth, every row an elevation: the columns span ``hfov_deg`` of
@@ -245,13 +248,6 @@ class PanoramaConfig(_CameraMount):
             "vfov_deg": partial(check_range, low=0, high=180, low_open=True, high_open=True),
             "hfov_deg": partial(check_range, low=0, high=360, low_open=True),
         }
-
-
-CAMERA_CONFIGS: dict[str, type[PinholeConfig] | type[PanoramaConfig]] = {
-    "pinhole": PinholeConfig,
-    "panoramic": PanoramaConfig,
-}
-CAMERA_MODELS: tuple[str, ...] = tuple(CAMERA_CONFIGS)
 
 
 @dataclass(frozen=True)
@@ -290,14 +286,15 @@ class WorldConfig:
     field: FieldConfig = dataclasses.field(default_factory=FieldConfig)
     ball: BallConfig = dataclasses.field(default_factory=BallConfig)
     robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
-    camera: PinholeConfig | PanoramaConfig = dataclasses.field(default_factory=PinholeConfig)
+    camera: CameraConfig = dataclasses.field(default_factory=PinholeConfig)
     physics: PhysicsConfig = dataclasses.field(default_factory=PhysicsConfig)
 
     def __post_init__(self) -> None:
         for name, kind in _PARTS.items():
             check_instance(name, getattr(self, name), kind)
-        if not isinstance(self.camera, (PinholeConfig, PanoramaConfig)):
-            fail("camera", "a PinholeConfig or a PanoramaConfig", self.camera, TypeError)
+        if not isinstance(self.camera, CameraConfig):
+            models = " or ".join(f"a {t.__name__}" for t in CameraConfig.__subclasses__())
+            fail("camera", models, self.camera, TypeError)
         free = min(self.field.length, self.field.width) - 2 * self.ball.wall_margin
         margin = self.ball.wall_margin
         require(free > 0, "ball.wall_margin", "less than half the field's width", margin)

@@ -16,7 +16,7 @@ One stepping path
 -----------------
 The environment and the paper's experiment (:func:`berkeley.experiment.run_life`) move
 the robot the same way, :meth:`berkeley.world.World.step` for an action, and see the
-same way, :func:`berkeley.features.look` at the pose and ball position, so an
+same way, :func:`berkeley.cameras.look` at the pose and ball position, so an
 episode's observations are the very features the experiment records (here as float32).
 The environment looks after every step; the experiment looks only at the frames of the
 series it keeps.
@@ -33,9 +33,9 @@ from gymnasium import logger, spaces
 
 from berkeley import ENV_ID, MAX_EPISODE_STEPS
 from berkeley._validate import check_instance
-from berkeley.cameras import make_camera
+from berkeley.cameras import look, make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import look, observation_high
+from berkeley.features import observation_high
 from berkeley.topdown import render_topdown
 from berkeley.world import StepResult, World
 

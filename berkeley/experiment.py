@@ -61,9 +61,9 @@ from berkeley._validate import (
     check_n_jobs,
     check_seed,
 )
-from berkeley.cameras import make_camera
+from berkeley.cameras import camera_type, look, make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import FEATURE_IDS, FEATURE_NAMES, look
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
 from berkeley.world import World
 
@@ -88,6 +88,7 @@ SIMULATION_MODULES = (
     "cameras",
     "cameras._panorama_kernel",
     "cameras._pinhole_kernel",
+    "cameras.base",
     "cameras.labels",
     "cameras.mount",
     "cameras.panoramic",
@@ -405,6 +406,7 @@ def _params(
         "gamma": GAMMA,
         **options,
         "world": config.to_dict(),
+        "camera": camera_type(config).__qualname__,  # the model registered for config.camera
     }
 
 
@@ -443,7 +445,7 @@ def run_life(
 
     It steps the world as :class:`berkeley.env.BallReachEnv` does
     (:meth:`berkeley.world.World.step`) and sees what the environment sees
-    (:func:`berkeley.features.look`). Before each action it notes the robot's pose and the
+    (:func:`berkeley.cameras.look`). Before each action it notes the robot's pose and the
     ball's place; the features of those frames are worked out when a series is kept,
     at its touch, for the frames the robot still remembers (:func:`remember`). The
     image is a function of pose and ball alone, so these are the features the robot

@@ -59,16 +59,16 @@ integers, divided once, so the features are the same bits either way
 (``tests/test_features.py``, ``tests/test_pinhole_kernel.py``). NumPy's ``bincount``
 with the columns and rows as weights was tried first: exact too, but each call costs
 several microseconds.
-:func:`look`, the robot's one way of seeing, asks the camera for its frame's features
-(the pinhole reads its labels so; the panorama sums its bands without drawing them), so
-no BGR image is made unless a caller asks for a picture.
+:func:`berkeley.cameras.look`, the robot's one way of seeing, asks the camera for its
+frame's moments (the pinhole reads its labels so; the panorama sums its bands without
+drawing them) and :func:`from_moments` makes them f1..f9, so no BGR image is made
+unless a caller asks for a picture.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Protocol
 
 import cv2
 import numpy as np
@@ -346,47 +346,6 @@ def _from_masks(masks: np.ndarray) -> np.ndarray:
     """f1..f9 of a (colours, H, W) uint8 stack of 0 / 1 masks."""
     _, height, width = masks.shape
     return from_moments(_moments_of_masks(masks), width, height)
-
-
-class Camera(Protocol):
-    """What :func:`look` needs of a camera: its frame's nine features (both
-    :class:`berkeley.cameras.PinholeCamera` and :class:`berkeley.cameras.PanoramicCamera`
-    have them). Named here, so that this module need not import the cameras, which
-    import it."""
-
-    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray: ...
-
-
-def look(
-    camera: Camera,
-    pose: tuple[float, float, float],
-    ball_xy: tuple[float, float],
-) -> np.ndarray:
-    """What the robot sees: the nine blob features f1..f9 of its camera image.
-
-    The one way from the world's state to an observation, shared by
-    :class:`berkeley.env.BallReachEnv` and the experiment's random walk
-    (:func:`berkeley.experiment.run_life`). The image, and so the features, depend on
-    the robot's pose and the ball's place alone.
-
-    Parameters
-    ----------
-    camera : PinholeCamera or PanoramicCamera
-        The robot's camera (:func:`berkeley.cameras.make_camera`).
-    pose : (x, y, theta)
-        The robot's pose, e.g. :attr:`berkeley.world.World.pose`.
-    ball_xy : (x, y)
-        The ball's centre, e.g. :attr:`berkeley.world.World.ball_xy`.
-
-    Returns
-    -------
-    ndarray, shape (9,), dtype float64
-        ``camera.features(pose, ball_xy)``: :func:`label_features` of
-        ``camera.labels(pose, ball_xy)`` (the panorama reads them off its bands without
-        drawing the labels), the same as :func:`blob_features` of
-        ``camera.render(pose, ball_xy)``, without the picture.
-    """
-    return camera.features(pose, ball_xy)
 
 
 def feature_table(values: np.ndarray) -> list[tuple[str, str, float]]:

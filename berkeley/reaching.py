@@ -26,7 +26,7 @@ The direct path
 ---------------
 Training and evaluation step a private twin of ``make_env(config, space, max_steps)``
 (:class:`_ReachTask`): the same world and draws, stepped the experiment's way
-(:meth:`berkeley.world.World.step`, then :func:`berkeley.features.look`, as
+(:meth:`berkeley.world.World.step`, then :func:`berkeley.cameras.look`, as
 :func:`berkeley.experiment.run_life`), the state worked out straight from the features
 as the wrapper works it out, without a ``Box`` observation, a wrapper or an ``info``
 dict per step. The tests hold it equal to the environment path bit for bit (the same
@@ -53,9 +53,8 @@ from berkeley._validate import (
     check_seed,
     check_unit_interval,
 )
-from berkeley.cameras import make_camera
+from berkeley.cameras import look, make_camera
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import look
 from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train
 from berkeley.states import StateSpace, _space_code
 from berkeley.stimulus import GAMMA

@@ -4,9 +4,9 @@ The paper shows its simulator from above (Figure 2, left) and one learned action
 reaching the ball (Figure 5). :func:`render_topdown` draws both kinds of picture with
 OpenCV: the green field inside its white walls, the two goals, the red ball, the robot
 as an oriented rectangle with its bumper's sensors marked along the front edge, the
-floor a pinhole camera sees (a translucent wedge,
-:meth:`~berkeley.cameras.PinholeCamera.ground_footprint`), and an optional trajectory
-of (x, y) points.
+floor the camera sees (a translucent wedge,
+:meth:`~berkeley.cameras.Camera.ground_footprint`; none for a camera that sees all
+round), and an optional trajectory of (x, y) points.
 
 World x runs to the right and world y upwards (the image's rows are flipped), so the
 picture reads like the paper's figures and like a matplotlib plot of the same points.
@@ -14,13 +14,14 @@ picture reads like the paper's figures and like a matplotlib plot of the same po
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import cv2
 import numpy as np
 
 from berkeley._validate import as_floats, check_instance, check_range
-from berkeley.cameras import PinholeCamera
+from berkeley.cameras import Camera, make_camera
 from berkeley.config import BLUE, GREEN, RED, WHITE, YELLOW, WorldConfig
 
 MARGIN_M = 0.1  # m of surround drawn outside the walls
@@ -100,8 +101,13 @@ def _draw_walls(image: np.ndarray, canvas: _Canvas, config: WorldConfig) -> None
             cv2.line(image, tuple(ends[0]), tuple(ends[1]), colour, 2 * thick, cv2.LINE_AA, _SHIFT)
 
 
-def _draw_wedge(image: np.ndarray, canvas: _Canvas, camera: PinholeCamera, pose: tuple) -> None:
-    footprint = camera.ground_footprint(pose)
+@functools.lru_cache(maxsize=8)
+def _camera(config: WorldConfig) -> Camera:
+    """The world's camera, built once per config (a frame of a player draws many)."""
+    return make_camera(config)
+
+
+def _draw_wedge(image: np.ndarray, canvas: _Canvas, footprint: np.ndarray) -> None:
     if len(footprint) < 3:
         return
     overlay = image.copy()
@@ -160,8 +166,9 @@ def render_topdown(
     field = config.field
     ground = [(0, 0), (field.length, 0), (field.length, field.width), (0, field.width)]
     cv2.fillConvexPoly(image, canvas.px(ground), GREEN, cv2.LINE_AA, _SHIFT)
-    if config.camera.model == "pinhole":  # a panorama sees all round: no wedge to draw
-        _draw_wedge(image, canvas, PinholeCamera(config), pose)
+    footprint = _camera(config).ground_footprint(pose)  # None: it sees all round
+    if footprint is not None:
+        _draw_wedge(image, canvas, footprint)
     _draw_walls(image, canvas, config)
     if trajectory is not None:
         try:

@@ -3,7 +3,7 @@
 ``tests/data/golden_scenes.npz`` holds, for each world of :data:`WORLDS`, its config (as
 JSON, so a new default world does not change it), random scenes (robot pose and ball:
 far, near, cut by the border, behind and around the camera, robots against the walls),
-the features :func:`berkeley.features.look` gave on each, the label images of the first
+the features :func:`berkeley.cameras.look` gave on each, the label images of the first
 :data:`N_LABELS` scenes and the BGR pictures of the first :data:`N_PICTURES`. The cameras
 must reproduce them bit for bit (tests/test_golden_scenes.py).
 
@@ -24,9 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from berkeley.cameras import make_camera
+from berkeley.cameras import CAMERAS, look, make_camera
 from berkeley.config import (
-    CAMERA_CONFIGS,
     PINHOLE_CAMERA,
     BallConfig,
     FieldConfig,
@@ -36,7 +35,6 @@ from berkeley.config import (
     RobotConfig,
     WorldConfig,
 )
-from berkeley.features import look
 
 PATH = Path(__file__).resolve().parent / "data" / "golden_scenes.npz"
 N_SCENES = 600  # random scenes per world
@@ -101,7 +99,8 @@ def config_from_json(text: str) -> WorldConfig:
     """The :class:`WorldConfig` whose ``to_dict()`` was stored as ``text``."""
     parts: dict[str, Any] = json.loads(text)
     camera = dict(parts["camera"])
-    camera_type = CAMERA_CONFIGS[camera.pop("model")]
+    by_model = {config_type.model: config_type for config_type in CAMERAS}
+    camera_type = by_model[camera.pop("model")]
     return WorldConfig(camera=camera_type(**camera), **{k: _PARTS[k](**parts[k]) for k in _PARTS})
 
 

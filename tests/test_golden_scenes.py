@@ -20,9 +20,9 @@ import pytest
 from golden import load
 from test_pinhole_kernel import use_path
 
-from berkeley.cameras import make_camera, panoramic
+from berkeley.cameras import look, make_camera, panoramic
 from berkeley.config import PanoramaConfig
-from berkeley.features import label_features, look
+from berkeley.features import label_features
 
 GOLDEN = load()
 PANORAMAS = [n for n, g in GOLDEN.items() if isinstance(g.config.camera, PanoramaConfig)]

@@ -100,14 +100,14 @@ def test_every_module_in_the_key_exists_and_its_source_is_hashed() -> None:
 
 
 def test_editing_look_changes_the_key(monkeypatch) -> None:
-    # look lives in features, so editing it changes the code hash (it did not in env.py)
-    assert experiment.look.__module__ == "berkeley.features"
+    # look lives in the camera contract, so editing it changes the code hash
+    assert experiment.look.__module__ == "berkeley.cameras.base"
     before = experiment._code_hash(experiment.SIMULATION_MODULES)
     real = experiment._source
     monkeypatch.setattr(
         experiment,
         "_source",
-        lambda m: real(m) + b"\nEDITED_LOOK = 1\n" if m == "features" else real(m),
+        lambda m: real(m) + b"\nEDITED_LOOK = 1\n" if m == "cameras.base" else real(m),
     )
     experiment._code_hash.cache_clear()
     try:

@@ -68,7 +68,7 @@ pixel, as testing every ray (``tests/test_golden_scenes.py``).
 
 The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
 (a band's area and its sums of x and y are sums of whole runs) and takes the ball's
-pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for.
+pixels off the band each lies on. That is what :func:`berkeley.cameras.look` asks for.
 
 Two paths to the features
 -------------------------
@@ -97,7 +97,7 @@ import numpy as np
 
 from berkeley import _kernels
 from berkeley._validate import as_floats
-from berkeley.cameras.labels import paint
+from berkeley.cameras.base import Camera, register
 from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
     BALL,
@@ -134,7 +134,8 @@ class _Scene(NamedTuple):
     ball_columns: list[int]
 
 
-class PanoramicCamera:
+@register
+class PanoramicCamera(Camera):
     """The robot's panoramic camera (see the module docstring for the model).
 
     Parameters
@@ -155,24 +156,12 @@ class PanoramicCamera:
     3.0925
     """
 
+    config_type = PanoramaConfig
+
     def __init__(self, config: WorldConfig) -> None:
-        if not isinstance(config, WorldConfig):
-            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-        if not isinstance(config.camera, PanoramaConfig):
-            raise ValueError(
-                f"config.camera must be a PanoramaConfig for PanoramicCamera, got a "
-                f"{type(config.camera).__name__}: make_camera(config) builds the camera it names"
-            )
+        super().__init__(config)
         cam, field = config.camera, config.field
-        if cam.height >= field.wall_height:
-            raise ValueError(
-                f"config.camera.height must be < config.field.wall_height = "
-                f"{field.wall_height} m (the camera looks out from inside the walls), "
-                f"got {cam.height!r}"
-            )
-        self.config = config
         w, h = cam.width_px, cam.height_px
-        self.width_px, self.height_px = w, h
         self.columns = np.arange(w, dtype=float)
         self.rows = np.arange(h, dtype=float)
         #: the horizontal coverage, rad (2 pi: the whole circle)
@@ -489,17 +478,6 @@ class PanoramicCamera:
                 sum_y[k] -= int(y)
         return len(rows), sum(columns), sum(rows)
 
-    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The nine features f1..f9 of the frame :meth:`labels` draws, without drawing it:
-        :func:`berkeley.features.from_moments` of :meth:`moments`.
-
-        Returns
-        -------
-        ndarray, shape (9,), dtype float64
-            As :func:`berkeley.features.blob_features` of :meth:`render`.
-        """
-        return from_moments(self.moments(pose, ball_xy), self.width_px, self.height_px)
-
     def moments(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
         """Each colour's (count, sum of x, sum of y) in the frame :meth:`labels` draws,
         without drawing it.
@@ -559,22 +537,3 @@ class PanoramicCamera:
         if scene.ball_rows:
             area[0], sum_x[0], sum_y[0] = self._ball_sums(scene, area, sum_x, sum_y)
         return list(zip(area, sum_x, sum_y, strict=True))
-
-    def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The panoramic image at a robot pose with the ball at ``ball_xy``.
-
-        Parameters
-        ----------
-        pose : (x, y, theta)
-            The robot's centre (m) and heading (rad).
-        ball_xy : (x, y)
-            The ball's centre on the ground (m); its centre is ``ball.radius`` high.
-
-        Returns
-        -------
-        ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
-            BGR image (:meth:`labels`, coloured), read by
-            :func:`berkeley.features.blob_features` like the pinhole's. The same
-            arguments always give the same image.
-        """
-        return paint(self.labels(pose, ball_xy))

@@ -89,6 +89,7 @@ import numpy as np
 
 from berkeley import _kernels
 from berkeley._validate import as_floats
+from berkeley.cameras.base import Camera, register
 from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
     BALL,
@@ -101,7 +102,7 @@ from berkeley.config import (
     PinholeConfig,
     WorldConfig,
 )
-from berkeley.features import Moments, from_moments, label_moments
+from berkeley.features import Moments, label_moments
 
 # the compiled polygons, where built (pip install, scripts/build_kernels.py) from
 # today's C source; else None, and the Python path runs
@@ -172,7 +173,8 @@ def clip_polygon(polygon: Polygon, planes: Sequence[Sequence[float]]) -> Polygon
     return polygon
 
 
-class PinholeCamera:
+@register
+class PinholeCamera(Camera):
     """The robot's forward pinhole camera (see the module docstring for the model).
 
     Parameters
@@ -189,24 +191,11 @@ class PinholeCamera:
     (60, 80, 3)
     """
 
+    config_type = PinholeConfig
+
     def __init__(self, config: WorldConfig) -> None:
-        if not isinstance(config, WorldConfig):
-            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-        if not isinstance(config.camera, PinholeConfig):
-            raise ValueError(
-                f"config.camera must be a PinholeConfig for PinholeCamera, got a "
-                f"{type(config.camera).__name__}: make_camera(config) builds the camera it names"
-            )
-        cam, field = config.camera, config.field
-        if cam.height >= field.wall_height:
-            raise ValueError(
-                f"config.camera.height must be < config.field.wall_height = "
-                f"{field.wall_height} m (the camera looks out from inside the walls), "
-                f"got {cam.height!r}"
-            )
-        self.config = config
-        self.width_px = cam.width_px
-        self.height_px = cam.height_px
+        super().__init__(config)
+        cam = config.camera
         self.focal_px = cam.focal_px
         self.principal_point = ((cam.width_px - 1) / 2, (cam.height_px - 1) / 2)
         tilt = math.radians(cam.tilt_deg)
@@ -559,11 +548,6 @@ class PinholeCamera:
                 raise ValueError(f"the kernel draws faces of 4 corners, got {len(corners)}")
             faces += [code, *(v for corner in corners for v in corner)]
         return np.array(head + planes + _UNIT_CIRCLE.ravel().tolist() + faces, float).tobytes()
-
-    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The nine features f1..f9 of the frame: :func:`berkeley.features.from_moments`
-        of :meth:`moments` (no BGR picture is made)."""
-        return from_moments(self.moments(pose, ball_xy), self.width_px, self.height_px)
 
     def moments(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
         """Each colour's (count, sum of x, sum of y) in the frame:
