@@ -44,7 +44,7 @@ from berkeley.reaching import (
     greedy_episode,
     random_baseline,
 )
-from berkeley.results import Results
+from berkeley.results import Analysis, Behaviour, Results
 from berkeley.selection import SelectionResult, blob_scales, select_features
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
@@ -124,11 +124,28 @@ def run(
 
     tables = _tables(data, frames)
     analysis = _analyse(tables, config, seed, progress, frames)
-    selection, fit, chosen, sample, table4, growth = analysis
     _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
-    behaviour = _behave(config, chosen, table4, settings, q_seeds, n_jobs)
-    elapsed_s = round(time.perf_counter() - started, 1)
-    return Results(config, settings, seed, data, frames, tables, *analysis, *behaviour, elapsed_s)
+    behaviour = _behave(config, analysis.state_feature, analysis.table4, settings, q_seeds, n_jobs)
+    return Results(
+        config=config,
+        settings=settings,
+        seed=seed,
+        data=data,
+        frames=frames,
+        tables=tables,
+        selection=analysis.selection,
+        fit=analysis.fit,
+        state_feature=analysis.state_feature,
+        sample=analysis.sample,
+        table4=analysis.table4,
+        growth=analysis.growth,
+        spaces=behaviour.spaces,
+        runs=behaviour.runs,
+        random_run=behaviour.random_run,
+        episode=behaviour.episode,
+        episode_space=behaviour.episode_space,
+        elapsed_s=round(time.perf_counter() - started, 1),
+    )
 
 
 def _tables(data: Dataset, frames: str) -> Dataset:
@@ -142,9 +159,10 @@ def _tables(data: Dataset, frames: str) -> Dataset:
     return tables
 
 
-def _analyse(tables: Dataset, config: WorldConfig, seed: int, progress: bool, frames: str) -> tuple:
-    """Steps 2 and 3 on the frames in the tables: ``(selection, fit, state feature,
-    Table 4's sample, Table 4, intervals against examples)``, in :class:`Results`' order."""
+def _analyse(
+    tables: Dataset, config: WorldConfig, seed: int, progress: bool, frames: str
+) -> Analysis:
+    """Steps 2 and 3 on the frames in the tables."""
     _say(progress, f"2/4 feature selection (eq. 1): Tables 2 and 3 on {len(tables)} frames")
     selection = _select(tables, config)
     chosen = state_feature(selection)
@@ -155,7 +173,14 @@ def _analyse(tables: Dataset, config: WorldConfig, seed: int, progress: bool, fr
     sizes = [n for n in SAMPLE_SIZES if n < len(tables)] + [len(tables)]
     counts = intervals_against_examples(tables, chosen, sizes, seeds=(seed,))
     growth = [(n, c[0]) for n, c in zip(sizes, counts, strict=True)]
-    return selection, fit, chosen, samples[0], table4, growth
+    return Analysis(
+        selection=selection,
+        fit=fit,
+        state_feature=chosen,
+        sample=samples[0],
+        table4=table4,
+        growth=growth,
+    )
 
 
 def _behave(
@@ -165,16 +190,18 @@ def _behave(
     settings: ReachSettings,
     q_seeds: tuple[int, ...],
     n_jobs: int | None,
-) -> tuple:
-    """Step 4: ``(state spaces, Q-learning runs, the random policy's run, Figure 5's
-    episode, its state space)``, in :class:`Results`' order."""
+) -> Behaviour:
+    """Step 4: the state spaces, the Q-learning runs, the random policy's run and
+    Figure 5's episode."""
     spaces = state_spaces(feature, table4, config)
     runs = compare_state_spaces(config, spaces, q_seeds, settings, n_jobs=n_jobs)
     random_run = random_baseline(config, next(iter(spaces.values())), settings)
     best = max(runs, key=lambda n: np.mean([r.success_rate for r in runs[n]]))
     start = settings.starts()[0]
     episode = greedy_episode(config, spaces[best], runs[best][0].q, start, settings.max_steps)
-    return spaces, runs, random_run, episode, best
+    return Behaviour(
+        spaces=spaces, runs=runs, random_run=random_run, episode=episode, episode_space=best
+    )
 
 
 def table4_sample(dataset: Dataset, seed: int = 0) -> Dataset:
