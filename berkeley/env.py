@@ -33,11 +33,11 @@ from gymnasium import logger, spaces
 
 from berkeley import ENV_ID, MAX_EPISODE_STEPS
 from berkeley._validate import check_instance
-from berkeley.cameras import look, make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import observation_high
+from berkeley.task import ReachTask
 from berkeley.topdown import render_topdown
-from berkeley.world import StepResult, World
+from berkeley.world import StepResult
 
 __all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATIONS", "BallReachEnv"]
 
@@ -124,14 +124,13 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         self.max_steps = max_steps
         self.observation = observation
         self.render_mode = render_mode
-        self.world = World(config)
-        self.camera = make_camera(config)
+        self.task = ReachTask(config, max_steps)  # the step every loop shares
+        self.world, self.camera = self.task.world, self.task.camera
         self.action_space = spaces.Discrete(len(ACTIONS))
         self.observation_space = _observation_space(config, observation)
         self._started = False  # reset() has run
         self._terminated = False  # the episode ended with a touch
         self._warned_terminated = False  # step() after terminated warned (once an episode)
-        self._steps = 0
         self._trajectory: list[tuple[float, float, float]] = []
         self._window: _Window | None = None  # render_mode="human"
 
@@ -139,10 +138,9 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         super().reset(seed=seed)
-        self.world.reset(self.np_random)
+        self.task.reset(self.np_random)
         self._started = True
         self._terminated = self._warned_terminated = False
-        self._steps = 0
         pose, ball_xy = self.world.pose, self.world.ball_xy
         self._trajectory = [pose]
         observation = self._observe(pose, ball_xy)
@@ -159,15 +157,11 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
                 "call reset() to start a new one; further steps are outside the task."
             )
             self._warned_terminated = True
-        result = self.world.step(action)  # checks the action
-        self._steps += 1
+        result, reward, terminated, truncated = self.task.step(action)  # checks the action
         pose, ball_xy = self.world.pose, self.world.ball_xy
         if self.render_mode is not None:  # the path is drawn only in a rendered frame
             self._trajectory.append(pose)
-        terminated = result.touched_ball
         self._terminated |= terminated
-        truncated = self.max_steps is not None and self._steps >= self.max_steps and not terminated
-        reward = 1.0 if terminated else 0.0
         observation = self._observe(pose, ball_xy)
         if self.render_mode == "human":
             self.render()
@@ -202,7 +196,7 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
     ) -> np.ndarray:
         if self.observation == "image":
             return cv2.cvtColor(self.camera.render(pose, ball_xy), cv2.COLOR_BGR2RGB)
-        return look(self.camera, pose, ball_xy).astype(np.float32)
+        return self.task.observation()
 
 
 class _Window:

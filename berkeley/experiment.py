@@ -61,11 +61,11 @@ from berkeley._validate import (
     check_n_jobs,
     check_seed,
 )
-from berkeley.cameras import camera_type, look, make_camera
+from berkeley.cameras import camera_type
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
-from berkeley.world import World
+from berkeley.task import ReachTask
 
 LIVES = 8  # independent worlds the actions are split across (fixed: results never depend on n_jobs)
 WALL_POLICIES = ("discard", "keep")
@@ -99,6 +99,7 @@ SIMULATION_MODULES = (
     "paper",
     "robot",
     "stimulus",
+    "task",
     "world",
 )
 
@@ -477,8 +478,9 @@ def run_life(
     wall_policy = check_choice("wall_policy", wall_policy, WALL_POLICIES)
     after_touch = check_choice("after_touch", after_touch, AFTER_TOUCH_CHOICES)
     memory = None if memory is None else check_int("memory", memory, minimum=1)
-    world, camera = World(config), make_camera(config)
-    world.reset(rng)
+    task = ReachTask(config)  # the step the env takes; no episode limit: one long life
+    world = task.world
+    task.reset(rng)
     kept: list[dict[str, Any]] = []
     current = _new_series()
     n_wall = 0
@@ -486,13 +488,13 @@ def run_life(
         current["actions"].append(int(action))
         current["poses"].append(world.pose)
         current["balls"].append(world.ball_xy)
-        result = world.step(int(action))
+        result = task.step(int(action)).result
         if memory is not None and len(current["actions"]) >= 2 * memory:
             current = remember(current, memory)  # forget as it goes: bounded memory
         if result.touched_ball:
             current = remember(current, memory)
             frames = zip(current["poses"], current["balls"], strict=True)
-            current["features"] = [look(camera, pose, ball) for pose, ball in frames]
+            current["features"] = [task.features(pose, ball) for pose, ball in frames]
             current["sensors"] = result.ball_sensors.copy()
             kept.append(current)
             if after_touch == "respawn":

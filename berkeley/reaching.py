@@ -24,14 +24,13 @@ seeds, under the greedy policy.
 
 The direct path
 ---------------
-Training and evaluation step a private twin of ``make_env(config, space, max_steps)``
-(:class:`_ReachTask`): the same world and draws, stepped the experiment's way
-(:meth:`berkeley.world.World.step`, then :func:`berkeley.cameras.look`, as
-:func:`berkeley.experiment.run_life`), the state worked out straight from the features
-as the wrapper works it out, without a ``Box`` observation, a wrapper or an ``info``
-dict per step. The tests hold it equal to the environment path bit for bit (the same
-Q table, the same evaluation). The random baseline does not look at all: its policy
-ignores what it would see.
+Training and evaluation step :class:`berkeley.states.IntervalTask`: the task's core
+(:class:`berkeley.task.ReachTask`, which the environment and the experiment's random
+walk step too) with the state worked out from the env's observation as the wrapper
+works it out, without a ``Box`` observation or an ``info`` dict per step. The tests
+hold it equal to the environment path bit for bit (the same Q table, the same
+evaluation). The random baseline does not look at all: its policy ignores what it
+would see.
 """
 
 from __future__ import annotations
@@ -40,9 +39,7 @@ import dataclasses
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
-from typing import Any
 
-import gymnasium
 import numpy as np
 from joblib import Parallel, delayed
 
@@ -53,12 +50,10 @@ from berkeley._validate import (
     check_seed,
     check_unit_interval,
 )
-from berkeley.cameras import look, make_camera
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.qlearning import Evaluation, QLearner, evaluate, random_policy, train
-from berkeley.states import StateSpace, _space_code
+from berkeley.states import IntervalTask, StateSpace
 from berkeley.stimulus import GAMMA
-from berkeley.world import World
 
 # The paper's claim of section 4.3 as targets on the paper's own state (berkeley.report,
 # the world search): greedy success averaged over the learning seeds, on each seed, and
@@ -154,55 +149,6 @@ class Episode:
     touched: bool
 
 
-class _ReachTask(gymnasium.Env[int, int]):
-    """``make_env(config, space, max_steps)`` stepped without the round trip.
-
-    The same task step for step: ``reset(seed=...)`` seeds ``np_random`` and places
-    robot and ball from it as :class:`berkeley.env.BallReachEnv` does; a step is
-    :meth:`berkeley.world.World.step`, reward 1 and ``terminated`` on a ball touch,
-    ``truncated`` at ``max_steps``; the state is that of the features rounded to
-    float32 (the env's observation) by the wrapper's own arithmetic
-    (:class:`berkeley.states._StateCode`). No ``Box`` observation, wrapper, trajectory
-    or ``info`` is made per step (``info`` is empty).
-
-    With ``sees=False`` nothing is drawn and the state is always 0: for a policy that
-    ignores its state (the random baseline).
-    """
-
-    metadata: dict[str, Any] = {"render_modes": []}
-
-    def __init__(
-        self, config: WorldConfig, space: StateSpace, max_steps: int, *, sees: bool = True
-    ) -> None:
-        self._code, self.n_states = _space_code(space)
-        self.max_steps = check_int("max_steps", max_steps, minimum=1)
-        self.world = World(check_instance("config", config, WorldConfig))
-        self.camera = make_camera(config) if sees else None
-        self.action_space = gymnasium.spaces.Discrete(len(ACTIONS))
-        self.observation_space = gymnasium.spaces.Discrete(self.n_states)
-        self._steps = 0
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[int, dict[str, Any]]:
-        super().reset(seed=seed)
-        self.world.reset(self.np_random)
-        self._steps = 0
-        return self._state(), {}
-
-    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
-        terminated = self.world.step(action).touched_ball  # checks the action
-        self._steps += 1
-        truncated = self._steps >= self.max_steps and not terminated
-        return self._state(), 1.0 if terminated else 0.0, terminated, truncated, {}
-
-    def _state(self) -> int:
-        if self.camera is None:
-            return 0
-        features = look(self.camera, self.world.pose, self.world.ball_xy)
-        return self._code(features.astype(np.float32).tolist())  # as the env observes
-
-
 def learn_to_reach(
     config: WorldConfig, name: str, space: StateSpace, seed: int, settings: ReachSettings
 ) -> ReachResult:
@@ -227,7 +173,7 @@ def learn_to_reach(
     """
     seed = check_seed("seed", seed)
     settings = check_instance("settings", settings, ReachSettings)
-    task = _ReachTask(config, space, settings.max_steps)  # one world: training, then the test
+    task = IntervalTask(config, space, settings.max_steps)  # one world: training, then the test
     learner = QLearner(
         task.n_states,
         len(ACTIONS),
@@ -271,7 +217,7 @@ def greedy_episode(
     -------
     Episode
     """
-    task = _ReachTask(config, space, max_steps)
+    task = IntervalTask(config, space, max_steps)
     start = check_seed("start", start)
     q = np.asarray(q)
     if q.shape != (task.n_states, len(ACTIONS)) or not np.issubdtype(q.dtype, np.number):
@@ -321,7 +267,7 @@ def random_baseline(
     """
     seed = check_seed("seed", seed)
     settings = check_instance("settings", settings, ReachSettings)
-    task = _ReachTask(config, space, settings.max_steps, sees=False)
+    task = IntervalTask(config, space, settings.max_steps, sees=False)
     policy = random_policy(len(ACTIONS), seed)
     walk = evaluate(task, policy, settings.starts(), max_steps=settings.max_steps)
     return Evaluation(tuple(dataclasses.replace(r, states=()) for r in walk.records))

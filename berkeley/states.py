@@ -10,7 +10,8 @@ Q-learning (eq. 3, :mod:`berkeley.qlearning`) learns to reach the ball. Here:
 - :func:`state_spaces`, the two state spaces ``berkeley reproduce`` compares: the
   paper's (the selected feature's intervals alone) and one that adds the ball's side;
 - :func:`make_env`, the reaching task (:class:`berkeley.env.BallReachEnv`) seen through
-  a state space.
+  a state space, and :class:`IntervalTask`, the same task on its core
+  (:class:`berkeley.task.ReachTask`), which the learner steps.
 
 A *state space* (:data:`StateSpace`) maps feature ids to the ascending lower bounds of
 their intervals, e.g. ``{"f3": table4.bounds}``. A value ``v`` lies in interval ``i``
@@ -45,9 +46,10 @@ import numpy as np
 
 from berkeley._validate import check_instance, check_int
 from berkeley.chimerge import ChiMergeResult
-from berkeley.config import WorldConfig
+from berkeley.config import ACTIONS, WorldConfig
 from berkeley.env import BallReachEnv
 from berkeley.features import AREAS, FEATURE_IDS
+from berkeley.task import ReachTask
 
 StateSpace = Mapping[str, Sequence[float]]
 """Feature id -> ascending interval lower bounds, e.g. ``{"f3": [0.0, 12.0, 40.0]}``."""
@@ -305,6 +307,48 @@ def _space_code(space: StateSpace) -> tuple[_StateCode, int]:
     parsed = _parse_bounds(dict(space), FEATURE_IDS)
     bounds = [b for _, b in parsed]
     return _StateCode([index for index, _ in parsed], bounds), math.prod(b.size for b in bounds)
+
+
+class IntervalTask(gymnasium.Env[int, int]):
+    """The reaching task's core (:class:`berkeley.task.ReachTask`) seen through the
+    intervals of ``space``: the learner's discrete task, without the round trip.
+
+    The same task step for step as ``make_env(config, space, max_steps)``:
+    ``reset(seed=...)`` seeds ``np_random`` and resets the core from it, as
+    :class:`berkeley.env.BallReachEnv` does; a step is the core's; the state is that of
+    the env's observation (:meth:`ReachTask.observation`, float32) by the wrapper's own
+    arithmetic (:class:`_StateCode`). No ``Box`` observation, trajectory or ``info`` is
+    made per step (``info`` is empty). With ``sees=False`` nothing is drawn and the state
+    is always 0: for a policy that ignores its state (the random baseline).
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(
+        self, config: WorldConfig, space: StateSpace, max_steps: int, *, sees: bool = True
+    ) -> None:
+        self._code, self.n_states = _space_code(space)
+        max_steps = check_int("max_steps", max_steps, minimum=1)
+        self.core = ReachTask(config, max_steps, sees=sees)
+        self.world = self.core.world
+        self.action_space = gymnasium.spaces.Discrete(len(ACTIONS))
+        self.observation_space = gymnasium.spaces.Discrete(self.n_states)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.core.reset(self.np_random)
+        return self._state(), {}
+
+    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        _, reward, terminated, truncated = self.core.step(action)  # checks the action
+        return self._state(), reward, terminated, truncated, {}
+
+    def _state(self) -> int:
+        if self.core.camera is None:
+            return 0
+        return self._code(self.core.observation().tolist())  # as the env observes
 
 
 def make_env(config: WorldConfig, space: StateSpace, max_steps: int) -> IntervalStates:

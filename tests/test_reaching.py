@@ -102,11 +102,11 @@ def test_the_direct_path_learns_what_the_env_path_learns(space) -> None:
 def test_the_direct_path_sees_the_wrappers_states_step_by_step() -> None:
     """The direct task's state after every step of a random walk is the state that
     make_env's wrapper computes from the env's float32 observation."""
-    from berkeley.reaching import _ReachTask
+    from berkeley.states import IntervalTask
 
     # f1 (the ball's x, a centroid) cut finely, so a rounding slip would show
     space = {"f1": np.arange(0.0, CONFIG.camera.width_px, 0.75).tolist(), "f3": [0.0, 1.0, 30.0]}
-    task, env = _ReachTask(CONFIG, space, 40), make_env(CONFIG, space, 40)
+    task, env = IntervalTask(CONFIG, space, 40), make_env(CONFIG, space, 40)
     rng = np.random.default_rng(2)
     seen = set()
     for start in range(4):

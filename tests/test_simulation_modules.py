@@ -100,8 +100,11 @@ def test_every_module_in_the_key_exists_and_its_source_is_hashed() -> None:
 
 
 def test_editing_look_changes_the_key(monkeypatch) -> None:
-    # look lives in the camera contract, so editing it changes the code hash
-    assert experiment.look.__module__ == "berkeley.cameras.base"
+    # look lives in the camera contract, which the task's core calls: editing it
+    # changes the code hash
+    from berkeley import task
+
+    assert task.look.__module__ == "berkeley.cameras.base"
     before = experiment._code_hash(experiment.SIMULATION_MODULES)
     real = experiment._source
     monkeypatch.setattr(
