@@ -30,20 +30,25 @@ its own world and its own seed from :class:`numpy.random.SeedSequence`. The spli
 depends on how many cores run them, so ``n_jobs`` changes the speed, not the numbers.
 Lives run in parallel through joblib, so a bigger machine (or a Dask/Ray joblib backend)
 runs them unchanged. Results are cached (:mod:`berkeley.cache`) under a key made of every
-parameter that shapes them and of the source code of the modules that simulate
-(:data:`SIMULATION_MODULES`), so editing the simulation never reuses a stale dataset.
+parameter that shapes them, of the code of the modules that simulate
+(:data:`SIMULATION_MODULES`; their docstrings and comments left out) and of the versions
+of pymunk, NumPy and OpenCV, so editing the simulation never reuses a stale dataset.
 """
 
 from __future__ import annotations
 
+import ast
 import functools
 import hashlib
 import os
+import re
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
+import cv2
 import numpy as np
+import pymunk
 from joblib import Parallel, delayed
 from tqdm.auto import tqdm
 
@@ -56,11 +61,11 @@ from berkeley._validate import (
     check_n_jobs,
     check_seed,
 )
-from berkeley.cameras import make_camera
+from berkeley.cameras import camera_type
 from berkeley.config import ACTIONS, WorldConfig
-from berkeley.features import FEATURE_IDS, FEATURE_NAMES, look
+from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
-from berkeley.world import World
+from berkeley.task import ReachTask
 
 LIVES = 8  # independent worlds the actions are split across (fixed: results never depend on n_jobs)
 WALL_POLICIES = ("discard", "keep")
@@ -83,6 +88,7 @@ SIMULATION_MODULES = (
     "cameras",
     "cameras._panorama_kernel",
     "cameras._pinhole_kernel",
+    "cameras.base",
     "cameras.labels",
     "cameras.mount",
     "cameras.panoramic",
@@ -93,6 +99,7 @@ SIMULATION_MODULES = (
     "paper",
     "robot",
     "stimulus",
+    "task",
     "world",
 )
 
@@ -317,7 +324,12 @@ def run_experiment(
 
 
 def code_hash() -> str:
-    """SHA-256 of the source of :data:`SIMULATION_MODULES`, computed once per process."""
+    """SHA-256 of the code of :data:`SIMULATION_MODULES`, computed once per process.
+
+    It follows behaviour, not bytes: each module's code without its docstrings, comments
+    and layout (:func:`_code`), so editing a docstring keeps every cached dataset and
+    editing a line of code drops them.
+    """
     return _code_hash(SIMULATION_MODULES)
 
 
@@ -327,19 +339,59 @@ def _code_hash(modules: tuple[str, ...]) -> str:
     for name in modules:
         source = _source(name)
         if source is not None:
-            digest.update(f"{name}\0{len(source)}\0".encode())
-            digest.update(source)
+            code = _code(source, c_source=_is_c(name))
+            digest.update(f"{name}\0{len(code)}\0".encode())
+            digest.update(code)
     return digest.hexdigest()[:16]
 
 
-def _source(module: str) -> bytes | None:
-    """The source of ``berkeley.<module>`` as bytes: a package's ``__init__.py``, a
-    module's ``.py`` file, or a compiled kernel's ``.c`` file; None if there is none."""
+def _is_c(module: str) -> bool:
+    path = _source_path(module)
+    return path is not None and path.suffix == ".c"
+
+
+def _source_path(module: str) -> Path | None:
+    """The file of ``berkeley.<module>``: a package's ``__init__.py``, a module's ``.py``
+    file, or a compiled kernel's ``.c`` file; None if there is none."""
     base = Path(__file__).parent.joinpath(*module.split("."))
     for path in (base / "__init__.py", base.with_suffix(".py"), base.with_suffix(".c")):
         if path.is_file():
-            return path.read_bytes()
+            return path
     return None
+
+
+def _source(module: str) -> bytes | None:
+    """The source of ``berkeley.<module>`` as bytes (:func:`_source_path`), or None."""
+    path = _source_path(module)
+    return None if path is None else path.read_bytes()
+
+
+# a C string or character literal (kept), or a comment (dropped)
+_C_TOKENS = re.compile(rb'"(?:\\.|[^"\\])*"|\'(?:\\.|[^\'\\])*\'|/\*.*?\*/|//[^\n]*', re.S)
+
+
+def _code(source: bytes, *, c_source: bool = False) -> bytes:
+    """What of a module's source decides behaviour: its syntax tree without docstrings
+    (``ast.dump``, which holds neither comments nor line numbers), or for C the text
+    without comments, each line's whitespace runs collapsed and blank lines dropped."""
+    if c_source:
+        kept = _C_TOKENS.sub(lambda m: m[0] if m[0][:1] in b"\"'" else b" ", source)
+        lines = (b" ".join(line.split()) for line in kept.splitlines())
+        return b"\n".join(line for line in lines if line)
+    tree = ast.parse(source)
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                if isinstance(body[0].value.value, str):
+                    node.body = body[1:] or [ast.Pass()]
+    return ast.dump(tree).encode()
+
+
+def library_versions() -> dict[str, str]:
+    """The versions of the libraries that simulate and draw (pymunk, NumPy, OpenCV): a
+    new release may move a contact or a pixel, so each is part of the cache key."""
+    return {"numpy": np.__version__, "opencv": cv2.__version__, "pymunk": pymunk.version}
 
 
 def _params(
@@ -348,12 +400,14 @@ def _params(
     return {
         "berkeley": __version__,
         "code": code_hash(),  # editing the simulation changes the key, not only a release
+        "libraries": library_versions(),
         "n_actions": n_actions,
         "seed": seed,
         "lives": LIVES,
         "gamma": GAMMA,
         **options,
         "world": config.to_dict(),
+        "camera": camera_type(config).__qualname__,  # the model registered for config.camera
     }
 
 
@@ -392,7 +446,7 @@ def run_life(
 
     It steps the world as :class:`berkeley.env.BallReachEnv` does
     (:meth:`berkeley.world.World.step`) and sees what the environment sees
-    (:func:`berkeley.features.look`). Before each action it notes the robot's pose and the
+    (:func:`berkeley.cameras.look`). Before each action it notes the robot's pose and the
     ball's place; the features of those frames are worked out when a series is kept,
     at its touch, for the frames the robot still remembers (:func:`remember`). The
     image is a function of pose and ball alone, so these are the features the robot
@@ -424,8 +478,9 @@ def run_life(
     wall_policy = check_choice("wall_policy", wall_policy, WALL_POLICIES)
     after_touch = check_choice("after_touch", after_touch, AFTER_TOUCH_CHOICES)
     memory = None if memory is None else check_int("memory", memory, minimum=1)
-    world, camera = World(config), make_camera(config)
-    world.reset(rng)
+    task = ReachTask(config)  # the step the env takes; no episode limit: one long life
+    world = task.world
+    task.reset(rng)
     kept: list[dict[str, Any]] = []
     current = _new_series()
     n_wall = 0
@@ -433,13 +488,13 @@ def run_life(
         current["actions"].append(int(action))
         current["poses"].append(world.pose)
         current["balls"].append(world.ball_xy)
-        result = world.step(int(action))
+        result = task.step(int(action)).result
         if memory is not None and len(current["actions"]) >= 2 * memory:
             current = remember(current, memory)  # forget as it goes: bounded memory
         if result.touched_ball:
             current = remember(current, memory)
             frames = zip(current["poses"], current["balls"], strict=True)
-            current["features"] = [look(camera, pose, ball) for pose, ball in frames]
+            current["features"] = [task.features(pose, ball) for pose, ball in frames]
             current["sensors"] = result.ball_sensors.copy()
             kept.append(current)
             if after_touch == "respawn":

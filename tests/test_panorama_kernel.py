@@ -1,10 +1,10 @@
 """The panorama's compiled features (berkeley/cameras/_panorama_kernel.c) against its Python path.
 
 Independent fact used: the Python path itself (``PanoramicCamera._features_python``,
-which tests/test_frozen_cameras.py holds to the frozen renderer bit for bit, and
+which tests/test_golden_scenes.py holds to the golden frames bit for bit, and
 tests/test_panorama.py to a per-pixel ray caster). The kernel must give the same nine
 float64s, bit for bit, on random scenes (Hypothesis, and 2,000 seeded scenes per world)
-of the panorama worlds of tests/test_frozen_cameras.py and a field without goals, and
+of the panorama worlds of tests/golden.py and a field without goals, and
 on each case the Python path treats apart: the seam (the ball's box wraps round), a
 sector whose ball lies behind or on both sides, a heading along an axis, a camera within
 the ball's vertical cylinder, rows past the vertical (where the rows' tangents do not
@@ -23,10 +23,10 @@ import pickle
 
 import numpy as np
 import pytest
+from golden import WORLDS, scenes
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from kernels import assert_declared, require_kernel
-from test_frozen_cameras import WORLDS, scenes
 
 from berkeley.cameras import PanoramicCamera, panoramic
 from berkeley.config import BALL, PanoramaConfig
@@ -79,8 +79,8 @@ def test_without_the_kernel_features_take_the_python_path(monkeypatch) -> None:
     camera = PanoramicCamera(DEFAULT)
     monkeypatch.setattr(panoramic, "kernel", None)
     calls = []
-    python = camera._features_python
-    monkeypatch.setattr(camera, "_features_python", lambda *a: calls.append(a) or python(*a))
+    python = camera._moments_python
+    monkeypatch.setattr(camera, "_moments_python", lambda *a: calls.append(a) or python(*a))
     camera.features((1.0, 1.2, 0.3), (2.0, 1.0))
     assert len(calls) == 1
 
@@ -232,10 +232,10 @@ def test_bad_input_is_named_on_both_paths(monkeypatch, compiled, pose, ball, mes
 
 def test_the_kernels_own_arguments_are_checked(kernel) -> None:
     camera = PanoramicCamera(DEFAULT)
-    with pytest.raises(ValueError, match="out must hold 9 float64 values"):
-        camera._kernel.features(1.0, 1.2, 0.0, 2.0, 1.2, np.empty(8))
-    with pytest.raises(TypeError, match="features"):
-        camera._kernel.features(1.0, 1.2, 0.0, 2.0, 1.2)
+    with pytest.raises(ValueError, match="out must hold 9 int64 values"):
+        camera._kernel.moments(1.0, 1.2, 0.0, 2.0, 1.2, np.empty(8, np.int64))
+    with pytest.raises(TypeError, match="moments"):
+        camera._kernel.moments(1.0, 1.2, 0.0, 2.0, 1.2)
     with pytest.raises(TypeError, match="a Panorama is made once"):
         camera._kernel.__init__()
     with pytest.raises(ValueError, match="cs must hold"):

@@ -2,8 +2,8 @@
 reference, bit for bit.
 
 Independent fact used: the Python reference itself (``PinholeCamera._reference_polygons``
-and NumPy's sums in ``label_features``), which tests/test_frozen_cameras.py and
-tests/test_camera.py tie to the frozen renderer and to a ray caster. Here the kernel must
+and NumPy's sums in ``label_features``), which tests/test_golden_scenes.py and
+tests/test_camera.py tie to the golden frames and to a ray caster. Here the kernel must
 give the same polygons (every fixed-point vertex, every span, the background) and the
 same features to the last bit, on random scenes (Hypothesis) and on the hard cases: the
 ball cut by the image's border, beside, behind and around the camera, robots pressed
@@ -280,6 +280,6 @@ def test_the_kernel_refuses_wrong_buffers() -> None:
     with pytest.raises(ValueError, match="room"):  # a frame needs more than 3 vertices
         kernel.polygons(camera._kernel_params, np.empty((3, 2), np.int32), *args)
     with pytest.raises(ValueError, match="out"):
-        features.kernel.label_features(
-            np.zeros((2, 2), np.uint8), features._CODE_BYTES, np.empty(8)
+        features.kernel.label_moments(
+            np.zeros((2, 2), np.uint8), features._CODE_BYTES, np.empty(8, np.int64)
         )

@@ -64,11 +64,11 @@ distance). Each ray of that box (widened by a millionth of a pixel, far more tha
 rounding) is tested exactly as above; outside it no ray can meet the ball. (Where the
 box cannot be bounded, a camera within the ball's vertical cylinder, or rows looking
 past the vertical, every pixel is tested.) The result is the same image, pixel for
-pixel, as testing every ray (``tests/test_frozen_cameras.py``).
+pixel, as testing every ray (``tests/test_golden_scenes.py``).
 
 The features need not even the image: :meth:`PanoramicCamera.features` sums the runs
 (a band's area and its sums of x and y are sums of whole runs) and takes the ball's
-pixels off the band each lies on. That is what :func:`berkeley.features.look` asks for.
+pixels off the band each lies on. That is what :func:`berkeley.cameras.look` asks for.
 
 Two paths to the features
 -------------------------
@@ -84,9 +84,7 @@ fused multiply-adds, so its nine numbers are the Python path's bit for bit
 in Python and is handed in: the columns' cosines and sines of the heading, per frame,
 and the rows' tangents, cosines and sines, when the camera is made. The pictures
 (:meth:`labels`, :meth:`render`) are drawn in Python. ``benchmarks/bench_camera.py``
-times ``look`` against drawing every pixel and reading its colours (the frozen renderer
-it replaced): about a twentieth of that time with the kernel, a quarter to a third by
-the Python path.
+times ``look`` against drawing the BGR picture and reading its colours.
 """
 
 from __future__ import annotations
@@ -97,8 +95,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from berkeley import _kernels
 from berkeley._validate import as_floats
-from berkeley.cameras.labels import paint
+from berkeley.cameras.base import Camera, register
 from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
     BALL,
@@ -110,11 +109,17 @@ from berkeley.config import (
     PanoramaConfig,
     WorldConfig,
 )
+from berkeley.features import COLOUR_CODES, COLOURS, Moments, from_moments
 
-try:  # the compiled features, where the install (or scripts/build_kernels.py) built them
-    from berkeley.cameras import _panorama_kernel as kernel
-except ImportError:  # pragma: no cover - depends on the build
-    kernel = None
+# the compiled moments, where built (pip install, scripts/build_kernels.py) from
+# today's C source; else None, and the Python path runs
+kernel = _kernels.load("cameras._panorama_kernel")
+
+# the regions whose moments the panorama sums, in its order: the ball's, the floor's, the
+# walls' (the goals count as none); the schema's colours must be these, in this order
+_SUMMED = (BALL, FLOOR, WALL)
+if tuple(COLOUR_CODES[c] for c in COLOURS) != _SUMMED:  # pragma: no cover - a schema edit
+    raise ImportError("the panorama sums the ball, floor and wall: teach it the new colours")
 
 _SMALL_BOX = 40  # pixels: a ball's box up to this size is tested ray by ray in Python
 _BOX_MARGIN = 1e-6  # of a pixel: how far the ball's box reaches beyond its exact bounds
@@ -129,7 +134,8 @@ class _Scene(NamedTuple):
     ball_columns: list[int]
 
 
-class PanoramicCamera:
+@register
+class PanoramicCamera(Camera):
     """The robot's panoramic camera (see the module docstring for the model).
 
     Parameters
@@ -150,24 +156,12 @@ class PanoramicCamera:
     3.0925
     """
 
+    config_type = PanoramaConfig
+
     def __init__(self, config: WorldConfig) -> None:
-        if not isinstance(config, WorldConfig):
-            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-        if not isinstance(config.camera, PanoramaConfig):
-            raise ValueError(
-                f"config.camera must be a PanoramaConfig for PanoramicCamera, got a "
-                f"{type(config.camera).__name__}: make_camera(config) builds the camera it names"
-            )
+        super().__init__(config)
         cam, field = config.camera, config.field
-        if cam.height >= field.wall_height:
-            raise ValueError(
-                f"config.camera.height must be < config.field.wall_height = "
-                f"{field.wall_height} m (the camera looks out from inside the walls), "
-                f"got {cam.height!r}"
-            )
-        self.config = config
         w, h = cam.width_px, cam.height_px
-        self.width_px, self.height_px = w, h
         self.columns = np.arange(w, dtype=float)
         self.rows = np.arange(h, dtype=float)
         #: the horizontal coverage, rad (2 pi: the whole circle)
@@ -484,16 +478,17 @@ class PanoramicCamera:
                 sum_y[k] -= int(y)
         return len(rows), sum(columns), sum(rows)
 
-    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The nine features f1..f9 of the frame :meth:`labels` draws, without drawing it.
+    def moments(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
+        """Each colour's (count, sum of x, sum of y) in the frame :meth:`labels` draws,
+        without drawing it.
 
         Per column the floor is rows ``first_floor .. H - 1`` and the wall rows
         ``last_sky .. goal_top - 1``, so each band's area and sums of x and y are sums
         of whole runs (``a + (a + 1) + ... + (b - 1) = (b (b - 1) - a (a - 1)) / 2``);
         the ball's pixels are counted in its box and taken off the band each lies on.
         Every sum is of integers, so the result is that of
-        :func:`berkeley.features.label_features` of the labels, bit for bit. The
-        compiled kernel, where it is built, computes the same (see the module docstring).
+        :func:`berkeley.features.label_moments` of the labels. The compiled kernel,
+        where it is built, computes the same (see the module docstring).
 
         Parameters
         ----------
@@ -504,20 +499,25 @@ class PanoramicCamera:
 
         Returns
         -------
-        ndarray, shape (9,), dtype float64
-            As :func:`berkeley.features.blob_features` of :meth:`render`.
+        list of (int, int, int)
+            One per colour of :data:`berkeley.features.COLOURS` (red, green, white).
         """
         if kernel is None or self._kernel is None:
-            return self._features_python(pose, ball_xy)
+            return self._moments_python(pose, ball_xy)
         bx, by = as_floats("ball_xy", ball_xy, 2)  # validated here, as the Python path does
         x, y, theta = as_floats("pose", pose, 3)
         self._column_headings(theta)  # the kernel reads them from self._cs
-        out = np.empty(9)
-        self._kernel.features(x, y, theta, bx, by, out)
-        return out
+        out = np.empty(9, dtype=np.int64)
+        self._kernel.moments(x, y, theta, bx, by, out)
+        return [tuple(m) for m in out.reshape(3, 3).tolist()]
 
     def _features_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """:meth:`features` in Python: the reference the compiled kernel equals bit for bit."""
+        """:meth:`features` by the Python path: the reference the kernel equals bit for bit."""
+        moments = self._moments_python(pose, ball_xy)
+        return from_moments(moments, self.width_px, self.height_px)
+
+    def _moments_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
+        """:meth:`moments` in Python."""
         scene = self._scene(pose, ball_xy)
         h, w = self.height_px, self.width_px
         # per edge (last_sky, goal_top, first_floor): its sum over the columns, the same
@@ -536,38 +536,4 @@ class PanoramicCamera:
         ]
         if scene.ball_rows:
             area[0], sum_x[0], sum_y[0] = self._ball_sums(scene, area, sum_x, sum_y)
-        cx, cy = (w - 1) / 2, (h - 1) / 2  # the placeholder of an absent colour
-        a_red, a_green, a_white = area
-        return np.array(
-            [
-                sum_x[0] / a_red if a_red else cx,
-                sum_y[0] / a_red if a_red else cy,
-                a_red,
-                sum_x[1] / a_green if a_green else cx,
-                sum_y[1] / a_green if a_green else cy,
-                a_green,
-                sum_x[2] / a_white if a_white else cx,
-                sum_y[2] / a_white if a_white else cy,
-                a_white,
-            ],
-            dtype=float,
-        )
-
-    def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The panoramic image at a robot pose with the ball at ``ball_xy``.
-
-        Parameters
-        ----------
-        pose : (x, y, theta)
-            The robot's centre (m) and heading (rad).
-        ball_xy : (x, y)
-            The ball's centre on the ground (m); its centre is ``ball.radius`` high.
-
-        Returns
-        -------
-        ndarray, shape (camera.height_px, camera.width_px, 3), dtype uint8
-            BGR image (:meth:`labels`, coloured), read by
-            :func:`berkeley.features.blob_features` like the pinhole's. The same
-            arguments always give the same image.
-        """
-        return paint(self.labels(pose, ball_xy))
+        return list(zip(area, sum_x, sum_y, strict=True))

@@ -87,7 +87,9 @@ from typing import Any
 import cv2
 import numpy as np
 
+from berkeley import _kernels
 from berkeley._validate import as_floats
+from berkeley.cameras.base import Camera, register
 from berkeley.cameras.mount import WALL_CLEARANCE, camera_origin
 from berkeley.config import (
     BALL,
@@ -100,12 +102,11 @@ from berkeley.config import (
     PinholeConfig,
     WorldConfig,
 )
-from berkeley.features import label_features
+from berkeley.features import Moments, label_moments
 
-try:  # the compiled polygons, where the install (or scripts/build_kernels.py) built them
-    from berkeley.cameras import _pinhole_kernel as kernel
-except ImportError:  # pragma: no cover - depends on the build
-    kernel = None
+# the compiled polygons, where built (pip install, scripts/build_kernels.py) from
+# today's C source; else None, and the Python path runs
+kernel = _kernels.load("cameras._pinhole_kernel")
 
 _SHIFT = 8  # fractional bits of the fixed-point vertex coordinates given to OpenCV
 _CLIP_MARGIN_PX = 2.0  # the clipping frustum reaches this far beyond the image's border
@@ -172,7 +173,8 @@ def clip_polygon(polygon: Polygon, planes: Sequence[Sequence[float]]) -> Polygon
     return polygon
 
 
-class PinholeCamera:
+@register
+class PinholeCamera(Camera):
     """The robot's forward pinhole camera (see the module docstring for the model).
 
     Parameters
@@ -189,24 +191,11 @@ class PinholeCamera:
     (60, 80, 3)
     """
 
+    config_type = PinholeConfig
+
     def __init__(self, config: WorldConfig) -> None:
-        if not isinstance(config, WorldConfig):
-            raise TypeError(f"config must be a WorldConfig, got {type(config).__name__}")
-        if not isinstance(config.camera, PinholeConfig):
-            raise ValueError(
-                f"config.camera must be a PinholeConfig for PinholeCamera, got a "
-                f"{type(config.camera).__name__}: make_camera(config) builds the camera it names"
-            )
-        cam, field = config.camera, config.field
-        if cam.height >= field.wall_height:
-            raise ValueError(
-                f"config.camera.height must be < config.field.wall_height = "
-                f"{field.wall_height} m (the camera looks out from inside the walls), "
-                f"got {cam.height!r}"
-            )
-        self.config = config
-        self.width_px = cam.width_px
-        self.height_px = cam.height_px
+        super().__init__(config)
+        cam = config.camera
         self.focal_px = cam.focal_px
         self.principal_point = ((cam.width_px - 1) / 2, (cam.height_px - 1) / 2)
         tilt = math.radians(cam.tilt_deg)
@@ -520,8 +509,8 @@ class PinholeCamera:
         rotation or the ball's axes is an explicit sum in a fixed order, not a matrix
         product, so that the camera's arithmetic no longer depends on the BLAS kernel the
         CPU picks (and the kernel can repeat it); squares are products, not ``**`` (C's
-        ``pow``). The frames are those of the earlier matrix products on every frozen
-        scene (``tests/test_frozen_cameras.py``).
+        ``pow``). The frames are those of the earlier matrix products on every golden
+        scene (``tests/test_golden_scenes.py``).
         """
         (ox, oy, oz), rotation = self._pose_frame(x, y, theta)
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation
@@ -560,10 +549,10 @@ class PinholeCamera:
             faces += [code, *(v for corner in corners for v in corner)]
         return np.array(head + planes + _UNIT_CIRCLE.ravel().tolist() + faces, float).tobytes()
 
-    def features(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
-        """The nine features f1..f9 of the frame: :func:`berkeley.features.label_features`
-        of :meth:`labels` (no BGR picture is made)."""
-        return label_features(self.labels(pose, ball_xy))
+    def moments(self, pose: Sequence[float], ball_xy: Sequence[float]) -> Moments:
+        """Each colour's (count, sum of x, sum of y) in the frame:
+        :func:`berkeley.features.label_moments` of :meth:`labels`."""
+        return label_moments(self.labels(pose, ball_xy))
 
     def render(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """The camera image at a robot pose with the ball at ``ball_xy``.
