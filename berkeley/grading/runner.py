@@ -2,9 +2,12 @@
 
 The learner's function runs in a child process (:mod:`.sandbox`) with a time limit per
 call and one for the whole check; its answers come back as plain data. Here, in the
-checking process, each answer is normalised to the exercise's form, compared with the
-library's reference, and a failing case explained. :func:`check` returns the
-:class:`Report`, which a notebook shows as the verdict and a script reads as a bool.
+checking process, each answer is normalised to the exercise's form (its shape, size and
+type checked against the exercise's own constants, never the child's), compared with
+the library's reference, and a failing case explained (:func:`judge`); the answer is
+then dropped, and only its short text kept. A check passes only when the function was
+found and every case ran and agreed. :func:`check` returns the :class:`Report`, which a
+notebook shows as the verdict and a script reads as a bool.
 """
 
 from __future__ import annotations
@@ -65,13 +68,45 @@ def settle(exercise: Exercise, case: Case, expected: Any, outcome: Outcome) -> t
 
 @dataclass(frozen=True)
 class Failure:
-    """One failing case, with what was expected and what the learner's function did."""
+    """One failing case, with what was expected and what the learner's function did.
+
+    ``outcome`` holds no answer (``value`` and ``plain`` dropped once compared): ``got``
+    is its text, ``fits`` the ids of the hints that recognised it.
+    """
 
     number: int  # 1-based
     case: Case
     expected: Any
     outcome: Outcome
     hint: Hint | None
+    fits: tuple[str, ...] = ()
+    got: str = ""
+
+
+NOT_FOUND = "the check found no function to call"
+NOT_ANSWERED = "the check's process ended before it answered this case"
+
+
+def judge(
+    exercise: Exercise, number: int, case: Case, expected: Any, outcome: Outcome
+) -> Failure | None:
+    """None when the case agrees; else its :class:`Failure`, the answer dropped.
+
+    The hints are asked now, while the answer is there, and its text is kept
+    (:attr:`Failure.got`): what the feedback shows, never the answer itself.
+    """
+    outcome, agrees = settle(exercise, case, expected, outcome)
+    if agrees:
+        return None
+    fits = tuple(h.id for h in exercise.hints if _explains(h, case, expected, outcome))
+    got = ""
+    if outcome.answered:
+        try:
+            got = exercise.show_answer(outcome.value)
+        except Exception as exc:  # a display function that cannot show this answer
+            got = f"(an answer that cannot be shown: {type(exc).__name__})"
+    dropped = dataclasses.replace(outcome, value=None, plain=None)
+    return Failure(number, case, expected, dropped, None, fits, got[:2000])
 
 
 @dataclass(frozen=True, repr=False)
@@ -79,7 +114,8 @@ class Report:
     """The result of a check: passed or not, the one failure to show, what was printed.
 
     In a notebook the report shows itself as the verdict; ``bool(report)`` and
-    ``report.passed`` say whether every case passed.
+    ``report.passed`` say whether every case ran and agreed (``n_agreed == n_cases``,
+    and no failure).
     """
 
     exercise: Exercise
@@ -88,10 +124,11 @@ class Report:
     printed: str = ""  # the start of what the learner's code printed
     printed_bytes: int = 0  # how much of what it printed was kept
     printed_kept: int | None = None  # the most kept: at that size, more was printed
+    n_agreed: int = 0  # cases that ran and agreed with the reference
 
     @property
     def passed(self) -> bool:
-        return self.failure is None
+        return self.failure is None and self.n_cases > 0 and self.n_agreed == self.n_cases
 
     def __bool__(self) -> bool:
         return self.passed
@@ -233,7 +270,7 @@ def failure_text(ex: Exercise, failure: Failure, n_cases: int, *, hidden: bool =
     else:
         lines = [f"✘ {ex.name} does not match the reference on {head}:", *shown, *expected]
         if not hidden:
-            lines.append(f"  got:      {ex.show_answer(out.value)}")
+            lines.append(f"  got:      {failure.got}")
         lines.append(f"  (tolerance: {ex.tolerance})")
     if advice:
         lines.append(f"  hint: {advice}")
@@ -256,11 +293,12 @@ def diagnose(exercise: Exercise, failures: list[Failure]) -> Failure:
     """The failure to show, with the hint that explains most failures (at least half).
 
     A hint that fits one failure by coincidence among many it does not fit is not shown;
-    among equally good hints the more specific (earlier) one wins.
+    among equally good hints the more specific (earlier) one wins. What fits each
+    failure was decided by :func:`judge`, while its answer was there.
     """
     best: tuple[int, Hint, Failure] | None = None
     for hint in exercise.hints:
-        fits = [f for f in failures if _explains(hint, f.case, f.expected, f.outcome)]
+        fits = [f for f in failures if hint.id in f.fits]
         if 2 * len(fits) >= len(failures) and fits and (best is None or len(fits) > best[0]):
             best = (len(fits), hint, fits[0])
     if best is None:
@@ -273,29 +311,40 @@ def grade(exercise: Exercise, func: Callable[..., Any]) -> Report:
     """Run every visible case in a child process; report one failure, with a hint.
 
     An exception, a timeout or an ended process ends the run: the remaining cases are
-    not tried. Wrong answers do not: the hint is chosen from all of them.
+    not tried. Wrong answers do not: the hint is chosen from all of them. The report
+    passes only when the function was found and every case ran and agreed.
     """
     failures: list[Failure] = []
-    cases = exercise.cases
+    cases, agreed, answered = exercise.cases, 0, set()
     sandbox = Sandbox(job_for(exercise, FunctionLoader(func)), limits_for(exercise))
     runs = sandbox.outcomes()
     try:
         for index, outcome in runs:
+            if index in answered or not 0 <= index < len(cases):
+                raise RuntimeError("the sandbox answered a case twice")  # never: our own code
+            answered.add(index)
             number = index + 1
-            expected = exercise.expected(number)
-            outcome, agrees = settle(exercise, cases[index], expected, outcome)
-            if agrees:
+            failure = judge(exercise, number, cases[index], exercise.expected(number), outcome)
+            if failure is None:
+                agreed += 1
                 continue
-            failures.append(Failure(number, cases[index], expected, outcome, None))
+            failures.append(failure)
             if not outcome.answered and not outcome.malformed:
                 break
     finally:
         runs.close()  # kills the child, if it is still running
     if sandbox.load_failure is not None:  # the child did not even start its work
         failures = [Failure(1, cases[0], exercise.expected(1), sandbox.load_failure, None)]
+    elif not sandbox.found:
+        failures = [Failure(1, cases[0], exercise.expected(1), Outcome(skipped=NOT_FOUND), None)]
+    elif not failures and agreed < len(cases):
+        number = min(set(range(len(cases))) - answered) + 1
+        outcome = Outcome(skipped=NOT_ANSWERED)
+        failures = [Failure(number, cases[number - 1], exercise.expected(number), outcome, None)]
     failure = diagnose(exercise, failures) if failures else None
     kept = sandbox.limits.kept_bytes
-    return Report(exercise, len(cases), failure, sandbox.printed, sandbox.printed_bytes, kept)
+    printed = sandbox.printed, sandbox.printed_bytes
+    return Report(exercise, len(cases), failure, *printed, kept, agreed)
 
 
 def check(exercise_id: str, func: Callable[..., Any]) -> Report:

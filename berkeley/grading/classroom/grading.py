@@ -30,6 +30,7 @@ import concurrent.futures
 import contextlib
 import dataclasses
 import multiprocessing
+import os
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,23 +39,29 @@ from typing import Any
 from ..registry import EXERCISES
 from ..registry.spec import Case, Exercise, Outcome
 from ..runner import (
+    NOT_ANSWERED,
     REFERENCE_ERROR,
     Failure,
     clean_text,
     diagnose,
     failure_text,
     job_for,
+    judge,
     limits_for,
     printed_text,
-    settle,
 )
 from ..sandbox import START_METHOD, Sandbox, describe_exit, safe_text
 from ..sandbox.bwrap import Jail
 from ..sandbox.bwrap import status as bwrap_status
+from ..sandbox.child import die_with_parent
 from .submissions import NotebookLoader, find_notebook, notebook_name
 
 STATUSES = ("passed", "failed", "error", "timeout", "missing")
 NOTEBOOK_TIMEOUT = 60.0  # seconds a notebook's own code may run
+MAX_FEEDBACK = 6000  # characters of feedback per exercise (visible and hidden each)
+MAX_MESSAGE = 400  # characters of a CSV row's message
+# a student's grading: (folder, exercise ids, notebook timeout, call timeout, in bubblewrap)
+Task = tuple[str, tuple[str, ...], float, float | None, bool]
 
 
 def _exercises() -> dict[str, Exercise]:
@@ -63,15 +70,18 @@ def _exercises() -> dict[str, Exercise]:
 
 @dataclass(frozen=True)
 class CaseResult:
-    """One case of a graded exercise: which, whether it passed, what the function did."""
+    """One case of a graded exercise: which, whether it passed, and if not what the
+    function did (:class:`~..runner.Failure`, its answer dropped once compared)."""
 
     number: int  # 1-based, among the visible or among the hidden cases
     hidden: bool
     case: Case
-    expected: Any
-    outcome: Outcome
-    passed: bool
+    failure: Failure | None
     worth: float  # its share of the exercise's maximum
+
+    @property
+    def passed(self) -> bool:
+        return self.failure is None
 
     @property
     def points(self) -> float:
@@ -175,17 +185,43 @@ def grade_notebook(
     where = jail.inside(path) if jail is not None else str(path)
     job = job_for(exercise, NotebookLoader(where, exercise.name), cases)
     sandbox = Sandbox(job, limits, jail)
+    outcomes: dict[int, Outcome] = {}
     results = []
-    n_visible = len(exercise.cases)
     for index, outcome in sandbox.outcomes(keep_going=True):
-        hidden = index >= n_visible
-        number = index - n_visible + 1 if hidden else index + 1
-        expected = exercise.expected(number, hidden=hidden)
-        outcome, passed = settle(exercise, cases[index], expected, outcome)
-        worth = cases[index].points * _scale(exercise)
-        results.append(CaseResult(number, hidden, cases[index], expected, outcome, passed, worth))
+        if index in outcomes or not 0 <= index < len(cases):
+            raise RuntimeError("the sandbox answered a case twice")  # never: our own code
+        outcomes[index] = outcome
+        results.append(_result(exercise, cases, index, outcome))
+    answered = sandbox.found and sandbox.load_failure is None
+    for index in sorted(set(range(len(cases))) - set(outcomes)) if answered else ():
+        results.append(_result(exercise, cases, index, Outcome(skipped=NOT_ANSWERED)))
+    results.sort(key=lambda r: (r.hidden, r.number))
     grade = _grade(student, exercise, most, sandbox, results, notebook_timeout)
-    return _graded_file(grade, shown, exercise_id)
+    return _capped(_graded_file(grade, shown, exercise_id))
+
+
+def _result(exercise: Exercise, cases: list[Case], index: int, outcome: Outcome) -> CaseResult:
+    """Case ``index`` judged in this process, its answer dropped (:func:`~..runner.judge`)."""
+    n_visible = len(exercise.cases)
+    hidden = index >= n_visible
+    number = index - n_visible + 1 if hidden else index + 1
+    expected = exercise.expected(number, hidden=hidden)
+    failure = judge(exercise, number, cases[index], expected, outcome)
+    return CaseResult(number, hidden, cases[index], failure, cases[index].points * _scale(exercise))
+
+
+def _cut(text: str, room: int) -> str:
+    return text if len(text) <= room else text[:room] + f" ... ({len(text) - room} more characters)"
+
+
+def _capped(grade: Grade) -> Grade:
+    """The grade with its message and each feedback cut to their budgets."""
+    return dataclasses.replace(
+        grade,
+        message=_cut(grade.message, MAX_MESSAGE),
+        feedback=_cut(grade.feedback, MAX_FEEDBACK),
+        hidden_feedback=_cut(grade.hidden_feedback, MAX_FEEDBACK),
+    )
 
 
 def _graded_file(grade: Grade, shown: str, exercise_id: str) -> Grade:
@@ -225,6 +261,8 @@ def _grade(
         return Grade(student, exercise.id, 0.0, most, status, message, "✘ " + message + notes)
     visible = [r for r in results if not r.hidden]
     hidden = [r for r in results if r.hidden]
+    if len(visible) != len(exercise.cases) or len(hidden) != len(exercise.hidden_cases):
+        raise RuntimeError("a case without a result")  # never: grade_notebook fills them in
     shown, unseen = _shares(exercise, visible, hidden)
     score = shown[0] + unseen[0]
     status = _status(results)
@@ -269,7 +307,9 @@ def _load_message(failure: Outcome, notebook_timeout: float) -> str:
 
 
 def _status(results: list[CaseResult]) -> str:
-    failed = [r.outcome for r in results if not r.passed]
+    failed = [r.failure.outcome for r in results if r.failure is not None]
+    if not results:
+        return "error"
     if not failed:
         return "passed"
     if any(o.timed_out or o.over_budget for o in failed):
@@ -311,14 +351,15 @@ def _summary(exercise: Exercise, results: list[CaseResult], score: float, most: 
     which = f"{'hidden' if first.hidden else 'visible'} case {first.number}"
     if first.case.label:
         which += f" ({first.case.label})"
-    return f"{head}; first failure, {which}: {_what_happened(exercise, first.outcome)}"
+    assert first.failure is not None
+    return f"{head}; first failure, {which}: {_what_happened(exercise, first.failure.outcome)}"
 
 
 def _visible_feedback(exercise: Exercise, visible: list[CaseResult]) -> str:
     """The verdict on the visible cases, as the student's check shows it."""
     failing = [r for r in visible if not r.passed]
     if failing:
-        failures = [Failure(r.number, r.case, r.expected, r.outcome, None) for r in failing]
+        failures = [r.failure for r in failing if r.failure is not None]
         shown = diagnose(exercise, failures)
         text = failure_text(exercise, shown, len(visible))
         text += f"\n  ({len(visible) - len(failing)} of {len(visible)} visible cases pass.)"
@@ -334,10 +375,8 @@ def _hidden_feedback(exercise: Exercise, hidden: list[CaseResult]) -> str:
     if hidden:
         for r in missed[:8]:
             label = f" ({r.case.label})" if r.case.label else ""
-            text += (
-                f"\n  - hidden case {r.number}{label}, {points(r.worth)}: "
-                f"{_what_happened(exercise, r.outcome)}"
-            )
+            what = _what_happened(exercise, r.failure.outcome) if r.failure else ""
+            text += f"\n  - hidden case {r.number}{label}, {points(r.worth)}: {what}"
         if len(missed) > 8:
             text += f"\n  - and {len(missed) - 8} more"
     return text
@@ -393,7 +432,7 @@ def sandbox_choice(sandbox: str = "auto") -> tuple[bool, str]:
     )
 
 
-def _grade_student(task: tuple[str, tuple[str, ...], float, float | None, bool]) -> list[Grade]:
+def _grade_student(task: Task) -> list[Grade]:
     """One student's grades on every exercise, in one sandbox (or none)."""
     folder, ids, notebook_timeout, call_timeout, jailed = task
     grades = []
@@ -489,10 +528,15 @@ def _check_folders(folders: list[Path]) -> None:
 
 
 def _run_tasks(
-    tasks: list[tuple[str, tuple[str, ...], float, float | None, bool]],
-    jobs: int,
-    progress: Callable[[Grade], None] | None,
+    tasks: list[Task], jobs: int, progress: Callable[[Grade], None] | None
 ) -> Iterable[list[Grade]]:
+    """Each task's grades, as they are ready; ``jobs`` worker processes side by side.
+
+    A worker that dies (the OOM killer, a crash) breaks its pool: every task not done
+    is graded again, each alone in a fresh worker, so that a death costs the rows of
+    the student whose grading it was, and no one else's.
+    """
+
     def done(grades: list[Grade]) -> list[Grade]:
         for grade in grades:
             if progress is not None:
@@ -503,22 +547,35 @@ def _run_tasks(
         for task in tasks:
             yield done(_grade_student(task))
         return
+    failed: list[Task] = []
+    for task, grades in _in_pool(tasks, jobs):
+        if grades is None:
+            failed.append(task)
+        else:
+            yield done(grades)
+    for task in failed:
+        for _, grades in _in_pool([task], 1):
+            yield done(grades if grades is not None else _lost(task))
+
+
+def _in_pool(tasks: list[Task], jobs: int) -> Iterable[tuple[Task, list[Grade] | None]]:
+    """(task, its grades, or None if its worker failed) for each task, as they finish."""
     context = multiprocessing.get_context(START_METHOD)
-    with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=context) as pool:
+    pool = concurrent.futures.ProcessPoolExecutor(
+        jobs, mp_context=context, initializer=die_with_parent, initargs=(os.getpid(),)
+    )
+    with pool:
         futures = {pool.submit(_grade_student, task): task for task in tasks}
         for future in concurrent.futures.as_completed(futures):
             try:
-                grades = future.result()
-            except Exception as exc:  # a worker that died: its student's rows say so
-                grades = _lost(futures[future], exc)
-            yield done(grades)
+                yield futures[future], future.result()
+            except Exception:  # a worker that died, or broke its pool
+                yield futures[future], None
 
 
-def _lost(
-    task: tuple[str, tuple[str, ...], float, float | None, bool], exc: Exception
-) -> list[Grade]:
+def _lost(task: Task) -> list[Grade]:
     folder, ids = task[0], task[1]
-    message = f"the grader's worker failed on this student: {type(exc).__name__}"
+    message = "the grader's worker died on this student, twice (alone the second time)"
     return [
         Grade(Path(folder).name, e, 0.0, _max_score(_exercises()[e]), "error", message, message)
         for e in ids

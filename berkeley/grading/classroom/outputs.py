@@ -1,5 +1,8 @@
 """The class's grades written out: a CSV, a feedback page per student, Gradescope's file.
 
+Every text cell of a CSV goes through :func:`safe_cell`: a folder named
+``=HYPERLINK(...)`` is shown as text, never run, when the file is opened in a spreadsheet.
+
 Nothing is lost: :class:`RowLog` appends each row to ``<csv>.partial`` as soon as it is
 known, and the CSV, the pages and ``results.json`` are each written atomically at the
 end (to a temporary file, then renamed). A student's text is escaped, never fatal.
@@ -23,6 +26,20 @@ from ..runner import verdict_html
 from .grading import STATUSES, Grade, _number
 
 CSV_COLUMNS = ("student", "exercise", "score", "max_score", "status", "message", "notebook")
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")  # what a spreadsheet may run as a formula
+
+
+def safe_cell(value: Any) -> Any:
+    """A CSV cell a spreadsheet shows as text: a text that begins as a formula would
+    (:data:`FORMULA_STARTS`) gets a leading ``'`` (OWASP's rule for CSV injection)."""
+    if isinstance(value, str) and value.startswith(FORMULA_STARTS):
+        return "'" + value
+    return value
+
+
+def safe_row(row: dict[str, Any]) -> dict[str, Any]:
+    """Every cell of ``row`` through :func:`safe_cell`."""
+    return {key: safe_cell(value) for key, value in row.items()}
 
 
 def write_atomically(path: Path | str, text: str) -> Path:
@@ -47,7 +64,7 @@ def csv_text(grades: Iterable[Grade]) -> str:
     writer = csv.DictWriter(out, fieldnames=CSV_COLUMNS)
     writer.writeheader()
     for grade in grades:
-        writer.writerow(grade.row())
+        writer.writerow(safe_row(grade.row()))
     return out.getvalue()
 
 
@@ -72,7 +89,7 @@ class RowLog:
         self.file.flush()
 
     def __call__(self, grade: Grade) -> None:
-        self.writer.writerow(grade.row())
+        self.writer.writerow(safe_row(grade.row()))
         self.file.flush()
 
     def finish(self) -> None:

@@ -29,11 +29,18 @@ def _update_call(func: Any, args: tuple[Any, ...]) -> tuple[Any, np.ndarray]:
     return returned, args[0]
 
 
-def _update_normalise(raw: tuple[Any, np.ndarray], case: Case) -> tuple[float, np.ndarray]:
+def _update_normalise(raw: Any, case: Case) -> tuple[float, np.ndarray]:
+    """(the value returned, the table after the call), their forms checked here: what
+    the child sends is data, whatever the child's ``_update_call`` became."""
+    shape = case.args[0].shape
+    if type(raw) is not tuple or len(raw) != 2:
+        raise MalformedError("the check's call sent no (value, table) pair")
     returned, Q = raw
-    if isinstance(returned, np.ndarray) and returned.shape == Q.shape:
+    if type(Q) is not np.ndarray or Q.shape != shape or Q.dtype.kind not in "biuf":
+        raise MalformedError(f"the table Q is no longer a {shape} array of numbers")
+    if isinstance(returned, np.ndarray) and returned.shape == shape:
         raise MalformedError("returned the whole table; return the new value Q[s, a], one number")
-    return as_number(returned, "the new value of Q[s, a], one number"), Q
+    return as_number(returned, "the new value of Q[s, a], one number"), Q.astype(float)
 
 
 def _update_agree(exp: tuple[float, np.ndarray], got: tuple[float, np.ndarray]) -> bool:
@@ -187,6 +194,7 @@ Q_UPDATE = Exercise(
 # --- epsilon-greedy -------------------------------------------------------------------
 
 DRAWS = 4000  # calls per case; frequencies must lie within 5 standard errors
+AGAIN = 21  # first actions of same-seeded generators, which must all be the same
 
 
 def _greedy_probabilities(q_values: np.ndarray, epsilon: float) -> np.ndarray:
@@ -224,7 +232,7 @@ def _greedy_call(func: Any, args: tuple[Any, ...]) -> dict[str, Any]:
     q_values, epsilon, seed = args
     rng = np.random.default_rng(seed)
     actions = [func(q_values.copy(), epsilon, rng) for _ in range(DRAWS)]
-    again = [func(q_values.copy(), epsilon, np.random.default_rng(seed)) for _ in range(21)]
+    again = [func(q_values.copy(), epsilon, np.random.default_rng(seed)) for _ in range(AGAIN)]
     return {"actions": actions, "again": again}
 
 
@@ -235,8 +243,16 @@ def _action(raw: Any, n: int) -> int:
     return int(value)
 
 
-def _greedy_normalise(raw: dict[str, Any], case: Case) -> dict[str, Any]:
+def _greedy_normalise(raw: Any, case: Case) -> dict[str, Any]:
+    """Counts of the actions drawn, and whether they repeat, from the child's lists, whose
+    lengths are checked against this process's :data:`DRAWS` and :data:`AGAIN` (the
+    child's copies are the notebook's to change)."""
     n = case.args[0].size
+    if type(raw) is not dict or set(raw) != {"actions", "again"}:
+        raise MalformedError("the check's call sent no actions")
+    for key, size in (("actions", DRAWS), ("again", AGAIN)):
+        if type(raw[key]) is not list or len(raw[key]) != size:
+            raise MalformedError(f"the check's call sent no {size} actions ({key})")
     actions = [_action(a, n) for a in raw["actions"]]
     again = [_action(a, n) for a in raw["again"]]
     counts = np.bincount(np.asarray(actions, dtype=int), minlength=n)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -235,8 +236,12 @@ _EXPECTED: dict[tuple[int, bool, int], tuple[dict[str, Any], Any]] = {}
 
 
 def forget_expected() -> None:
-    """Drop every cached reference answer (the first thing a child process does)."""
+    """Drop every cached reference answer (done in every forked child, at the fork)."""
     _EXPECTED.clear()
+
+
+if hasattr(os, "register_at_fork"):  # the sandbox need not know of the registry
+    os.register_at_fork(after_in_child=forget_expected)
 
 
 # --- helpers shared by the exercise modules -------------------------------------------

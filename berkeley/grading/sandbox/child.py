@@ -1,16 +1,20 @@
 """The child process: cut off from its parent, then the learner's code on each case.
 
-Before any learner code runs, the child
+Before any learner code runs (but for a notebook's own fork hooks, which run before
+anything here: the child is the learner's from its first instruction, so the parent
+trusts none of its bytes, :mod:`.channel`), the child
 
-- leads its own process group (so that killing it kills what it started), dies
-  with its parent, and may use :attr:`Limits.memory_mb` more address space than it
-  started with;
+- dies with its parent (``PR_SET_PDEATHSIG``, checked against the race: if the parent
+  was already gone when it was set, the child ends at once), leads its own process
+  group (so that killing it kills what it started), and may use
+  :attr:`Limits.memory_mb` more address space than it started with;
 - sends its stdout and stderr, Python's and the file descriptors', to a file of which
   the parent reads the first :attr:`Limits.output_bytes`;
-- forgets the reference answers the parent cached, and switches off the library's own
-  answer to the exercise (:mod:`.blocking`).
+- switches off the library's own answer to the exercise (:mod:`.blocking`); the
+  reference answers the parent cached are forgotten at the fork (the registry's own
+  ``os.register_at_fork`` hook, :func:`~berkeley.grading.registry.spec.forget_expected`).
 
-Then it answers each case with messages (:mod:`.protocol`), its answers as plain data
+Then it answers each case with messages (:mod:`.channel`), its answers as plain data
 (:mod:`.plain`).
 """
 
@@ -21,7 +25,6 @@ import functools
 import io
 import linecache
 import os
-import pickle
 import random
 import signal
 import sys
@@ -33,23 +36,34 @@ from typing import Any
 
 from . import namespaces
 from .blocking import block
+from .channel import ChannelError, encode
 from .plain import MAX_TEXT, UnreadableError, to_plain
-from .protocol import MAX_MESSAGE, Job, Limits, fresh
+from .protocol import Job, Limits, fresh
 
 FILE_SIZE_LIMIT = 16 << 20  # bytes any one file the child writes may reach
+MAX_NOTES = 5  # of the loader's notes, sent (the parent cuts them again)
+PR_SET_PDEATHSIG = 1
 _GRADING_DIR = str(Path(__file__).resolve().parents[1])
 
 
 def child_main(
-    job: Job, conn: Any, out: str | int, limits: Limits, first: int, own_namespaces: bool = True
+    job: Job,
+    conn: Any,
+    out: str | int,
+    limits: Limits,
+    first: int,
+    own_namespaces: bool = True,
+    parent: int | None = None,
 ) -> None:
     """The child: isolate, load the function, answer the cases from ``first`` on.
 
     ``out`` is where its output goes: a file descriptor it inherited, or a file's path.
     With ``own_namespaces`` the child first enters namespaces of its own where Linux
-    allows it (:mod:`.namespaces`; not needed inside a bubblewrap sandbox).
+    allows it (:mod:`.namespaces`; not needed inside a bubblewrap sandbox). ``parent``
+    is the PID of the process that started it (None: not known, as under spawn).
     """
     try:
+        die_with_parent(parent)
         os.setpgrp()  # what it starts, namespaces and all, is killed with its group
         if own_namespaces:
             namespaces.enter()
@@ -61,7 +75,7 @@ def child_main(
         except BaseException as exc:  # the loader itself failed (e.g. an unreadable file)
             send(("load-error", *_raised(exc, None), safe_text(exc)))
             return
-        send(("loaded", callable(func), [safe_text(note) for note in notes]))
+        send(("loaded", callable(func), _notes(notes)))
         if not callable(func):
             return
         for index in range(first, len(job.args)):
@@ -69,6 +83,14 @@ def child_main(
     finally:
         _flush_quietly()
         os._exit(0)
+
+
+def _notes(notes: Any) -> list[str]:
+    """The first :data:`MAX_NOTES` notes as text, and how many more there were."""
+    notes = list(notes)
+    kept = [safe_text(note)[:500] for note in notes[:MAX_NOTES]]
+    more = len(notes) - MAX_NOTES
+    return kept + ([f"and {more} more cells raised"] if more > 0 else [])
 
 
 def _answer(send: Callable[[Any], None], job: Job, func: Any, index: int) -> None:
@@ -84,13 +106,13 @@ def _answer(send: Callable[[Any], None], job: Job, func: Any, index: int) -> Non
     send(("returned", index))
     try:
         plain = to_plain(raw)
-        payload = _dumps(("answer", index, plain))
+        payload = encode(("answer", index, plain))
+    except ChannelError:
+        send(("malformed", index, "its answer is too large to send (more than 16 MB)"))
+        return
     except BaseException as exc:
         reason = f"its answer could not be read: {_reading_error(exc)}"
         send(("malformed", index, reason))
-        return
-    if len(payload) > MAX_MESSAGE:
-        send(("malformed", index, f"its answer is too large (more than {MAX_MESSAGE >> 20} MB)"))
         return
     send(payload)
 
@@ -112,12 +134,24 @@ def seed_globals(name: str, index: int) -> None:
 
 
 def _send(conn: Any, message: tuple[Any, ...] | bytes) -> None:
-    """Send one message (a tuple, or one already pickled)."""
-    conn.send_bytes(message if isinstance(message, bytes) else _dumps(message))
+    """Send one message (a tuple, or one already encoded)."""
+    conn.send_bytes(message if isinstance(message, bytes) else encode(message))
 
 
-def _dumps(message: tuple[Any, ...]) -> bytes:
-    return pickle.dumps(message, protocol=5)
+def die_with_parent(parent: int | None) -> None:
+    """Be killed when the parent ends (``PR_SET_PDEATHSIG``); end now if it already has.
+
+    The signal is set after the fork: a parent that ended in between would never send
+    it, so the PID it had is checked again once it is set (Linux only).
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        return
+    if parent is not None and os.getppid() != parent:
+        os._exit(0)
 
 
 def _reading_error(exc: BaseException) -> str:
@@ -129,17 +163,9 @@ def _reading_error(exc: BaseException) -> str:
 def _isolate(limits: Limits, out: str | int) -> None:
     """Cut the child off from its parent's session: group, limits, output, caches."""
     os.setpgrp()
-    if sys.platform.startswith("linux"):
-        try:  # die with the parent (PR_SET_PDEATHSIG = 1)
-            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)
-        except (OSError, AttributeError):
-            pass
     signal.signal(signal.SIGINT, signal.default_int_handler)
     _limit_resources(limits)
     _redirect_output(out, limits)
-    from ..registry.spec import forget_expected
-
-    forget_expected()
 
 
 def _limit_resources(limits: Limits) -> None:
@@ -217,13 +243,13 @@ def type_name(exc: BaseException) -> str:
     return str.__str__(name) if isinstance(name, str) else "Exception"
 
 
-def _raised(exc: BaseException, func: Any) -> tuple[str, tuple[str, ...], str]:
+def _raised(exc: BaseException, func: Any) -> tuple[str, list[str], str]:
     """(class name, the built-in classes it derives from, the learner's line) of ``exc``."""
-    kinds = tuple(
+    kinds = [
         str.__str__(cls.__name__)
         for cls in type.__dict__["__mro__"].__get__(type(exc))
         if isinstance(cls, type) and cls.__module__ == "builtins"
-    )
+    ]
     return type_name(exc), kinds, _where(exc, func)
 
 

@@ -12,7 +12,9 @@ learner's code with no capabilities. The learner's code then
 - has no network, and sees the installed :mod:`berkeley` package read-only (it cannot
   patch the checker for the next run);
 - takes everything it starts with it: when the worker's process group is killed from
-  outside, PID 1 goes too, and the kernel kills every process left in the namespace.
+  outside, PID 1 goes too, and the kernel kills every process left in the namespace;
+  each of the three processes dies with its parent (``PR_SET_PDEATHSIG``, checked
+  against the race), so a kernel that is killed takes the whole check with it.
 
 The forked child itself waits outside and ends as the worker ended (its exit code or
 its signal), which is what the parent reads. Where the namespaces cannot be made
@@ -25,6 +27,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import select
 import signal
 import sys
 
@@ -53,17 +56,37 @@ def enter() -> bool:
         _map_ids(uid, gid)
     except OSError:
         return False  # the new namespaces hold only this process: nothing leaked
-    first = os.fork()
+    first = _fork_dying_with_parent(libc)
     if first:
         _mirror(first)  # outside: end as the namespace's PID 1 ended
-    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     _mount_proc(libc)
-    worker = os.fork()
+    worker = _fork_dying_with_parent(libc)
     if worker:
         _reap(worker)  # PID 1: wait for the worker, then take the namespace down
-    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     _drop_capabilities(libc)
     return True
+
+
+def _fork_dying_with_parent(libc: ctypes.CDLL) -> int:
+    """``os.fork()``, the child set to die with its parent (``PR_SET_PDEATHSIG``).
+
+    Against the race (a parent that ends before the signal is set never sends it), the
+    parent holds the write end of a pipe while it lives; the child, once the signal is
+    set, ends at once if that pipe is already closed (a PID namespace's PID 1 cannot ask
+    ``getppid()``: its parent is outside).
+    """
+    reader, writer = os.pipe()
+    pid = os.fork()
+    if pid:
+        os.close(reader)  # the writer stays open in the parent until it ends
+        return pid
+    os.close(writer)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    gone = select.select([reader], [], [], 0)[0]  # readable: end of file, the parent is gone
+    os.close(reader)
+    if gone:
+        os._exit(0)
+    return 0
 
 
 def _map_ids(uid: int, gid: int) -> None:

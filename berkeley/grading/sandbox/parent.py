@@ -13,10 +13,14 @@ The child's set-up is in :mod:`.child`, the messages in :mod:`.protocol`.
 
 Every wait of the parent has a deadline: the loader (a notebook's own code), each call
 (:attr:`Limits.call`), turning an answer into plain data or an exception into text
-(:attr:`Limits.convert`), and all the calls together (:attr:`Limits.budget`). The parent
-reads the child's messages with its own framing and a restricted unpickler that builds
-nothing but plain data, so even a child that writes into the pipe cannot run code in
-the parent; the child's output is read through a descriptor the parent opened itself.
+(:attr:`Limits.convert`), and all the calls together (:attr:`Limits.budget`); and one
+wall-clock budget for the whole run, restarts included (:attr:`Limits.load` +
+:attr:`Limits.budget`). The parent reads the child's messages with its own framing and
+the bounded decoder of :mod:`.channel` (no unpickling), so even a child that writes
+crafted bytes into the pipe can neither run code in the parent nor hold it; the
+child's output is read through a descriptor the parent opened itself. What the child
+sends is data: the parent keeps at most :data:`MAX_NOTES` of the loader's notes, each
+cut to :data:`NOTE_CHARS`.
 
 Where Linux allows it the forked child enters namespaces of its own
 (:mod:`.namespaces`: it cannot see or signal the parent, and the package is read-only
@@ -29,7 +33,6 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import io
 import multiprocessing
 import os
 import pickle
@@ -44,14 +47,15 @@ from collections.abc import Callable, Iterator
 from typing import Any
 
 from .blocking import resolve
+from .channel import MAX_FRAME, ChannelError, decode, frame_size
 from .child import child_main
-from .plain import SafeUnpickler
-from .protocol import MAX_MESSAGE, Job, Limits, Outcome, Raised, check_message
+from .protocol import Job, Limits, Outcome, Raised
 
 # fork where it is safe (Linux: ~10-50 ms, the learner's function needs no pickling);
 # spawn elsewhere (macOS' fork is unsafe), with the function sent by value (cloudpickle).
 START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 MAX_RESTARTS = 2  # child processes started again after one was stopped (keep_going)
+MAX_NOTES, NOTE_CHARS = 5, 300  # of the loader's notes (a notebook's failing cells)
 
 
 class FunctionLoader:
@@ -92,7 +96,7 @@ class Sandbox:
     def __init__(self, job: Job, limits: Limits, jail: Any = None) -> None:
         self.job, self.limits, self.jail = job, limits, jail
         self.notes: list[str] = []
-        self.found = True
+        self.found = False  # until the child says it found the function
         self.load_failure: Outcome | None = None
         self.printed = ""
         self.printed_bytes = 0
@@ -104,9 +108,11 @@ class Sandbox:
         (a timeout or an ending); the caller may also stop iterating at any time, which
         kills the child. With ``keep_going`` a new child takes up the next case, up to
         :data:`MAX_RESTARTS` times, and every case gets an outcome (``skipped`` for
-        those not tried).
+        those not tried). Loads and calls, restarts included, end by one deadline,
+        :attr:`Limits.load` + :attr:`Limits.budget` after the start.
         """
         n, first, restarts = len(self.job.args), 0, 0
+        whole = time.monotonic() + self.limits.load + self.limits.budget
         deadline: float | None = None
         while first < n:
             try:
@@ -116,13 +122,16 @@ class Sandbox:
                 self.load_failure = Outcome(error=Raised(type(exc).__name__, (), message))
                 return
             try:
-                if not self._load(child, first == 0):
+                if not self._load(child, first == 0, whole):
                     if first > 0:  # a restart whose loader failed this time
+                        why = "its process could not be started again"
+                        if time.monotonic() >= whole:
+                            why = f"the notebook's {whole_seconds(self.limits):g} s were used up"
                         for index in range(first, n):
-                            yield index, Outcome(skipped="its process could not be started again")
+                            yield index, Outcome(skipped=why)
                     return
                 if deadline is None:
-                    deadline = time.monotonic() + self.limits.budget
+                    deadline = min(time.monotonic() + self.limits.budget, whole)
                 last: Outcome | None = None
                 for index, outcome in child.answers(first, n, deadline):
                     yield index, outcome
@@ -144,8 +153,9 @@ class Sandbox:
                 return
             restarts += 1
 
-    def _load(self, child: _Child, first_run: bool) -> bool:
-        found, notes, failure = child.loaded(self.limits.load)
+    def _load(self, child: _Child, first_run: bool, whole: float) -> bool:
+        limit = max(min(self.limits.load, whole - time.monotonic()), 0.0)
+        found, notes, failure = child.loaded(limit)
         if first_run:
             self.found, self.notes, self.load_failure = found, notes, failure
         return failure is None and found
@@ -194,7 +204,7 @@ class _Child:
         out: str | int = handle if START_METHOD == "fork" else out_path
         self.process = context.Process(
             target=child_main,
-            args=(job, writer, out, limits, first),
+            args=(job, writer, out, limits, first, True, os.getpid()),
             name="berkeley-grading-child",
             daemon=True,
         )
@@ -217,7 +227,7 @@ class _Child:
     def receive(self, deadline: float) -> tuple[Any, ...] | None:
         """The next message, or None when ``deadline`` (time.monotonic) passes first."""
         while True:
-            message = self._frame()
+            message = self._frame(max(deadline, time.monotonic() + 1.0))
             if message is not None:
                 return message
             remaining = deadline - time.monotonic()
@@ -231,30 +241,29 @@ class _Child:
                 if not chunk:
                     raise _EndedError(self._how_it_ended())
                 self.buffer += chunk
-                if len(self.buffer) > MAX_MESSAGE + 64:
+                if len(self.buffer) > MAX_FRAME + 4:
                     raise _EndedError("sent more than the check reads at once")
             elif ready:  # the process ended; a message it sent last may still be in the pipe
                 self.dead = True
                 if not select.select([self.fd], [], [], 0)[0]:
                     raise _EndedError(self._how_it_ended())
 
-    def _frame(self) -> tuple[Any, ...] | None:
-        """One whole message from the buffer (multiprocessing's framing), if there is one."""
-        if len(self.buffer) < 4:
+    def _frame(self, deadline: float) -> tuple[Any, ...] | None:
+        """One whole message from the buffer (multiprocessing's framing, then
+        :mod:`.channel`'s), if there is one; decoded by ``deadline`` or refused."""
+        if len(self.buffer) < 12:
             return None
         (size,) = struct.unpack("!i", self.buffer[:4])
-        if not 0 <= size <= MAX_MESSAGE:
-            raise _EndedError("sent a message the check cannot read")
-        if len(self.buffer) < 4 + size:
-            return None
-        payload = bytes(self.buffer[4 : 4 + size])
-        del self.buffer[: 4 + size]
         try:
-            message = SafeUnpickler(io.BytesIO(payload)).load()
-            check_message(message)
-        except Exception:
+            if size < 8 or frame_size(bytes(self.buffer[4:12])) != size:
+                raise ChannelError("a frame of the wrong length")
+            if len(self.buffer) < 4 + size:
+                return None
+            payload = bytes(self.buffer[4 : 4 + size])
+            del self.buffer[: 4 + size]
+            return decode(payload, deadline)
+        except ChannelError:
             raise _EndedError("sent a message the check cannot read") from None
-        return message
 
     def _how_it_ended(self) -> str:
         self.process.join(1.0)
@@ -271,7 +280,8 @@ class _Child:
         if message is None:
             return False, [], Outcome(timed_out=True)
         if message[0] == "loaded":
-            return message[1], list(message[2]), None
+            notes = [n if len(n) <= NOTE_CHARS else n[:NOTE_CHARS] + " ..." for n in message[2]]
+            return message[1], notes[: MAX_NOTES + 1], None
         if message[0] == "load-error":
             name, kinds, where, text = message[1:]
             return False, [], Outcome(error=Raised(name, kinds, text, where))
@@ -347,6 +357,11 @@ class _FdReader:
         if self.fd is not None:
             os.close(self.fd)
             self.fd = None
+
+
+def whole_seconds(limits: Limits) -> float:
+    """The wall-clock budget of one run, restarts included: the load's and the calls'."""
+    return limits.load + limits.budget
 
 
 def _kill_group(pid: int | None) -> None:

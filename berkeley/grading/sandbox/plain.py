@@ -1,17 +1,15 @@
-"""Answers as plain data: built in the child from the learner's objects, read in the parent.
+"""Answers as plain data, built in the child from the learner's objects.
 
 Plain data is what the checking process may hold of a learner's answer: exact builtin
 numbers, strings, lists, tuples and dicts, NumPy arrays of numbers or strings, and
-:class:`~.protocol.Opaque` for anything else. :func:`to_plain` builds it in the child;
-:class:`SafeUnpickler` reads it in the parent, and builds nothing else, whatever bytes
-come through the pipe; :func:`is_plain` checks the result.
+:class:`~.protocol.Opaque` for anything else. :func:`to_plain` builds it in the child,
+:mod:`.channel` carries it; the parent trusts neither (a notebook can replace both in
+the child), and reads what arrives with the channel's bounds.
 """
 
 from __future__ import annotations
 
 import itertools
-import pickle
-import time
 from typing import Any
 
 import numpy as np
@@ -19,8 +17,7 @@ import numpy as np
 from .protocol import Opaque
 
 MAX_DEPTH = 32  # nesting of lists in an answer
-MAX_ITEMS = 10_000_000  # items read from an iterator answer
-MAX_NODES = 10_000_000  # items in an answer the parent reads (shared parts each time)
+MAX_ITEMS = 100_000  # items read from an iterator answer (the channel carries no more)
 PLAIN_KINDS = frozenset("biufcU")  # NumPy dtype kinds an answer's array may have
 MAX_TEXT = 2000  # characters kept of an exception's message or an answer's repr
 
@@ -111,75 +108,3 @@ def _repr(value: Any) -> str:
         return ""
     text = str.__str__(text) if isinstance(text, str) else ""
     return text if len(text) <= MAX_TEXT else text[:MAX_TEXT] + " ..."
-
-
-class SafeUnpickler(pickle.Unpickler):
-    """Builds only plain data: builtins, NumPy arrays and :class:`~.protocol.Opaque`."""
-
-    ALLOWED = frozenset(
-        {
-            ("builtins", "complex"),
-            ("numpy", "dtype"),
-            ("numpy", "ndarray"),
-            ("numpy._core.multiarray", "_reconstruct"),
-            ("numpy.core.multiarray", "_reconstruct"),
-            ("numpy._core.numeric", "_frombuffer"),
-            ("numpy.core.numeric", "_frombuffer"),
-            ("berkeley.grading.sandbox.protocol", "Opaque"),
-        }
-    )
-
-    def find_class(self, module: str, name: str) -> Any:
-        if (module, name) not in self.ALLOWED:
-            raise pickle.UnpicklingError(f"{module}.{name} is not plain data")
-        return super().find_class(module, name)
-
-
-class _NotPlainError(Exception):
-    pass
-
-
-def is_plain(value: Any, *, budget: int = MAX_NODES, seconds: float = 2.0) -> bool:
-    """Whether ``value`` (built by :class:`SafeUnpickler`) is plain data of at most
-    ``budget`` items, counting a shared part each time it appears, as anything that
-    reads it (``np.asarray``, ``repr``) would; decided within ``seconds``.
-
-    Each distinct list, tuple or dict is walked once, so a small pickle of shared lists
-    that would expand to 2**33 items is refused at once; a list holding itself too.
-    """
-    try:
-        return _size(value, 0, {}, set(), time.monotonic() + seconds, budget) <= budget
-    except (_NotPlainError, RecursionError):
-        return False
-
-
-def _size(
-    value: Any, depth: int, sizes: dict[int, int], open_: set[int], deadline: float, budget: int
-) -> int:
-    kind = type(value)
-    if value is None or kind in (bool, int, float, complex, str):
-        return 1
-    key = id(value)
-    if key in sizes:
-        return sizes[key]
-    if key in open_ or depth > MAX_DEPTH + 2 or time.monotonic() > deadline:
-        raise _NotPlainError
-    if kind is np.ndarray:
-        if value.dtype.kind not in PLAIN_KINDS or value.dtype.fields is not None:
-            raise _NotPlainError
-        size = 1 + int(value.size)
-    elif kind in (list, tuple, dict):
-        open_.add(key)
-        items = [x for pair in value.items() for x in pair] if kind is dict else value
-        size = 1 + sum(_size(v, depth + 1, sizes, open_, deadline, budget) for v in items)
-        open_.discard(key)
-    elif kind is Opaque:
-        if type(value.type_name) is not str or type(value.text) is not str:
-            raise _NotPlainError
-        size = 1
-    else:
-        raise _NotPlainError
-    if size > budget:
-        raise _NotPlainError
-    sizes[key] = size
-    return size

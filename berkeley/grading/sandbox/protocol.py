@@ -1,10 +1,10 @@
 """What the checking process and its child agree on: the job, the limits, the messages.
 
 The parent (:mod:`.parent`) sends a :class:`Job` under :class:`Limits`; the child
-(:mod:`.child`) answers with messages, each a tuple (a tag, mostly a case index, then
-plain data, see :func:`check_message`) framed as :mod:`multiprocessing` frames them
-(a 4-byte big-endian length, then a pickle). The parent builds the result of each case
-as an :class:`Outcome`: the learner's objects never leave the child.
+(:mod:`.child`) answers with messages in a bounded format (:mod:`.channel`), each
+framed as :mod:`multiprocessing` frames them (a 4-byte big-endian length). The parent
+builds the result of each case as an :class:`Outcome`: the learner's objects never
+leave the child. This module imports nothing of the sandbox's.
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ from typing import Any
 # in seconds.
 DEFAULT_TIME_LIMIT = 2.0
 DEFAULT_BUDGET = 20.0
-MAX_MESSAGE = 64 << 20  # bytes: a larger answer is refused as malformed
 MEMORY_MB = 2048  # address space a child may add to what it started with
 
 
@@ -157,27 +156,3 @@ class Job:
     args: tuple[tuple[Any, ...], ...]
     blocked: tuple[str, ...] = ()
     name: str = "your function"
-
-
-def check_message(message: Any) -> None:
-    """A message is a tuple: a tag, then (mostly) a case index, then plain data."""
-    from .plain import is_plain
-
-    if type(message) is not tuple or not message or not is_plain(message):
-        raise ValueError("not a message")
-    tag = message[0]
-    shapes = {
-        "loaded": (bool, list),
-        "load-error": (str, tuple, str, str),
-        "begin": (int,),
-        "returned": (int,),
-        "raised": (int, str, tuple, str),
-        "message": (int, str),
-        "answer": (int, object),
-        "malformed": (int, str),
-    }
-    if tag not in shapes or len(message) != 1 + len(shapes[tag]):
-        raise ValueError("not a message")
-    for part, kind in zip(message[1:], shapes[tag], strict=True):
-        if kind is not object and type(part) is not kind:
-            raise ValueError("not a message")

@@ -99,6 +99,7 @@ def _loop(sock: socket.socket) -> None:
 
 
 def _fork(sock: socket.socket, job: Any, limits: Any, first: int, fds: list[int]) -> int:
+    zygote = os.getpid()
     pid = os.fork()
     if pid == 0:  # the child: the grader's descriptors, nothing of the zygote's
         try:
@@ -109,7 +110,7 @@ def _fork(sock: socket.socket, job: Any, limits: Any, first: int, fds: list[int]
             sock.close()
             message_fd, out_fd = fds
             connection = Connection(message_fd, readable=False)
-            child_main(job, connection, out_fd, limits, first, own_namespaces=False)
+            child_main(job, connection, out_fd, limits, first, own_namespaces=False, parent=zygote)
         finally:
             os._exit(70)
     return pid
