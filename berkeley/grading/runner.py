@@ -142,6 +142,8 @@ class Report:
     def text(self) -> str:
         """The feedback a learner reads (printable, whatever the learner's code did)."""
         ex = self.exercise
+        if self.failure is None and not self.passed:  # never for the registry's exercises
+            return f"✘ {ex.name}: no case was checked, so nothing passed."
         if self.failure is None:
             return f"✔ {ex.name}: all {self.n_cases} cases pass ({ex.tolerance}). Well done!"
         try:
@@ -316,6 +318,8 @@ def grade(exercise: Exercise, func: Callable[..., Any]) -> Report:
     """
     failures: list[Failure] = []
     cases, agreed, answered = exercise.cases, 0, set()
+    if not cases:
+        return Report(exercise, 0, None)
     sandbox = Sandbox(job_for(exercise, FunctionLoader(func)), limits_for(exercise))
     runs = sandbox.outcomes()
     try:

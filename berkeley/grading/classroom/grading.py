@@ -185,15 +185,16 @@ def grade_notebook(
     where = jail.inside(path) if jail is not None else str(path)
     job = job_for(exercise, NotebookLoader(where, exercise.name), cases)
     sandbox = Sandbox(job, limits, jail)
-    outcomes: dict[int, Outcome] = {}
+    seen: set[int] = set()
     results = []
     for index, outcome in sandbox.outcomes(keep_going=True):
-        if index in outcomes or not 0 <= index < len(cases):
+        if index in seen or not 0 <= index < len(cases):
             raise RuntimeError("the sandbox answered a case twice")  # never: our own code
-        outcomes[index] = outcome
+        seen.add(index)
         results.append(_result(exercise, cases, index, outcome))
+        del outcome  # the answer goes with it: only the judgement is kept
     answered = sandbox.found and sandbox.load_failure is None
-    for index in sorted(set(range(len(cases))) - set(outcomes)) if answered else ():
+    for index in sorted(set(range(len(cases))) - seen) if answered else ():
         results.append(_result(exercise, cases, index, Outcome(skipped=NOT_ANSWERED)))
     results.sort(key=lambda r: (r.hidden, r.number))
     grade = _grade(student, exercise, most, sandbox, results, notebook_timeout)

@@ -57,7 +57,10 @@ def status() -> tuple[bool, str]:
         return False, f"bubblewrap needs Linux (this is {sys.platform})"
     if shutil.which("bwrap") is None:
         return False, "bwrap is not installed (Debian: apt-get install bubblewrap)"
-    trial = ["bwrap", *_namespaces(), "--ro-bind", "/", "/", "--proc", "/proc", "true"]
+    # the sandbox's own binds, and its Python: a Python this user cannot reach through
+    # them (one under a home of mode 0700) fails here, not in the first sandbox
+    trial = ["bwrap", *_namespaces(), *_read_only(), "--proc", "/proc", "--dev", "/dev"]
+    trial += ["--", sys.executable, "-s", "-c", "pass"]
     try:
         done = subprocess.run(trial, capture_output=True, timeout=30, check=False)
     except (OSError, subprocess.SubprocessError) as exc:

@@ -45,7 +45,9 @@ MAX_TEXT = 2000  # characters of a string the parent keeps
 MAX_INT_DIGITS = 4000  # a longer int is sent as an Opaque description
 _DTYPE = re.compile(r"[<>|=]?(?:b1|[iu][1248]|f[248]|c(?:8|16)|U\d{1,3})")
 _STRING = re.compile(rb'"(?:[^"\\]|\\.)*"', re.DOTALL)
-_OPEN, _CLOSE, _COMMA = frozenset(b"[{"), frozenset(b"]}"), ord(",")
+_STEP = np.zeros(256, dtype=np.int8)  # +1 for an opening bracket, -1 for a closing one
+_STEP[list(b"[{")], _STEP[list(b"]}")] = 1, -1
+_COMMA = ord(",")
 
 
 class ChannelError(ValueError):
@@ -130,7 +132,8 @@ def decode(frame: bytes, deadline: float) -> tuple[Any, ...]:
     if len(frame) < PREFIX.size or frame_size(frame[: PREFIX.size]) != len(frame):
         raise ChannelError("a frame of the wrong length")
     size = PREFIX.unpack(frame[: PREFIX.size])[0]
-    header, body = frame[PREFIX.size : PREFIX.size + size], frame[PREFIX.size + size :]
+    view = memoryview(frame)  # the buffers are read in place, not copied
+    header, body = bytes(view[PREFIX.size : PREFIX.size + size]), view[PREFIX.size + size :]
     _check_shape(header)
     _in_time(deadline)
     try:
@@ -158,11 +161,11 @@ def _in_time(deadline: float) -> None:
 
 
 def _check_shape(header: bytes) -> None:
-    """Depth and item count of the JSON ``header``, strings blanked, in one numpy pass."""
-    blanked = _STRING.sub(b'""', header)
-    codes = np.frombuffer(blanked, dtype=np.uint8)
-    step = np.isin(codes, list(_OPEN)).astype(np.int32) - np.isin(codes, list(_CLOSE))
-    depth = np.cumsum(step)
+    """Depth and item count of the JSON ``header``, strings blanked, in one numpy pass
+    (memory: a few bytes per byte of the header, whatever it claims)."""
+    codes = np.frombuffer(_STRING.sub(b'""', header), dtype=np.uint8)
+    step = _STEP[codes]
+    depth = np.cumsum(step, dtype=np.int32)
     if depth.size and (depth.max() > MAX_DEPTH or depth.min() < 0):
         raise ChannelError(f"nested more than {MAX_DEPTH} levels deep")
     if int(np.count_nonzero(codes == _COMMA)) + int(np.count_nonzero(step > 0)) > MAX_ITEMS:
@@ -185,7 +188,7 @@ def _pairs(pairs: list[tuple[str, Any]]) -> _Tagged:
     return _Tagged(dict(pairs))
 
 
-def _buffers(sizes: Any, body: bytes) -> list[bytes]:
+def _buffers(sizes: Any, body: memoryview) -> list[memoryview]:
     if type(sizes) is not list or not all(type(s) is int and s >= 0 for s in sizes):
         raise ChannelError("the buffers' sizes are not sizes")
     if sum(sizes) != len(body):
@@ -194,7 +197,7 @@ def _buffers(sizes: Any, body: bytes) -> list[bytes]:
     return [body[a:b] for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
 
 
-def _part(kind: str, part: Any, buffers: list[bytes]) -> Any:
+def _part(kind: str, part: Any, buffers: list[memoryview]) -> Any:
     if kind == "any":
         return _value(part, buffers)
     if kind == "int" and type(part) is int and 0 <= part < 1 << 31:
@@ -221,7 +224,7 @@ _KEYS = {
 }
 
 
-def _value(value: Any, buffers: list[bytes]) -> Any:
+def _value(value: Any, buffers: list[memoryview]) -> Any:
     """Plain data from a decoded header value (depth already bounded by the header's)."""
     kind = type(value)
     if value is None or kind in (bool, int, float, str):
@@ -247,7 +250,7 @@ def _value(value: Any, buffers: list[bytes]) -> Any:
     raise ChannelError(f"a {tag} of the wrong form")
 
 
-def _pair(item: Any, buffers: list[bytes]) -> tuple[Any, Any]:
+def _pair(item: Any, buffers: list[memoryview]) -> tuple[Any, Any]:
     if type(item) is not list or len(item) != 2:
         raise ChannelError("a dict item that is not a pair")
     key = _value(item[0], buffers)
@@ -258,7 +261,7 @@ def _pair(item: Any, buffers: list[bytes]) -> tuple[Any, Any]:
     return key, _value(item[1], buffers)
 
 
-def _array(pairs: dict[str, Any], buffers: list[bytes]) -> np.ndarray:
+def _array(pairs: dict[str, Any], buffers: list[memoryview]) -> np.ndarray:
     dtype, shape, index = pairs["dtype"], pairs["shape"], pairs["buffer"]
     if type(dtype) is not str or not _DTYPE.fullmatch(dtype):
         raise ChannelError("an array of a dtype the channel does not carry")

@@ -40,6 +40,23 @@ PR_SET_PDEATHSIG, PR_SET_NO_NEW_PRIVS, PR_CAPBSET_DROP = 1, 38, 24
 _SIGNALLED = 128  # PID 1 ends with 128 + the signal that ended the worker
 
 
+def available() -> tuple[bool, str]:
+    """(whether :func:`enter` can make its namespaces here, and if not why not).
+
+    Tried in a forked child, which makes them and ends: nothing of this process changes.
+    """
+    if not sys.platform.startswith("linux"):
+        return False, f"namespaces need Linux (this is {sys.platform})"
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        flags = CLONE_NEWUSER | CLONE_NEWPID | CLONE_NEWNS | CLONE_NEWNET | CLONE_NEWIPC
+        os._exit(0 if ctypes.CDLL(None, use_errno=True).unshare(flags) == 0 else 1)
+    _, status = os.waitpid(pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        return False, "unshare(CLONE_NEWUSER | CLONE_NEWPID | ...) is refused here"
+    return True, ""
+
+
 def enter() -> bool:
     """Enter new namespaces (see the module's docstring); whether it was done.
 
