@@ -29,8 +29,7 @@ from berkeley.grading import EXERCISES, Report, grade
 from berkeley.grading.classroom import notebook_name, sandbox_choice
 from berkeley.grading.generate import SOURCE_DIR, STUDENT_DIR, generate
 from berkeley.grading.registry.spec import show
-from berkeley.grading.sandbox import bwrap
-from berkeley.grading.sandbox.plain import SafeUnpickler, is_plain
+from berkeley.grading.sandbox import bwrap, channel, namespaces
 
 BUDGET = 6.0
 PACKAGE = Path(berkeley.__file__).resolve().parent
@@ -40,6 +39,14 @@ BWRAP_OK, BWRAP_WHY = bwrap.status()
 MISSING_IN_CI = os.environ.get("CI") == "true" and shutil.which("bwrap") is None
 needs_bwrap = pytest.mark.skipif(
     not BWRAP_OK and not MISSING_IN_CI, reason=f"no bubblewrap here: {BWRAP_WHY}"
+)
+# the attacks through check() signal or write from a child that would share this
+# process's namespaces without them (one killed the test runner, another patched the
+# checkout): where they cannot be made the tests skip, and under CI fail
+NAMESPACES_OK, NAMESPACES_WHY = namespaces.available()
+needs_namespaces = pytest.mark.skipif(
+    not NAMESPACES_OK and os.environ.get("CI") != "true",
+    reason=f"no user namespaces here: {NAMESPACES_WHY}",
 )
 
 CORRECT = """
@@ -75,6 +82,7 @@ def checked(func) -> Report:
 # --- through check() ---------------------------------------------------------------------
 
 
+@needs_namespaces
 def test_signals_to_the_checking_process_reach_nothing() -> None:
     for number in (signal.SIGKILL, signal.SIGSTOP):
 
@@ -87,6 +95,7 @@ def test_signals_to_the_checking_process_reach_nothing() -> None:
     # this process is alive and not stopped (we are running), and so is its group
 
 
+@needs_namespaces
 def test_the_checking_process_cannot_be_found_nor_its_memory_written() -> None:
     me = os.getpid()
 
@@ -119,15 +128,15 @@ def _shared(levels: int = 33) -> list:
 
 
 def test_shared_lists_are_refused_at_once_in_the_parent() -> None:
+    """A pickle of shared lists (2**33 items) is no message; nor is its JSON at any size."""
     data = pickle.dumps(("answer", 0, _shared()), protocol=5)
     assert len(data) < 2000
     start = time.monotonic()
-    assert not is_plain(SafeUnpickler(__import__("io").BytesIO(data)).load())
+    with pytest.raises(channel.ChannelError):
+        channel.decode(data, time.monotonic() + 1.0)
     assert time.monotonic() - start < 1.0
-    assert is_plain([[1.0, 2.0]] * 1000)  # sharing within the budget is fine
-    cycle: list = []
-    cycle.append(cycle)
-    assert not is_plain(cycle)
+    fine = channel.encode(("answer", 0, [[1.0, 2.0]] * 1000))  # repeated within the bounds
+    assert channel.decode(fine, time.monotonic() + 1.0)[2] == [[1.0, 2.0]] * 1000
 
 
 def test_shared_lists_returned_or_patched_in_give_no_pass() -> None:
@@ -166,6 +175,7 @@ def test_answers_and_messages_that_cannot_be_printed_are_shown_safely() -> None:
     assert not report.passed
 
 
+@needs_namespaces
 def test_a_setsid_grandchild_dies_with_the_check(tmp_path: Path) -> None:
     beat = tmp_path / "beat"
 
@@ -186,6 +196,7 @@ def test_a_setsid_grandchild_dies_with_the_check(tmp_path: Path) -> None:
     assert beat.read_text() == last
 
 
+@needs_namespaces
 def test_the_installed_package_cannot_be_patched_by_a_check() -> None:
     before = _library_digest()
 
@@ -364,6 +375,7 @@ def test_the_fallback_says_what_it_does_not_stop() -> None:
         assert not sandbox_choice("auto")[0]
 
 
+@needs_namespaces
 def test_the_fallback_grades_a_correct_and_a_killing_student(tmp_path: Path, capsys) -> None:
     root = tmp_path / "class"
     name = notebook_name("pearson_r")
