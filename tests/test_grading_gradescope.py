@@ -110,17 +110,29 @@ def test_a_grader_that_fails_still_leaves_a_result(tmp_path: Path) -> None:
     assert results["score"] == 0 and "could not grade" in results["output"]
 
 
+COPY_IGNORES = (".git", ".venv", "build", "_build", "*.egg-info", "__pycache__", "*.so")
+COPY_IGNORES += ("node_modules", ".pytest_cache", ".ruff_cache", ".ipynb_checkpoints")
+
+
 def test_exercises_from_a_non_editable_install(tmp_path: Path) -> None:
+    """pip builds a copy of the checkout (never the checkout itself: an in-tree build
+    writes ``build/`` and ``*.egg-info`` there) in its own isolated build environment,
+    with the setuptools pyproject.toml asks for (this venv's may be older). Without an
+    index to fetch it from the test skips; under ``CI=true`` any failure is a failure."""
+    source = tmp_path / "source"
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(*COPY_IGNORES))
     target = tmp_path / "site"
-    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation"]
+    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps"]
     done = subprocess.run(
-        [*install, "--target", str(target), str(ROOT)],
+        [*install, "--target", str(target), str(source)],
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=600,
         check=False,
     )
     if done.returncode != 0:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"pip could not build the package: {done.stderr[-2000:]}")
         pytest.skip(f"pip could not build the package here: {done.stderr[-300:]}")
     env = {**os.environ, "PYTHONPATH": str(target)}
     code = "import sys; from berkeley.cli import main; sys.exit(main(sys.argv[1:]))"
