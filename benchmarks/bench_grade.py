@@ -8,12 +8,12 @@
    typical check.
 2. **In a kernel** (``--kernel``): the same two timings inside a real Jupyter kernel
    (nbclient), where the child is forked from the kernel process itself.
-3. **A class.** 30 student folders of 8 notebooks each (the solutions, with some
+3. **A class.** 30 student folders of one notebook per exercise (10) (the solutions, with some
    students handing in the notebooks as given out, wrong, crashing or endless
    functions, or a notebook that ends its own process), graded by
    :func:`berkeley.grading.classroom.grade_class` with ``--jobs`` workers (2), each
    student in a bubblewrap sandbox (``--sandbox bwrap``, the default; ``process``:
-   child processes only). Target: <= 180 s on 2 cores with the sandbox on. With
+   child processes only). Target: <= 120 s on 2 cores with the sandbox on. With
    ``--reference`` the class is graded again with child processes only, in the same
    run, and the sandbox's cost is printed as the ratio of the two.
 
@@ -200,7 +200,7 @@ def bench_class(n_students: int, jobs: int, sandbox: str, reference: bool) -> No
             start = time.perf_counter()
             grades = grade_class(folders, jobs=jobs, sandbox=how)
             seconds[how] = time.perf_counter() - start
-            print(summary_line(grades, seconds[how]) + " (target <= 180 s on 2 cores)")
+            print(summary_line(grades, seconds[how]) + " (target <= 120 s on 2 cores)")
         if len(seconds) == 2:
             ratio = seconds[sandbox] / seconds["process"]
             print(f"sandbox {sandbox} / child processes only: {ratio:.2f}")

@@ -17,7 +17,17 @@ import numpy as np
 
 from berkeley._chimerge_reference import chi2_exact, count_rows
 
-from .spec import Case, Exercise, Hint, Outcome, all_close, as_number, as_vector, close
+from .spec import (
+    Case,
+    Exercise,
+    Hint,
+    Outcome,
+    all_close,
+    as_number,
+    as_vector,
+    close,
+    random_cases,
+)
 
 REL, ABS = 1e-9, 1e-9
 
@@ -97,16 +107,15 @@ def _pair_cases() -> list[Case]:
 
 
 def _random_counts(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for _ in range(n):
-        k = int(rng.integers(2, 11))
-        a, b = rng.integers(0, 15, k), rng.integers(0, 15, k)
-        empty = rng.random(k) < 0.25
-        a[empty], b[empty] = 0, 0
-        if a.sum() and b.sum():
-            cases.append(Case((a, b), "random counts"))
-    return cases
+    return random_cases(seed, n, _random_count)
+
+
+def _random_count(rng: np.random.Generator, _: int) -> Case | None:
+    k = int(rng.integers(2, 11))
+    a, b = rng.integers(0, 15, k), rng.integers(0, 15, k)
+    empty = rng.random(k) < 0.25
+    a[empty], b[empty] = 0, 0
+    return Case((a, b), "random counts") if a.sum() and b.sum() else None
 
 
 def _pair_hidden() -> list[Case]:
@@ -278,7 +287,7 @@ def _examples(bounds: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.nd
     return np.array(values), np.array(labels)
 
 
-def _random_case(rng: np.random.Generator) -> Case | None:
+def _random_case(rng: np.random.Generator, _: int) -> Case | None:
     n_values, k = int(rng.integers(6, 30)), int(rng.integers(2, 5))
     distinct = np.sort(rng.choice(np.arange(0, 200), n_values, replace=False)) / 4
     trend = np.linspace(0, k - 1, n_values)
@@ -321,13 +330,7 @@ def _chimerge_cases() -> list[Case]:
 
 
 def _random_cases(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases: list[Case] = []
-    while len(cases) < n:
-        case = _random_case(rng)
-        if case is not None:
-            cases.append(case)
-    return cases
+    return random_cases(seed, n, _random_case, until_n=True)
 
 
 def _chimerge_hidden() -> list[Case]:

@@ -14,7 +14,7 @@ import numpy as np
 
 from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, WorldConfig
 
-from .spec import Case, Exercise, Hint, Outcome, all_close, as_vector
+from .spec import Case, Exercise, Hint, Outcome, all_close, as_vector, random_cases
 
 ABS = 1e-6
 COLOURS = {"red": RED, "green": GREEN, "white": WHITE}
@@ -88,10 +88,10 @@ def _random_frames(seed: int, n: int) -> list[Case]:
     """Frames of the default camera from random poses; the ball mostly ahead, else anywhere."""
     from berkeley.world import ball_ahead
 
-    config, rng = WorldConfig(), np.random.default_rng(seed)
+    config = WorldConfig()
     length, width, r = config.field.length, config.field.width, config.ball.radius
-    cases = []
-    while len(cases) < n:
+
+    def frame(rng: np.random.Generator, _: int) -> Case | None:
         pose = (
             rng.uniform(0.3, length - 0.3),
             rng.uniform(0.3, width - 0.3),
@@ -101,9 +101,11 @@ def _random_frames(seed: int, n: int) -> list[Case]:
             ball = ball_ahead(config, pose, rng.uniform(0.0, 1.5), rng.uniform(-0.8, 0.8))
         else:
             ball = (rng.uniform(r, length - r), rng.uniform(r, width - r))
-        if r <= ball[0] <= length - r and r <= ball[1] <= width - r:  # on the field
-            cases.append(Case((camera_frame(pose, ball),), "the default camera: a random frame"))
-    return cases
+        if not (r <= ball[0] <= length - r and r <= ball[1] <= width - r):  # off the field
+            return None
+        return Case((camera_frame(pose, ball),), "the default camera: a random frame")
+
+    return random_cases(seed, n, frame, until_n=True)
 
 
 def _cases() -> list[Case]:
@@ -121,30 +123,30 @@ def _cases() -> list[Case]:
 
 
 def _random_scenes(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for _ in range(n):
-        width, height = int(rng.integers(40, 161)), int(rng.integers(30, 121))
-        horizon = int(rng.integers(height // 4, height))
-        ball = (
-            int(rng.integers(0, width)),
-            int(rng.integers(horizon // 2, height)),
-            int(rng.integers(1, height // 3)),
-        )
-        goal = None
-        if rng.random() < 0.5:
-            x0 = int(rng.integers(0, width - 8))
-            goal = (x0, max(horizon - 6, 0), x0 + 8, horizon - 1)
-        image = scene(
-            width,
-            height,
-            horizon=horizon,
-            wall=int(rng.integers(0, horizon + 1)),
-            ball=ball if rng.random() < 0.8 else None,
-            goal=goal,
-        )
-        cases.append(Case((image,), "a random scene"))
-    return cases
+    return random_cases(seed, n, _random_scene)
+
+
+def _random_scene(rng: np.random.Generator, _: int) -> Case:
+    width, height = int(rng.integers(40, 161)), int(rng.integers(30, 121))
+    horizon = int(rng.integers(height // 4, height))
+    ball = (
+        int(rng.integers(0, width)),
+        int(rng.integers(horizon // 2, height)),
+        int(rng.integers(1, height // 3)),
+    )
+    goal = None
+    if rng.random() < 0.5:
+        x0 = int(rng.integers(0, width - 8))
+        goal = (x0, max(horizon - 6, 0), x0 + 8, horizon - 1)
+    image = scene(
+        width,
+        height,
+        horizon=horizon,
+        wall=int(rng.integers(0, horizon + 1)),
+        ball=ball if rng.random() < 0.8 else None,
+        goal=goal,
+    )
+    return Case((image,), "a random scene")
 
 
 def _hidden() -> list[Case]:

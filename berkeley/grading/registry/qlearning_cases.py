@@ -6,7 +6,18 @@ from typing import Any
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, MalformedError, Outcome, all_close, as_number, close, show
+from .spec import (
+    Case,
+    Exercise,
+    Hint,
+    MalformedError,
+    Outcome,
+    all_close,
+    as_number,
+    close,
+    random_cases,
+    show,
+)
 
 REL, ABS = 1e-9, 1e-12
 COURSE = "../notebooks/05_qlearning.ipynb"
@@ -59,24 +70,24 @@ def _update_cases() -> list[Case]:
 
 
 def _random_transitions(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for k in range(n):
-        n_states, n_actions = int(rng.integers(2, 8)), 5
-        table = np.round(rng.normal(0, 2, (n_states, n_actions)), 3)
-        s, s_next = (int(x) for x in rng.choice(n_states, 2, replace=False))
-        args = (
-            table,
-            s,
-            int(rng.integers(n_actions)),
-            float(rng.choice([0.0, 1.0, -0.1])),
-            s_next,
-            float(rng.uniform(0.05, 1)),
-            float(rng.uniform(0.5, 0.99)),
-            k % 4 == 0,
-        )
-        cases.append(Case(args, "a random transition, episode ends" if k % 4 == 0 else "random"))
-    return cases
+    return random_cases(seed, n, _random_transition)
+
+
+def _random_transition(rng: np.random.Generator, k: int) -> Case:
+    n_states, n_actions = int(rng.integers(2, 8)), 5
+    table = np.round(rng.normal(0, 2, (n_states, n_actions)), 3)
+    s, s_next = (int(x) for x in rng.choice(n_states, 2, replace=False))
+    args = (
+        table,
+        s,
+        int(rng.integers(n_actions)),
+        float(rng.choice([0.0, 1.0, -0.1])),
+        s_next,
+        float(rng.uniform(0.05, 1)),
+        float(rng.uniform(0.5, 0.99)),
+        k % 4 == 0,
+    )
+    return Case(args, "a random transition, episode ends" if k % 4 == 0 else "random")
 
 
 def _update_hidden() -> list[Case]:

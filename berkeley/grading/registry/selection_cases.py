@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, as_number, close, matches_model
+from .spec import Case, Exercise, Hint, as_number, close, matches_model, random_cases
 
 REL, ABS = 1e-7, 1e-9
 
@@ -36,15 +36,15 @@ def _cases() -> list[Case]:
 
 
 def _random_pairs(seed: int, n_cases: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for k in range(n_cases):
-        n = int(rng.integers(5, 80))
-        x = rng.normal(rng.uniform(-5, 50), rng.uniform(0.5, 20), n)
-        slope = rng.choice([-1.0, 1.0]) * rng.uniform(0.0, 3.0)
-        y = slope * x + rng.normal(0, rng.uniform(1, 30), n) + rng.uniform(-100, 100)
-        cases.append(Case((x, y) if k % 2 else (y, x), "random, correlated"))
-    return cases
+    return random_cases(seed, n_cases, _random_pair)
+
+
+def _random_pair(rng: np.random.Generator, k: int) -> Case:
+    n = int(rng.integers(5, 80))
+    x = rng.normal(rng.uniform(-5, 50), rng.uniform(0.5, 20), n)
+    slope = rng.choice([-1.0, 1.0]) * rng.uniform(0.0, 3.0)
+    y = slope * x + rng.normal(0, rng.uniform(1, 30), n) + rng.uniform(-100, 100)
+    return Case((x, y) if k % 2 else (y, x), "random, correlated")
 
 
 def _hidden() -> list[Case]:
@@ -180,14 +180,14 @@ def _variation_cases() -> list[Case]:
 
 
 def _random_variations(seed: int, n_cases: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for _ in range(n_cases):
-        lengths = [int(n) for n in rng.integers(2, 15, int(rng.integers(2, 7)))]
-        feature = _steps(rng, lengths, rng.uniform(-3, 3), rng.uniform(0.1, 5))
-        scale = round(float(rng.uniform(0.5, 100)), 2)
-        cases.append(Case((feature, _ids(lengths), scale), "random series"))
-    return cases
+    return random_cases(seed, n_cases, _random_variation)
+
+
+def _random_variation(rng: np.random.Generator, _: int) -> Case:
+    lengths = [int(n) for n in rng.integers(2, 15, int(rng.integers(2, 7)))]
+    feature = _steps(rng, lengths, rng.uniform(-3, 3), rng.uniform(0.1, 5))
+    scale = round(float(rng.uniform(0.5, 100)), 2)
+    return Case((feature, _ids(lengths), scale), "random series")
 
 
 def _variation_hidden() -> list[Case]:

@@ -247,6 +247,32 @@ if hasattr(os, "register_at_fork"):  # the sandbox need not know of the registry
 # --- helpers shared by the exercise modules -------------------------------------------
 
 
+def random_cases(
+    seed: int,
+    n: int,
+    draw: Callable[[np.random.Generator, int], Case | None],
+    *,
+    until_n: bool = False,
+) -> list[Case]:
+    """Random cases of one shape from one generator seeded ``seed``.
+
+    ``draw(rng, k)`` makes the case of the ``k``-th draw (0-based), or None for a draw
+    that is no case. ``n`` draws are made, or with ``until_n`` as many as give ``n``
+    cases (at most ``100 * n``: a drawer that rejects everything is a bug).
+    """
+    rng = np.random.default_rng(seed)
+    cases: list[Case] = []
+    for k in range(100 * n if until_n else n):
+        if until_n and len(cases) == n:
+            break
+        case = draw(rng, k)
+        if case is not None:
+            cases.append(case)
+    if until_n and len(cases) < n:
+        raise RuntimeError(f"{draw.__name__} gave {len(cases)} cases in {100 * n} draws")
+    return cases
+
+
 def as_number(raw: Any, what: str = "a number") -> float:
     """``raw`` as a float (Python or NumPy scalars, 0-d arrays); else :class:`MalformedError`."""
     if isinstance(raw, (bool, np.bool_)):

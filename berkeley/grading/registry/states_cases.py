@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, MalformedError, as_number, matches_model, show
+from .spec import Case, Exercise, Hint, MalformedError, as_number, matches_model, random_cases, show
 
 F3 = 2  # f3, the red area, in the feature vector f1..f9
 
@@ -61,24 +61,24 @@ def _cases() -> list[Case]:
 
 
 def _random_cases(seed: int, n_cases: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for k in range(n_cases):
-        n = int(rng.integers(1, 12))
-        bounds = np.cumsum(rng.uniform(0.5, 30, n)).round(1)
-        if k % 3 == 0:
-            bounds = np.concatenate([[0.0], bounds[:-1]])  # from 0: no ball shares interval 0
-        bounds = [float(b) for b in np.unique(bounds)]
-        pick = int(rng.integers(0, 3))
-        value = (
-            0.0
-            if pick == 0
-            else float(rng.choice(bounds))
-            if pick == 1
-            else round(float(rng.uniform(0, bounds[-1] * 1.2)), 2)
-        )
-        cases.append(Case((value, bounds), "random bounds"))
-    return cases
+    return random_cases(seed, n_cases, _random_case)
+
+
+def _random_case(rng: np.random.Generator, k: int) -> Case:
+    n = int(rng.integers(1, 12))
+    bounds = np.cumsum(rng.uniform(0.5, 30, n)).round(1)
+    if k % 3 == 0:
+        bounds = np.concatenate([[0.0], bounds[:-1]])  # from 0: no ball shares interval 0
+    bounds = [float(b) for b in np.unique(bounds)]
+    pick = int(rng.integers(0, 3))
+    value = (
+        0.0
+        if pick == 0
+        else float(rng.choice(bounds))
+        if pick == 1
+        else round(float(rng.uniform(0, bounds[-1] * 1.2)), 2)
+    )
+    return Case((value, bounds), "random bounds")
 
 
 def _hidden() -> list[Case]:

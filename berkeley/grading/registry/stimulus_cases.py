@@ -8,7 +8,17 @@ from typing import Any
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, MalformedError, Outcome, all_close, as_number, as_vector
+from .spec import (
+    Case,
+    Exercise,
+    Hint,
+    MalformedError,
+    Outcome,
+    all_close,
+    as_number,
+    as_vector,
+    random_cases,
+)
 
 COURSE = "../notebooks/03_selection.ipynb"
 REL, ABS = 1e-9, 1e-12
@@ -34,12 +44,12 @@ def _stimulus_cases() -> list[Case]:
 
 
 def _random_series(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for _ in range(n):
-        length = int(rng.integers(2, 40))
-        cases.append(Case((length, round(float(rng.uniform(0.5, 0.99)), 3)), "a random series"))
-    return cases
+    return random_cases(seed, n, _random_one)
+
+
+def _random_one(rng: np.random.Generator, _: int) -> Case:
+    length = int(rng.integers(2, 40))
+    return Case((length, round(float(rng.uniform(0.5, 0.99)), 3)), "a random series")
 
 
 def _stimulus_hidden() -> list[Case]:
@@ -148,13 +158,12 @@ def _class_cases() -> list[Case]:
 
 
 def _random_stimuli(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases: list[Case] = []
-    while len(cases) < n:
-        s = float(rng.uniform(0.0, 1.0))
-        if _unambiguous(s):
-            cases.append(Case((s,), "a random stimulus"))
-    return cases
+    return random_cases(seed, n, _random_stimulus, until_n=True)
+
+
+def _random_stimulus(rng: np.random.Generator, _: int) -> Case | None:
+    s = float(rng.uniform(0.0, 1.0))
+    return Case((s,), "a random stimulus") if _unambiguous(s) else None
 
 
 def _class_hidden() -> list[Case]:
