@@ -3,7 +3,7 @@
     berkeley reproduce [--actions N] [--seed S] [--out DIR] [--jobs J] [--no-cache]
     berkeley exercises [--source DIR] [--student DIR] [--solutions DIR]
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
-                   [--gradescope results.json] [--jobs N] [--timeout S]
+                   [--gradescope results.json] [--canvas FILE] [--jobs N] [--timeout S]
                    [--sandbox auto|bwrap|process]
     berkeley book [--serve [--port P]] [--zip [PATH]] [--no-build]
 
@@ -80,6 +80,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="a feedback page per student goes here (feedback/)")  # fmt: skip
     gr.add_argument("--gradescope", type=Path, default=None, metavar="RESULTS_JSON",
                     help="also write Gradescope's results.json (one SUBMISSION)")  # fmt: skip
+    gr.add_argument("--canvas", type=Path, default=None, metavar="CSV",
+                    help="also write the grades as a Canvas gradebook import")  # fmt: skip
     gr.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
     gr.add_argument("--timeout", type=_positive_float, default=60.0,
                     help="seconds a notebook's own code may run (60)")  # fmt: skip
@@ -177,6 +179,10 @@ def _grade(args: argparse.Namespace) -> int:
     print(f"wrote {len(pages)} feedback pages into {args.feedback}")
     if args.gradescope is not None:
         print(f"wrote {classroom.write_gradescope(grades, args.gradescope, seconds)}")
+    if args.canvas is not None:
+        from berkeley.grading.classroom.canvas import write_canvas
+
+        print(f"wrote {write_canvas(grades, args.canvas)}")
     print(classroom.summary_line(grades, seconds))
     return 0
 

@@ -63,10 +63,6 @@ def _stimulus_hidden() -> list[Case]:
     return edges + _random_series(20010611, 8)
 
 
-def _stimulus_call(func: Any, args: tuple[Any, ...]) -> Any:
-    return func(*args)  # (length,) tests the default gamma
-
-
 def _stimulus_normalise(raw: Any, case: Case) -> np.ndarray:
     return as_vector(raw, what=f"{case.args[0]} numbers, one per step")
 
