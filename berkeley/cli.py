@@ -6,11 +6,13 @@
                    [--gradescope results.json] [--canvas FILE] [--jobs N] [--timeout S]
                    [--sandbox auto|bwrap|process]
     berkeley book [--serve [--port P]] [--zip [PATH]] [--no-build]
+    berkeley gradescope --zip PATH [--source DIR]
 
 ``reproduce`` runs the paper end to end (see :mod:`berkeley.reproduce`); ``exercises``
 regenerates the student notebooks (and the solutions, for instructors) from their
 sources (see :mod:`berkeley.grading.generate`); ``grade`` grades a class's notebooks
-(see :mod:`berkeley.grading.classroom`); ``book`` builds the static book, serves it
+(see :mod:`berkeley.grading.classroom`); ``gradescope`` writes Gradescope's autograder
+zip (:mod:`berkeley.grading.classroom.gradescope`); ``book`` builds the static book, serves it
 or writes it as one archive that opens from disk (see :mod:`berkeley.book`).
 """
 
@@ -88,6 +90,10 @@ def _parser() -> argparse.ArgumentParser:
     gr.add_argument("--sandbox", choices=("auto", "bwrap", "process"), default="auto",
                     help="bubblewrap per student (bwrap), child processes only (process), "
                     "or bwrap where it runs (auto)")  # fmt: skip
+    gs = commands.add_parser("gradescope", help="write Gradescope's autograder zip")
+    gs.add_argument("--zip", type=Path, required=True, metavar="PATH", help="the zip to write")
+    gs.add_argument("--source", type=Path, default=Path("."),
+                    help="the project's checkout (the current folder)")  # fmt: skip
     _book_parser(commands)
     return parser
 
@@ -218,6 +224,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _grade(args)
     elif args.command == "book":
         return _book(args)
+    elif args.command == "gradescope":
+        return _gradescope(args)
+    return 0
+
+
+def _gradescope(args: argparse.Namespace) -> int:
+    """``berkeley gradescope --zip PATH``: see :mod:`berkeley.grading.classroom.gradescope`."""
+    import sys
+
+    from berkeley.grading.classroom.gradescope import write_zip
+
+    try:
+        print(f"wrote {write_zip(args.source, args.zip)}")
+    except ValueError as exc:
+        print(f"berkeley gradescope: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -160,3 +160,75 @@ def test_exercises_from_a_non_editable_install(tmp_path: Path) -> None:
     # the installed package holds every part of the grader
     for part in ("registry", "sandbox", "classroom"):
         assert (target / "berkeley" / "grading" / part / "__init__.py").is_file()
+
+
+def _pip_target(project: Path, target: Path) -> None:
+    """``pip install --target`` of ``project`` (isolated build); skip (fail under CI) if it
+    cannot build here."""
+    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target"]
+    done = subprocess.run(
+        [*install, str(target), str(project)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    if done.returncode != 0:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"pip could not build the package: {done.stderr[-2000:]}")
+        pytest.skip(f"pip could not build the package here: {done.stderr[-300:]}")
+
+
+def test_the_autograder_zip_unpacked_grades_a_solution_and_a_stub(tmp_path: Path) -> None:
+    """``berkeley gradescope --zip``: unpacked as Gradescope does (``/autograder/source``),
+    the copy of the project installs as ``setup.sh`` installs it (pip, from
+    ``source/berkeley``; here into a folder, not a venv of its own), and its own
+    ``run_autograder`` grades a solution and a stub."""
+    from zipfile import ZipFile
+
+    from berkeley import cli
+
+    archive = tmp_path / "autograder.zip"
+    assert cli.main(["gradescope", "--zip", str(archive), "--source", str(ROOT)]) == 0
+    with ZipFile(archive) as zipped:
+        names = zipped.namelist()
+        modes = {i.filename: i.external_attr >> 16 for i in zipped.infolist()}
+        tree = tmp_path / "scratch" / "autograder"
+        zipped.extractall(tree / "source")
+    assert names[:2] == ["setup.sh", "run_autograder"] and modes["run_autograder"] & 0o111
+    assert "berkeley/pyproject.toml" in names and "berkeley/berkeley/grading/runner.py" in names
+    assert not [n for n in names if n.endswith((".so", ".pyc")) or "__pycache__" in n]
+    assert '"$SOURCE/berkeley"' in (tree / "source" / "setup.sh").read_text()
+    site = tmp_path / "site"
+    _pip_target(tree / "source" / "berkeley", site)
+    solutions = tmp_path / "solutions"
+    generate(SOURCE_DIR, None, solutions)
+    results = {}
+    for kind, folder in (("solution", solutions), ("stub", STUDENT_DIR)):
+        submission = tree / "submission"
+        shutil.rmtree(submission, ignore_errors=True)
+        submission.mkdir(parents=True)
+        for exercise_id in ("pearson_r", "stimulus_class"):
+            shutil.copy(folder / notebook_name(exercise_id), submission)
+        env = {**os.environ, "AUTOGRADER_ROOT": str(tree), "PYTHONPATH": str(site)}
+        env["BERKELEY"] = f"{sys.executable} -m berkeley.cli"
+        done = subprocess.run(
+            ["bash", str(tree / "source" / "run_autograder")],
+            env=env,
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            timeout=600,
+            check=False,
+        )
+        assert done.returncode == 0, done.stderr[-2000:]
+        results[kind] = json.loads((tree / "results" / "results.json").read_text())
+    r_title = EXERCISES["pearson_r"].title
+    for kind, status in (("solution", "passed"), ("stub", "failed")):
+        tests = {t["name"]: t for t in results[kind]["tests"]}
+        assert tests[f"{r_title}: visible cases"]["status"] == status, kind
+        assert sum(t["max_score"] for t in tests.values()) == pytest.approx(
+            sum(e.max_score for e in EXERCISES.values())
+        )
+    stub_score = sum(t["score"] for t in results["stub"]["tests"])
+    assert stub_score == 0 < sum(t["score"] for t in results["solution"]["tests"])
