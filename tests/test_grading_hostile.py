@@ -428,6 +428,22 @@ def test_a_hostile_class_gives_no_wrong_pass_and_the_honest_their_rows(
     worst = max(EXERCISES[e].budget for e in ("pearson_r", "epsilon_greedy")) + 30 + 5
     assert elapsed < students * 2 * worst / jobs
     assert not (out / "grades.csv.partial").exists()
+    assert not _descendants(), _descendants()  # no worker, sandbox or child left
+
+
+def _descendants() -> list[int]:
+    """PIDs of the processes below this one (its children, theirs, ...)."""
+    parents = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parents[int(stat.parent.name)] = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+    below, grew = {os.getpid()}, True
+    while grew:
+        more = {pid for pid, parent in parents.items() if parent in below} - below
+        below, grew = below | more, bool(more)
+    return sorted(below - {os.getpid()})
 
 
 def test_notes_are_cut_in_the_grader_and_in_gradescope_s_output(hostile: Path) -> None:

@@ -1,7 +1,8 @@
 """Run a learner's function in a child process, so that nothing it does can reach the check.
 
-:mod:`.protocol` is what the two processes agree on (the job, the limits, the messages),
-:mod:`.plain` the answers as plain data, :mod:`.child` the child's set-up and its work,
+:mod:`.protocol` is what the two processes agree on (the job, the limits, the outcomes),
+:mod:`.plain` the answers as plain data, :mod:`.channel` the bounded format they travel
+in (no pickle), :mod:`.child` the child's set-up and its work,
 :mod:`.blocking` the library's own answer switched off, :mod:`.namespaces` the forked
 child's own namespaces, :mod:`.parent` the checking process's side (:class:`Sandbox`),
 :mod:`.bwrap` and :mod:`.zygote` the bubblewrap sandbox ``berkeley grade`` runs each

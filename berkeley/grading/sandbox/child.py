@@ -34,9 +34,9 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from . import namespaces
 from .blocking import block
 from .channel import ChannelError, encode
+from .namespaces import enter as enter_namespaces
 from .plain import MAX_TEXT, UnreadableError, to_plain
 from .protocol import Job, Limits, fresh
 
@@ -66,7 +66,7 @@ def child_main(
         die_with_parent(parent)
         os.setpgrp()  # what it starts, namespaces and all, is killed with its group
         if own_namespaces:
-            namespaces.enter()
+            enter_namespaces()
         _isolate(limits, out)
         block(job.blocked, job.name)
         send = functools.partial(_send, conn)
