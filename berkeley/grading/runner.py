@@ -18,6 +18,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from .registry.spec import Case, Exercise, Hint, MalformedError, Outcome, show
 from .sandbox import MEMORY_MB, FunctionLoader, Job, Limits, Sandbox
 
@@ -285,8 +287,9 @@ def failure_text(ex: Exercise, failure: Failure, n_cases: int, *, hidden: bool =
 
 
 def _explains(hint: Hint, case: Case, expected: Any, outcome: Outcome) -> bool:
-    try:
-        return bool(hint.detect(case, expected, outcome))
+    try:  # a mistake model may divide by a case's zero (gamma = 0): no warning for that
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            return bool(hint.detect(case, expected, outcome))
     except Exception:  # a detector that cannot judge this outcome does not fire
         return False
 
