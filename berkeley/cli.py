@@ -3,14 +3,16 @@
     berkeley reproduce [--actions N] [--seed S] [--out DIR] [--jobs J] [--no-cache]
     berkeley exercises [--source DIR] [--student DIR] [--solutions DIR]
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
-                   [--gradescope results.json] [--jobs N] [--timeout S]
+                   [--gradescope results.json] [--canvas FILE] [--jobs N] [--timeout S]
                    [--sandbox auto|bwrap|process]
     berkeley book [--serve [--port P]] [--zip [PATH]] [--no-build]
+    berkeley gradescope --zip PATH [--source DIR]
 
 ``reproduce`` runs the paper end to end (see :mod:`berkeley.reproduce`); ``exercises``
 regenerates the student notebooks (and the solutions, for instructors) from their
 sources (see :mod:`berkeley.grading.generate`); ``grade`` grades a class's notebooks
-(see :mod:`berkeley.grading.classroom`); ``book`` builds the static book, serves it
+(see :mod:`berkeley.grading.classroom`); ``gradescope`` writes Gradescope's autograder
+zip (:mod:`berkeley.grading.classroom.gradescope`); ``book`` builds the static book, serves it
 or writes it as one archive that opens from disk (see :mod:`berkeley.book`).
 """
 
@@ -80,12 +82,18 @@ def _parser() -> argparse.ArgumentParser:
                     help="a feedback page per student goes here (feedback/)")  # fmt: skip
     gr.add_argument("--gradescope", type=Path, default=None, metavar="RESULTS_JSON",
                     help="also write Gradescope's results.json (one SUBMISSION)")  # fmt: skip
+    gr.add_argument("--canvas", type=Path, default=None, metavar="CSV",
+                    help="also write the grades as a Canvas gradebook import")  # fmt: skip
     gr.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
     gr.add_argument("--timeout", type=_positive_float, default=60.0,
                     help="seconds a notebook's own code may run (60)")  # fmt: skip
     gr.add_argument("--sandbox", choices=("auto", "bwrap", "process"), default="auto",
                     help="bubblewrap per student (bwrap), child processes only (process), "
                     "or bwrap where it runs (auto)")  # fmt: skip
+    gs = commands.add_parser("gradescope", help="write Gradescope's autograder zip")
+    gs.add_argument("--zip", type=Path, required=True, metavar="PATH", help="the zip to write")
+    gs.add_argument("--source", type=Path, default=Path("."),
+                    help="the project's checkout (the current folder)")  # fmt: skip
     _book_parser(commands)
     return parser
 
@@ -177,6 +185,10 @@ def _grade(args: argparse.Namespace) -> int:
     print(f"wrote {len(pages)} feedback pages into {args.feedback}")
     if args.gradescope is not None:
         print(f"wrote {classroom.write_gradescope(grades, args.gradescope, seconds)}")
+    if args.canvas is not None:
+        from berkeley.grading.classroom.canvas import write_canvas
+
+        print(f"wrote {write_canvas(grades, args.canvas)}")
     print(classroom.summary_line(grades, seconds))
     return 0
 
@@ -212,6 +224,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _grade(args)
     elif args.command == "book":
         return _book(args)
+    elif args.command == "gradescope":
+        return _gradescope(args)
+    return 0
+
+
+def _gradescope(args: argparse.Namespace) -> int:
+    """``berkeley gradescope --zip PATH``: see :mod:`berkeley.grading.classroom.gradescope`."""
+    import sys
+
+    from berkeley.grading.classroom.gradescope import write_zip
+
+    try:
+        print(f"wrote {write_zip(args.source, args.zip)}")
+    except ValueError as exc:
+        print(f"berkeley gradescope: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -6,7 +6,18 @@ from typing import Any
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, MalformedError, Outcome, all_close, as_number, close, show
+from .spec import (
+    Case,
+    Exercise,
+    Hint,
+    MalformedError,
+    Outcome,
+    all_close,
+    as_number,
+    close,
+    random_cases,
+    show,
+)
 
 REL, ABS = 1e-9, 1e-12
 COURSE = "../notebooks/05_qlearning.ipynb"
@@ -29,11 +40,18 @@ def _update_call(func: Any, args: tuple[Any, ...]) -> tuple[Any, np.ndarray]:
     return returned, args[0]
 
 
-def _update_normalise(raw: tuple[Any, np.ndarray], case: Case) -> tuple[float, np.ndarray]:
+def _update_normalise(raw: Any, case: Case) -> tuple[float, np.ndarray]:
+    """(the value returned, the table after the call), their forms checked here: what
+    the child sends is data, whatever the child's ``_update_call`` became."""
+    shape = case.args[0].shape
+    if type(raw) is not tuple or len(raw) != 2:
+        raise MalformedError("the check's call sent no (value, table) pair")
     returned, Q = raw
-    if isinstance(returned, np.ndarray) and returned.shape == Q.shape:
+    if type(Q) is not np.ndarray or Q.shape != shape or Q.dtype.kind not in "biuf":
+        raise MalformedError(f"the table Q is no longer a {shape} array of numbers")
+    if isinstance(returned, np.ndarray) and returned.shape == shape:
         raise MalformedError("returned the whole table; return the new value Q[s, a], one number")
-    return as_number(returned, "the new value of Q[s, a], one number"), Q
+    return as_number(returned, "the new value of Q[s, a], one number"), Q.astype(float)
 
 
 def _update_agree(exp: tuple[float, np.ndarray], got: tuple[float, np.ndarray]) -> bool:
@@ -52,24 +70,24 @@ def _update_cases() -> list[Case]:
 
 
 def _random_transitions(seed: int, n: int) -> list[Case]:
-    rng = np.random.default_rng(seed)
-    cases = []
-    for k in range(n):
-        n_states, n_actions = int(rng.integers(2, 8)), 5
-        table = np.round(rng.normal(0, 2, (n_states, n_actions)), 3)
-        s, s_next = (int(x) for x in rng.choice(n_states, 2, replace=False))
-        args = (
-            table,
-            s,
-            int(rng.integers(n_actions)),
-            float(rng.choice([0.0, 1.0, -0.1])),
-            s_next,
-            float(rng.uniform(0.05, 1)),
-            float(rng.uniform(0.5, 0.99)),
-            k % 4 == 0,
-        )
-        cases.append(Case(args, "a random transition, episode ends" if k % 4 == 0 else "random"))
-    return cases
+    return random_cases(seed, n, _random_transition)
+
+
+def _random_transition(rng: np.random.Generator, k: int) -> Case:
+    n_states, n_actions = int(rng.integers(2, 8)), 5
+    table = np.round(rng.normal(0, 2, (n_states, n_actions)), 3)
+    s, s_next = (int(x) for x in rng.choice(n_states, 2, replace=False))
+    args = (
+        table,
+        s,
+        int(rng.integers(n_actions)),
+        float(rng.choice([0.0, 1.0, -0.1])),
+        s_next,
+        float(rng.uniform(0.05, 1)),
+        float(rng.uniform(0.5, 0.99)),
+        k % 4 == 0,
+    )
+    return Case(args, "a random transition, episode ends" if k % 4 == 0 else "random")
 
 
 def _update_hidden() -> list[Case]:
@@ -187,6 +205,7 @@ Q_UPDATE = Exercise(
 # --- epsilon-greedy -------------------------------------------------------------------
 
 DRAWS = 4000  # calls per case; frequencies must lie within 5 standard errors
+AGAIN = 21  # first actions of same-seeded generators, which must all be the same
 
 
 def _greedy_probabilities(q_values: np.ndarray, epsilon: float) -> np.ndarray:
@@ -224,7 +243,7 @@ def _greedy_call(func: Any, args: tuple[Any, ...]) -> dict[str, Any]:
     q_values, epsilon, seed = args
     rng = np.random.default_rng(seed)
     actions = [func(q_values.copy(), epsilon, rng) for _ in range(DRAWS)]
-    again = [func(q_values.copy(), epsilon, np.random.default_rng(seed)) for _ in range(21)]
+    again = [func(q_values.copy(), epsilon, np.random.default_rng(seed)) for _ in range(AGAIN)]
     return {"actions": actions, "again": again}
 
 
@@ -235,8 +254,16 @@ def _action(raw: Any, n: int) -> int:
     return int(value)
 
 
-def _greedy_normalise(raw: dict[str, Any], case: Case) -> dict[str, Any]:
+def _greedy_normalise(raw: Any, case: Case) -> dict[str, Any]:
+    """Counts of the actions drawn, and whether they repeat, from the child's lists, whose
+    lengths are checked against this process's :data:`DRAWS` and :data:`AGAIN` (the
+    child's copies are the notebook's to change)."""
     n = case.args[0].size
+    if type(raw) is not dict or set(raw) != {"actions", "again"}:
+        raise MalformedError("the check's call sent no actions")
+    for key, size in (("actions", DRAWS), ("again", AGAIN)):
+        if type(raw[key]) is not list or len(raw[key]) != size:
+            raise MalformedError(f"the check's call sent no {size} actions ({key})")
     actions = [_action(a, n) for a in raw["actions"]]
     again = [_action(a, n) for a in raw["again"]]
     counts = np.bincount(np.asarray(actions, dtype=int), minlength=n)

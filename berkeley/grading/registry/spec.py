@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -235,11 +236,41 @@ _EXPECTED: dict[tuple[int, bool, int], tuple[dict[str, Any], Any]] = {}
 
 
 def forget_expected() -> None:
-    """Drop every cached reference answer (the first thing a child process does)."""
+    """Drop every cached reference answer (done in every forked child, at the fork)."""
     _EXPECTED.clear()
 
 
+if hasattr(os, "register_at_fork"):  # the sandbox need not know of the registry
+    os.register_at_fork(after_in_child=forget_expected)
+
+
 # --- helpers shared by the exercise modules -------------------------------------------
+
+
+def random_cases(
+    seed: int,
+    n: int,
+    draw: Callable[[np.random.Generator, int], Case | None],
+    *,
+    until_n: bool = False,
+) -> list[Case]:
+    """Random cases of one shape from one generator seeded ``seed``.
+
+    ``draw(rng, k)`` makes the case of the ``k``-th draw (0-based), or None for a draw
+    that is no case. ``n`` draws are made, or with ``until_n`` as many as give ``n``
+    cases (at most ``100 * n``: a drawer that rejects everything is a bug).
+    """
+    rng = np.random.default_rng(seed)
+    cases: list[Case] = []
+    for k in range(100 * n if until_n else n):
+        if until_n and len(cases) == n:
+            break
+        case = draw(rng, k)
+        if case is not None:
+            cases.append(case)
+    if until_n and len(cases) < n:
+        raise RuntimeError(f"{draw.__name__} gave {len(cases)} cases in {100 * n} draws")
+    return cases
 
 
 def as_number(raw: Any, what: str = "a number") -> float:

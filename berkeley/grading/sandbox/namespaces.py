@@ -12,7 +12,9 @@ learner's code with no capabilities. The learner's code then
 - has no network, and sees the installed :mod:`berkeley` package read-only (it cannot
   patch the checker for the next run);
 - takes everything it starts with it: when the worker's process group is killed from
-  outside, PID 1 goes too, and the kernel kills every process left in the namespace.
+  outside, PID 1 goes too, and the kernel kills every process left in the namespace;
+  each of the three processes dies with its parent (``PR_SET_PDEATHSIG``, checked
+  against the race), so a kernel that is killed takes the whole check with it.
 
 The forked child itself waits outside and ends as the worker ended (its exit code or
 its signal), which is what the parent reads. Where the namespaces cannot be made
@@ -25,6 +27,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import select
 import signal
 import sys
 
@@ -35,6 +38,23 @@ MS_RDONLY, MS_REMOUNT, MS_BIND = 1, 32, 4096
 PACKAGE_DIR = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PR_SET_PDEATHSIG, PR_SET_NO_NEW_PRIVS, PR_CAPBSET_DROP = 1, 38, 24
 _SIGNALLED = 128  # PID 1 ends with 128 + the signal that ended the worker
+
+
+def available() -> tuple[bool, str]:
+    """(whether :func:`enter` can make its namespaces here, and if not why not).
+
+    Tried in a forked child, which makes them and ends: nothing of this process changes.
+    """
+    if not sys.platform.startswith("linux"):
+        return False, f"namespaces need Linux (this is {sys.platform})"
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover - the child
+        flags = CLONE_NEWUSER | CLONE_NEWPID | CLONE_NEWNS | CLONE_NEWNET | CLONE_NEWIPC
+        os._exit(0 if ctypes.CDLL(None, use_errno=True).unshare(flags) == 0 else 1)
+    _, status = os.waitpid(pid, 0)
+    if os.waitstatus_to_exitcode(status) != 0:
+        return False, "unshare(CLONE_NEWUSER | CLONE_NEWPID | ...) is refused here"
+    return True, ""
 
 
 def enter() -> bool:
@@ -53,17 +73,37 @@ def enter() -> bool:
         _map_ids(uid, gid)
     except OSError:
         return False  # the new namespaces hold only this process: nothing leaked
-    first = os.fork()
+    first = _fork_dying_with_parent(libc)
     if first:
         _mirror(first)  # outside: end as the namespace's PID 1 ended
-    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     _mount_proc(libc)
-    worker = os.fork()
+    worker = _fork_dying_with_parent(libc)
     if worker:
         _reap(worker)  # PID 1: wait for the worker, then take the namespace down
-    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     _drop_capabilities(libc)
     return True
+
+
+def _fork_dying_with_parent(libc: ctypes.CDLL) -> int:
+    """``os.fork()``, the child set to die with its parent (``PR_SET_PDEATHSIG``).
+
+    Against the race (a parent that ends before the signal is set never sends it), the
+    parent holds the write end of a pipe while it lives; the child, once the signal is
+    set, ends at once if that pipe is already closed (a PID namespace's PID 1 cannot ask
+    ``getppid()``: its parent is outside).
+    """
+    reader, writer = os.pipe()
+    pid = os.fork()
+    if pid:
+        os.close(reader)  # the writer stays open in the parent until it ends
+        return pid
+    os.close(writer)
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    gone = select.select([reader], [], [], 0)[0]  # readable: end of file, the parent is gone
+    os.close(reader)
+    if gone:
+        os._exit(0)
+    return 0
 
 
 def _map_ids(uid: int, gid: int) -> None:
