@@ -16,8 +16,10 @@ every script a page loads is served from the built site itself. :func:`build`:
 archive that a classroom without internet unpacks and opens from disk (``file://``):
 ``index.html`` at the archive's top folder, every link relative.
 
-``scripts/build_book.py`` and ``.github/workflows/book.yml`` call the same code
-(``berkeley book``).
+Every function takes the book's folder (or its built site) as an argument, as
+``berkeley book --book DIR`` does (default: ``book`` in the working folder): the
+package never looks for a checkout around itself. ``scripts/build_book.py`` and
+``.github/workflows/book.yml`` call the same code (``berkeley book``).
 """
 
 from __future__ import annotations
@@ -29,15 +31,10 @@ import os
 import shutil
 import subprocess
 import sys
+import sysconfig
 import zipfile
 from pathlib import Path
 
-# The repository this package sits in (an editable install or a checkout).
-REPO = Path(__file__).resolve().parents[1]
-BOOK = REPO / "book"
-HTML = BOOK / "_build" / "html"
-# Written by book/_ext/execution.py: how each notebook's execution went in the last build.
-EXECUTION_RECORD = BOOK / "_build" / "execution.json"
 # The archive's default name, and its top folder (what a student's unzip creates).
 ZIP_NAME = "berkeley-book.zip"
 ZIP_FOLDER = "berkeley-book"
@@ -63,19 +60,30 @@ def _say(text: str) -> None:
     print(f"berkeley book: {text}", flush=True)
 
 
-def _book_dir(book: Path | None) -> Path:
-    book = BOOK if book is None else Path(book)
+def _book_dir(book: Path | str) -> Path:
+    book = Path(book)
     if not (book / "_config.yml").is_file():
         raise BookError(f"book must be a folder with a _config.yml, got {book}")
     return book
 
 
-def lock_digest(book: Path | None = None) -> str:
+def html_of(book: Path | str) -> Path:
+    """Return where :func:`build` writes the site of ``book``: ``book/_build/html``."""
+    return Path(book) / "_build" / "html"
+
+
+def execution_record(book: Path | str) -> Path:
+    """Return ``book/_build/execution.json``, written by ``book/_ext/execution.py``: how
+    each notebook's execution went in the last build."""
+    return Path(book) / "_build" / "execution.json"
+
+
+def lock_digest(book: Path | str) -> str:
     """Return the SHA-256 of ``book/package-lock.json``."""
     return hashlib.sha256((_book_dir(book) / "package-lock.json").read_bytes()).hexdigest()
 
 
-def ensure_node_modules(book: Path | None = None) -> None:
+def ensure_node_modules(book: Path | str) -> None:
     """Run ``npm ci`` in ``book`` unless ``node_modules`` was installed from its lock."""
     book = _book_dir(book)
     stamp = book / "node_modules" / ".berkeley-lock-sha256"
@@ -91,7 +99,7 @@ def ensure_node_modules(book: Path | None = None) -> None:
     stamp.write_text(digest + "\n")
 
 
-def copy_assets(book: Path | None = None) -> None:
+def copy_assets(book: Path | str) -> None:
     """Fill ``book/vendor/`` afresh from ``book/node_modules`` (see ``ASSETS``)."""
     book = _book_dir(book)
     vendor = book / "vendor"
@@ -166,7 +174,17 @@ def setup(app: object) -> dict[str, bool]:
     return {"parallel_read_safe": True, "parallel_write_safe": True}
 
 
-def build(book: Path | None = None) -> int:
+def _importable_from_here() -> dict[str, str]:
+    """``PYTHONPATH`` with the folder this package was imported from in front, so that
+    the notebooks' kernels import the same berkeley, whoever started the build (nothing
+    is added when that folder is the installation's own site-packages)."""
+    here = str(Path(__file__).resolve().parents[1])
+    installed = {sysconfig.get_paths()[key] for key in ("purelib", "platlib")}
+    paths = [] if here in installed else [here]
+    return {"PYTHONPATH": os.pathsep.join(filter(None, [*paths, os.environ.get("PYTHONPATH")]))}
+
+
+def build(book: Path | str) -> int:
     """Build the whole site into ``book/_build/html``; return jupyter-book's exit code.
 
     On failure, prints where the reports of failing cells are
@@ -178,14 +196,10 @@ def build(book: Path | None = None) -> int:
     warm_matplotlib()
     reports = book / "_build" / "html" / "reports"
     shutil.rmtree(reports, ignore_errors=True)  # only this build's failures are listed
-    (book / "_build" / "execution.json").unlink(missing_ok=True)
+    execution_record(book).unlink(missing_ok=True)
     command = [jupyter_book(), "build", "-W", "--keep-going", "--all", str(book)]
     _say(" ".join(command[1:]))
-    # Cells see this package first on sys.path, whoever started the build.
-    env = {
-        **os.environ,
-        "PYTHONPATH": os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")])),
-    }
+    env = {**os.environ, **_importable_from_here()}
     code = subprocess.run(command, cwd=book.parent, env=env).returncode
     if code != 0:
         found = sorted(reports.rglob("*.log")) if reports.is_dir() else []
@@ -196,8 +210,8 @@ def build(book: Path | None = None) -> int:
     return code
 
 
-def _site(html: Path | None) -> Path:
-    html = HTML if html is None else Path(html)
+def _site(html: Path | str) -> Path:
+    html = Path(html)
     if not (html / "index.html").is_file():
         raise BookError(f"html must be a built site (index.html), got {html}; run berkeley book")
     return html
@@ -209,7 +223,7 @@ class _QuietHandler(http.server.SimpleHTTPRequestHandler):
 
 
 def make_server(
-    html: Path | None = None, port: int = 8000, host: str = "127.0.0.1", quiet: bool = False
+    html: Path | str, port: int = 8000, host: str = "127.0.0.1", quiet: bool = False
 ) -> http.server.ThreadingHTTPServer:
     """An HTTP server of the built site on ``host:port`` (``port=0``: a free one).
 
@@ -239,7 +253,7 @@ def make_server(
     return http.server.ThreadingHTTPServer((host, port), handler)
 
 
-def serve(html: Path | None = None, port: int = 8000, host: str = "127.0.0.1") -> None:
+def serve(html: Path | str, port: int = 8000, host: str = "127.0.0.1") -> None:
     """Serve the built site until Ctrl-C."""
     server = make_server(html, port, host)
     _say(f"serving http://{host}:{server.server_address[1]}/ (Ctrl-C stops)")
@@ -251,15 +265,16 @@ def serve(html: Path | None = None, port: int = 8000, host: str = "127.0.0.1") -
         server.server_close()
 
 
-def zip_site(html: Path | None = None, out: Path | None = None) -> Path:
+def zip_site(html: Path | str, out: Path | None = None) -> Path:
     """Write the built site as one ZIP archive; return its path.
 
-    Every file of ``html`` goes under one top folder (``berkeley-book/``) except the
-    build's bookkeeping (``.buildinfo``, ``.doctrees``), so unpacking gives
-    ``berkeley-book/index.html``, which opens from disk: the pages link each other and
-    their scripts relatively. ``out`` defaults to ``book/_build/berkeley-book.zip``.
-    Files are written in sorted order with their own times, so two archives of one
-    build hold the same entries.
+        Every file of ``html`` goes under one top folder (``berkeley-book/``) except the
+        build's bookkeeping (``.buildinfo``, ``.doctrees``), so unpacking gives
+        ``berkeley-book/index.html``, which opens from disk: the pages link each other and
+        their scripts relatively. ``out`` defaults to ``berkeley-book.zip`` beside ``html``
+    (``book/_build/``).
+        Files are written in sorted order with their own times, so two archives of one
+        build hold the same entries.
     """
     html = _site(html)
     out = html.parent / ZIP_NAME if out is None else Path(out)

@@ -5,13 +5,18 @@
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
                    [--gradescope results.json] [--jobs N] [--timeout S]
                    [--sandbox auto|bwrap|process]
-    berkeley book [--serve [--port P]] [--zip [PATH]] [--no-build]
+    berkeley book [--book DIR] [--serve [--port P]] [--zip [PATH]] [--no-build]
+    berkeley info
+    berkeley --version
 
 ``reproduce`` runs the paper end to end (see :mod:`berkeley.reproduce`); ``exercises``
 regenerates the student notebooks (and the solutions, for instructors) from their
 sources (see :mod:`berkeley.grading.generate`); ``grade`` grades a class's notebooks
 (see :mod:`berkeley.grading.classroom`); ``book`` builds the static book, serves it
-or writes it as one archive that opens from disk (see :mod:`berkeley.book`).
+or writes it as one archive that opens from disk (see :mod:`berkeley.book`); ``info``
+says which version, dependencies and compiled kernels this install has and whether the
+grader's sandbox runs here (see :mod:`berkeley._build_info`). ``python -m berkeley`` is
+the same command.
 """
 
 from __future__ import annotations
@@ -52,7 +57,10 @@ def _actions(text: str) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from berkeley import __version__
+
     parser = argparse.ArgumentParser(prog="berkeley", description="Touch teaches vision.")
+    parser.add_argument("--version", action="version", version=f"berkeley {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
 
     rep = commands.add_parser("reproduce", help="reproduce the paper: tables, figures, behaviour")
@@ -87,17 +95,22 @@ def _parser() -> argparse.ArgumentParser:
                     help="bubblewrap per student (bwrap), child processes only (process), "
                     "or bwrap where it runs (auto)")  # fmt: skip
     _book_parser(commands)
+    commands.add_parser(
+        "info", help="versions, compiled kernels, and whether the grading sandbox runs here"
+    )
     return parser
 
 
 def _book_parser(commands: argparse._SubParsersAction) -> None:
     bk = commands.add_parser("book", help="build the static book; serve it or zip it")
+    bk.add_argument("--book", type=Path, default=Path("book"), metavar="DIR",
+                    help="the book's folder, with its _config.yml (book)")  # fmt: skip
     bk.add_argument("--serve", action="store_true", help="then serve it on localhost")
     bk.add_argument("--port", type=_int_at_least(0), default=8000,
                     help="the port --serve listens on (8000; 0: a free one)")  # fmt: skip
     bk.add_argument("--zip", nargs="?", type=Path, const=True, default=None, metavar="PATH",
                     help="then write the site as one archive that opens from disk "
-                    "(book/_build/berkeley-book.zip)")  # fmt: skip
+                    "(DIR/_build/berkeley-book.zip)")  # fmt: skip
     bk.add_argument("--no-build", action="store_true",
                     help="serve or zip the last build as it is")  # fmt: skip
 
@@ -110,14 +123,15 @@ def _book(args: argparse.Namespace) -> int:
 
     try:
         if not args.no_build:
-            code = book.build()
+            code = book.build(args.book)
             if code != 0:
                 return code
+        html = book.html_of(args.book)
         if args.zip is not None:
-            out = book.zip_site(out=None if args.zip is True else args.zip)
+            out = book.zip_site(html, out=None if args.zip is True else args.zip)
             print(f"wrote {out}: unpack it and open berkeley-book/index.html")
         if args.serve:
-            book.serve(port=args.port)
+            book.serve(html, port=args.port)
     except book.BookError as exc:
         print(f"berkeley book: {exc}", file=sys.stderr)
         return 2
@@ -212,6 +226,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _grade(args)
     elif args.command == "book":
         return _book(args)
+    elif args.command == "info":
+        from berkeley._build_info import info_lines
+
+        print(*info_lines(), sep="\n")
     return 0
 
 

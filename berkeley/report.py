@@ -15,7 +15,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from berkeley import paper, plotting
+from berkeley import _build_info, paper, plotting
 from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
@@ -105,6 +105,7 @@ def summary(results: Results) -> dict:
         "state_feature": results.state_feature,
         "targets": targets(results),
         "elapsed_s": results.elapsed_s,
+        "kernels": _build_info.kernels(),  # the compiled kernels this run had (berkeley info)
     }
 
 

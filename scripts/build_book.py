@@ -10,13 +10,14 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[1]
 # this checkout's library, whichever Python runs the script
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(ROOT))
 
 from berkeley.book import BookError, build  # noqa: E402
 
 if __name__ == "__main__":
     try:
-        sys.exit(build())
+        sys.exit(build(ROOT / "book"))
     except BookError as exc:
         sys.exit(f"build_book: {exc}")

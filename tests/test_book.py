@@ -150,7 +150,7 @@ def built_html() -> Path:
         if not (stamp.is_file() and stamp.read_text().split()[0] == _run_id()):
             with open(log, "w") as out:
                 code = subprocess.run(
-                    [sys.executable, "-m", "berkeley.cli", "book"],
+                    [sys.executable, "-m", "berkeley.cli", "book", "--book", str(BOOK)],
                     cwd=REPO,
                     stdout=out,
                     stderr=subprocess.STDOUT,
@@ -321,7 +321,7 @@ COURSE_STEMS = [Path(p).name for p in COURSE_NOTEBOOKS]
 @pytest.mark.parametrize("notebook", COURSE_STEMS)
 def test_course_notebook_runs_in_the_book_build(built_html: Path, notebook: str) -> None:
     # nbmake leaves the course's notebooks to this test when it is collected (conftest.py)
-    record = json.loads(book.EXECUTION_RECORD.read_text(encoding="utf8"))
+    record = json.loads(book.execution_record(BOOK).read_text(encoding="utf8"))
     ran = record.get(f"notebooks/{notebook}")
     assert ran is not None, f"the book build did not execute {notebook}: {sorted(record)}"
     assert ran["succeeded"], f"{notebook} failed in the book build: {ran['error']}"
@@ -331,7 +331,7 @@ def test_course_notebook_runs_in_the_book_build(built_html: Path, notebook: str)
 
 def test_the_book_executes_no_exercise(built_html: Path) -> None:
     # the student versions are published as students get them: stubs, no outputs
-    record = json.loads(book.EXECUTION_RECORD.read_text(encoding="utf8"))
+    record = json.loads(book.execution_record(BOOK).read_text(encoding="utf8"))
     assert not [d for d in record if d.startswith("exercises/")]
 
 
@@ -370,7 +370,7 @@ def test_berkeley_book_zip_writes_the_archive_of_the_last_build(
     from berkeley.cli import main
 
     out = tmp_path / "for-the-lab.zip"
-    assert main(["book", "--no-build", "--zip", str(out)]) == 0
+    assert main(["book", "--book", str(BOOK), "--no-build", "--zip", str(out)]) == 0
     assert f"wrote {out}" in capsys.readouterr().out
     with zipfile.ZipFile(out) as z:
         assert f"{book.ZIP_FOLDER}/index.html" in z.namelist()

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from berkeley import paper
+from berkeley import _build_info, paper
 from berkeley.cli import main
 from berkeley.experiment import run_experiment
 from berkeley.reaching import ReachSettings
@@ -47,7 +47,7 @@ ALL_KEYS = KEYS | {
 }
 # added with the frame rule (berkeley.frames) and the wall touches' own name; every key
 # above keeps its meaning (wall_series_discarded: 0 when series go on past walls)
-NEW_KEYS = {"frames", "table_frames", "wall_touches"}
+NEW_KEYS = {"frames", "table_frames", "wall_touches", "kernels"}
 FIGURES = [
     "figure4_histogram.png",
     "figure5_reaching.png",
@@ -69,8 +69,9 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict, dict]:
 def test_writes_the_report_the_figures_and_the_results(runs) -> None:
     out, first, _ = runs
     saved = json.loads((out / "a" / "results.json").read_text())
-    assert set(saved) == ALL_KEYS | NEW_KEYS  # the keys results.json has had, and three
+    assert set(saved) == ALL_KEYS | NEW_KEYS  # the keys results.json has had, and four
     assert KEYS <= set(saved)
+    assert saved["kernels"] == _build_info.kernels()  # the compiled kernels this run had
     assert saved == first  # the file holds what the results object says
     for name in FIGURES:
         assert (out / "a" / name).stat().st_size > 5_000, name
