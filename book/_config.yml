@@ -64,11 +64,27 @@ html:
     <p>A course that rebuilds <em>An architecture for a cognitive robot based on
     tactile and visual information</em>, a RoboCup paper (see the references).</p>
 
+# Where the book's notebooks live, for the launch buttons (OWNER is a placeholder until
+# the course has its public home: pyproject.toml's Repository says the same). The book
+# reaches notebooks/ and exercises/ through symlinks (book/notebooks -> ../notebooks), so
+# a page's path in the book IS its notebook's path in the repository: path_to_book is the
+# top, and every launch link names the real file (Colab cannot follow a symlink).
+repository:
+  url: https://github.com/OWNER/berkeley
+  path_to_book: ""
+  branch: main
+
+# A launch menu on every notebook page: Binder (builds binder/ and opens the page's
+# notebook in JupyterLab), a JupyterHub (nbgitpuller clones the course beside the user's
+# files: the hub's image needs the course installed, `pip install .`; its URL is a
+# placeholder an instructor replaces with their own hub's), Colab (opens the notebook from
+# GitHub; its first cell needs the course installed there). tests/test_book.py checks every
+# link of every page against this and the repository's files.
 launch_buttons:
   notebook_interface: jupyterlab
-  binderhub_url: ""
-  jupyterhub_url: ""
-  colab_url: ""
+  binderhub_url: "https://mybinder.org"
+  jupyterhub_url: "https://jupyterhub.example.org"
+  colab_url: "https://colab.research.google.com"
   deepnote_url: ""
   thebe: false
 

@@ -32,6 +32,7 @@ import subprocess
 import sys
 import threading
 import urllib.error
+import urllib.parse
 import urllib.request
 import uuid
 import zipfile
@@ -333,6 +334,46 @@ def test_the_book_executes_no_exercise(built_html: Path) -> None:
     # the student versions are published as students get them: stubs, no outputs
     record = json.loads(book.execution_record(BOOK).read_text(encoding="utf8"))
     assert not [d for d in record if d.startswith("exercises/")]
+
+
+# --- the launch buttons: each notebook page opens its own notebook ---------------------
+
+
+def launch_links(html: Path) -> dict[str, str]:
+    """The page's launch menu: provider (Binder, JupyterHub, Colab) -> the link's URL."""
+    text = html.read_text(encoding="utf8")
+    found = re.findall(r'<a href="([^"]+)"[^>]*?title="Launch on ([^"]+)"', text, re.DOTALL)
+    return {provider: urllib.parse.unquote(url.replace("&amp;", "&")) for url, provider in found}
+
+
+def expected_launch_links(page: str) -> dict[str, str]:
+    """What each provider must open for ``page``: the notebook the page was built from,
+    at its own path in the repository (the book reaches it through a symlink)."""
+    config = yaml.safe_load((BOOK / "_config.yml").read_text(encoding="utf8"))
+    notebook = (BOOK / f"{page}.ipynb").resolve().relative_to(REPO).as_posix()
+    repo, branch = config["repository"]["url"], config["repository"]["branch"]
+    owner_name = repo.removeprefix("https://github.com/")
+    urls = {k: config["launch_buttons"][f"{k}_url"] for k in ("binderhub", "jupyterhub", "colab")}
+    folder = repo.rsplit("/", 1)[1]  # where nbgitpuller clones the course
+    pull = f"repo={repo}&urlpath=lab/tree/{folder}/{notebook}&branch={branch}"
+    return {
+        "Binder": f"{urls['binderhub']}/v2/gh/{owner_name}/{branch}?urlpath=lab/tree/{notebook}",
+        "JupyterHub": f"{urls['jupyterhub']}/hub/user-redirect/git-pull?{pull}",
+        "Colab": f"{urls['colab']}/github/{owner_name}/blob/{branch}/{notebook}",
+    }
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_each_notebook_page_launches_its_own_notebook(built_html: Path, page: str) -> None:
+    links = launch_links(built_html / f"{page}.html")
+    if source_of(page) is None or source_of(page).suffix != ".ipynb":
+        assert links == {}, f"{page} is no notebook, yet has launch links"
+        return
+    assert links == expected_launch_links(page)
+    # the path the links name is a file of the repository, not a way through book/'s links
+    notebook = REPO / links["Colab"].split("/blob/", 1)[1].split("/", 1)[1]
+    assert notebook.is_file() and not notebook.parent.is_symlink()
+    assert notebook.parent.parent == REPO
 
 
 # --- publishing: the server, the archive, the workflow -----------------------------------

@@ -120,6 +120,35 @@ def test_the_workflow_passes_zizmor() -> None:
     assert done.returncode == 0, done.stdout + done.stderr
 
 
+# --- launching: Binder's environment, the book's buttons ---------------------------------
+
+
+def test_binder_installs_the_course_on_a_supported_python() -> None:
+    runtime = (ROOT / "binder" / "runtime.txt").read_text().strip()
+    assert (
+        f"Programming Language :: Python :: {runtime.removeprefix('python-')}"
+        in (PROJECT["classifiers"])
+    )
+    post_build = ROOT / "binder" / "postBuild"
+    assert os.access(post_build, os.X_OK)  # repo2docker runs it only if executable
+    commands = [line for line in post_build.read_text().splitlines() if line[:1] not in "#"]
+    assert "python -m pip install --no-cache-dir ." in commands
+
+
+def test_the_books_launch_buttons_name_the_projects_repository() -> None:
+    yaml = pytest.importorskip("yaml")
+    config = yaml.safe_load((ROOT / "book" / "_config.yml").read_text("utf-8"))
+    assert config["repository"]["url"] == PROJECT["urls"]["Repository"]
+    # the book's pages are the repository's paths (book/notebooks -> ../notebooks)
+    assert config["repository"]["path_to_book"] == ""
+    for name in ("notebooks", "exercises"):
+        assert os.readlink(ROOT / "book" / name) == f"../{name}"
+    buttons = config["launch_buttons"]
+    assert all(
+        buttons[f"{k}_url"].startswith("https://") for k in ("binderhub", "jupyterhub", "colab")
+    )
+
+
 # --- one version -------------------------------------------------------------------------
 
 
