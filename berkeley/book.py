@@ -68,8 +68,11 @@ def _book_dir(book: Path | str) -> Path:
 
 
 def html_of(book: Path | str) -> Path:
-    """Return where :func:`build` writes the site of ``book``: ``book/_build/html``."""
-    return Path(book) / "_build" / "html"
+    """Return where :func:`build` writes the site of ``book``: ``book/_build/html``.
+
+    A ``BookError`` if ``book`` is not a book's folder (one with a ``_config.yml``).
+    """
+    return _book_dir(book) / "_build" / "html"
 
 
 def execution_record(book: Path | str) -> Path:

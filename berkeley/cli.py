@@ -122,11 +122,11 @@ def _book(args: argparse.Namespace) -> int:
     from berkeley import book
 
     try:
+        html = book.html_of(args.book)
         if not args.no_build:
             code = book.build(args.book)
             if code != 0:
                 return code
-        html = book.html_of(args.book)
         if args.zip is not None:
             out = book.zip_site(html, out=None if args.zip is True else args.zip)
             print(f"wrote {out}: unpack it and open berkeley-book/index.html")

@@ -320,3 +320,22 @@ def test_a_wheel_with_the_kernels_is_tagged_for_this_python_and_packs_no_stale_b
     assert sorted(_build_info.KERNELS) == sorted(
         f.split(".")[0].replace("/", ".") for f in files if f.endswith(".so")
     )
+
+
+# --- the book's tool takes its folder ----------------------------------------------------
+
+
+def test_berkeley_book_works_on_the_folder_it_is_given(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    book = tmp_path / "my-book"
+    (book / "_build" / "html").mkdir(parents=True)
+    (book / "_config.yml").write_text("title: mine\n")
+    (book / "_build" / "html" / "index.html").write_text("<p>mine</p>")
+    assert main(["book", "--book", str(book), "--no-build", "--zip"]) == 0
+    archive = book / "_build" / "berkeley-book.zip"
+    assert f"wrote {archive}" in capsys.readouterr().out
+    with zipfile.ZipFile(archive) as z:
+        assert z.read("berkeley-book/index.html") == b"<p>mine</p>"
+    assert main(["book", "--book", str(tmp_path / "none"), "--no-build"]) == 2
+    assert "book must be a folder with a _config.yml" in capsys.readouterr().err
