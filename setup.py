@@ -1,5 +1,7 @@
-"""Two build rules that ``pyproject.toml`` cannot state; everything else is declared there.
+"""What ``pyproject.toml`` cannot state for setuptools; everything else is declared there.
 
+- The compiled kernels: the optional extensions of ``pyproject.toml``'s
+  ``[tool.berkeley] kernels`` (setuptools' own ``ext-modules`` table is experimental).
 - A wheel in which no compiled kernel was built (no C compiler, no Python headers) is a
   pure-Python wheel and is tagged as one (``py3-none-any``), not for this platform.
 - Every build starts from an empty build folder (a temporary one, removed afterwards),
@@ -15,10 +17,25 @@ import atexit
 import os
 import shutil
 import tempfile
+from pathlib import Path
 
-from setuptools import setup
+from setuptools import Extension, setup
 from setuptools.command.bdist_wheel import bdist_wheel
 from setuptools.command.build import build
+
+try:
+    import tomllib
+except ImportError:  # Python 3.10: pyproject.toml's build requirements bring tomli
+    import tomli as tomllib
+
+HERE = Path(__file__).resolve().parent
+
+
+def kernels() -> list[Extension]:
+    """The extensions of ``[tool.berkeley] kernels`` (keys spelt as in pyproject.toml)."""
+    config = tomllib.loads((HERE / "pyproject.toml").read_text("utf-8"))
+    declared = config["tool"]["berkeley"]["kernels"]
+    return [Extension(**{k.replace("-", "_"): v for k, v in m.items()}) for m in declared]
 
 
 class FreshBuild(build):
@@ -41,4 +58,4 @@ class TaggedWheel(bdist_wheel):
             self.root_is_pure = not any(os.path.exists(path) for path in outputs)
 
 
-setup(cmdclass={"build": FreshBuild, "bdist_wheel": TaggedWheel})
+setup(ext_modules=kernels(), cmdclass={"build": FreshBuild, "bdist_wheel": TaggedWheel})

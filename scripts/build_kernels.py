@@ -6,7 +6,7 @@ The kernels are ChiMerge's merge loop (``berkeley/_chimerge_kernel.c``), the two
 cameras' frames (``berkeley/cameras/_pinhole_kernel.c``, ``_panorama_kernel.c``) and the
 label image's feature sums (``berkeley/_features_kernel.c``).
 ``pip install -e .`` (and ``pip install .``) already builds them, as the optional
-extensions that ``pyproject.toml`` declares (``[tool.setuptools] ext-modules``). This
+extensions that ``pyproject.toml`` declares (``[tool.berkeley] kernels``). This
 script is for a checkout used without reinstalling: one put first on ``PYTHONPATH``
 beside another install, or after an edit of a C file. It builds the extensions declared
 in ``pyproject.toml``, so the two never differ. Needs a C compiler (GCC or Clang) and
@@ -32,10 +32,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def declared_extensions() -> list[Extension]:
-    """The extensions of ``pyproject.toml``'s ``[tool.setuptools] ext-modules``, required:
+    """The extensions of ``pyproject.toml``'s ``[tool.berkeley] kernels``, required:
     here a failed build is an error, not a skip."""
     config: dict[str, Any] = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
-    declared = config["tool"]["setuptools"]["ext-modules"]
+    declared = config["tool"]["berkeley"]["kernels"]
     options = ({k.replace("-", "_"): v for k, v in module.items()} for module in declared)
     return [Extension(**{**kw, "optional": False}) for kw in options]
 

@@ -51,7 +51,7 @@ def assert_declared(name: str, source: str, fused_ok: bool = False) -> None:
     sums must round as Python's is compiled without fused multiply-adds (one rounds once
     where Python rounds twice: no bit may differ)."""
     declared = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
-    modules = declared["tool"]["setuptools"]["ext-modules"]
+    modules = declared["tool"]["berkeley"]["kernels"]
     (entry,) = [m for m in modules if m["name"] == name]
     assert entry["sources"] == [source]
     assert entry["optional"] is True

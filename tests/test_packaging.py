@@ -56,10 +56,11 @@ def test_licence_is_an_spdx_expression_with_its_file() -> None:
 
 
 def test_build_requires_a_setuptools_that_reads_the_licence_and_stops_below_a_major() -> None:
-    (setuptools,) = PYPROJECT["build-system"]["requires"]
+    requires = PYPROJECT["build-system"]["requires"]
+    (setuptools,) = [r for r in requires if r.startswith("setuptools")]
     low = re.search(r">=\s*(\d+)", setuptools)
     high = re.search(r"<\s*(\d+)", setuptools)
-    assert setuptools.startswith("setuptools") and low and high, setuptools
+    assert low and high, setuptools
     assert int(low[1]) >= 77  # 77.0: license as an SPDX expression, license-files
     assert int(high[1]) > int(low[1])
 
@@ -229,9 +230,9 @@ def test_the_test_tools_are_in_the_test_extra_only() -> None:
 
 
 def test_info_knows_every_kernel_pyproject_declares() -> None:
-    declared = [m["name"] for m in PYPROJECT["tool"]["setuptools"]["ext-modules"]]
+    declared = [m["name"] for m in PYPROJECT["tool"]["berkeley"]["kernels"]]
     assert sorted(_build_info.KERNELS) == sorted(declared)
-    assert all(m["optional"] for m in PYPROJECT["tool"]["setuptools"]["ext-modules"])
+    assert all(m["optional"] for m in PYPROJECT["tool"]["berkeley"]["kernels"])
 
 
 def test_info_says_which_kernels_load_and_whether_the_sandbox_runs(
@@ -283,7 +284,7 @@ def test_the_sdist_ships_the_package_and_no_test(sdist: Path) -> None:
         assert name in files, name
     library = {p.relative_to(ROOT).as_posix() for p in (ROOT / "berkeley").rglob("*.py")}
     library |= {f"berkeley/{m['sources'][0].split('/', 1)[1]}" for m in
-                PYPROJECT["tool"]["setuptools"]["ext-modules"]}  # fmt: skip
+                PYPROJECT["tool"]["berkeley"]["kernels"]}  # fmt: skip
     assert library - files == set()
 
 
