@@ -52,6 +52,9 @@ class TaggedWheel(bdist_wheel):
     """A wheel tagged for this platform only when it holds a compiled kernel."""
 
     def run_command(self, command: str) -> None:
+        if command == "install" and self.root_is_pure:  # the files at the wheel's top,
+            install = self.distribution.get_command_obj("install")  # not in .data/platlib
+            install.install_platlib = install.install_purelib
         super().run_command(command)
         if command == "build":  # before the files are laid out and the wheel is named
             outputs = self.get_finalized_command("build_ext").get_outputs()
