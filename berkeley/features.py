@@ -139,7 +139,8 @@ AREAS: tuple[str, ...] = tuple(f.id for f in FEATURES if f.is_area)
 AREA_OF: dict[str, str] = {
     f.id: next(a.id for a in FEATURES if a.is_area and a.colour == f.colour) for f in FEATURES
 }
-_COLOUR_INDEX = tuple(COLOURS.index(f.colour) for f in FEATURES)
+# per feature: its colour's index in the moments, and which of (count, sum x, sum y)
+_PLAN = tuple((COLOURS.index(f.colour), {"area": 0, "x": 1, "y": 2}[f.moment]) for f in FEATURES)
 
 Moments = Sequence[tuple[int, int, int]]  # per colour of COLOURS: (count, sum x, sum y)
 
@@ -154,16 +155,12 @@ def from_moments(moments: Moments, width: int, height: int) -> np.ndarray:
     >>> from_moments([(4, 2, 6), (0, 0, 0), (1, 3, 0)], 4, 3).tolist()
     [0.5, 1.5, 4.0, 1.5, 1.0, 0.0, 3.0, 0.0, 1.0]
     """
-    centre = {"x": (width - 1) / 2, "y": (height - 1) / 2}
+    centre = (0, (width - 1) / 2, (height - 1) / 2)  # by moment: count, x, y
     out = []
-    for feature, k in zip(FEATURES, _COLOUR_INDEX, strict=True):
-        count, sum_x, sum_y = moments[k]
-        if feature.is_area:
-            out.append(count)
-        elif count:
-            out.append((sum_x if feature.moment == "x" else sum_y) / count)
-        else:
-            out.append(centre[feature.moment])
+    for k, m in _PLAN:
+        moment = moments[k]
+        count = moment[0]
+        out.append(count if m == 0 else moment[m] / count if count else centre[m])
     return np.array(out, dtype=float)
 
 
@@ -321,7 +318,8 @@ def label_moments(labels: np.ndarray) -> list[tuple[int, int, int]]:
         return _moments_of_masks((labels == _CODES).view(np.uint8))
     out = np.empty(3 * len(COLOURS), dtype=np.int64)
     kernel.label_moments(labels, _CODE_BYTES, out)
-    return [tuple(m) for m in out.reshape(-1, 3).tolist()]
+    flat = out.tolist()
+    return [(flat[k], flat[k + 1], flat[k + 2]) for k in range(0, len(flat), 3)]
 
 
 _CODE_BYTES = bytes(_CODES.ravel().tolist())  # the kernel's codes, one per colour

@@ -509,7 +509,12 @@ class PanoramicCamera(Camera):
         self._column_headings(theta)  # the kernel reads them from self._cs
         out = np.empty(9, dtype=np.int64)
         self._kernel.moments(x, y, theta, bx, by, out)
-        return [tuple(m) for m in out.reshape(3, 3).tolist()]
+        flat = out.tolist()
+        return [
+            (flat[0], flat[1], flat[2]),
+            (flat[3], flat[4], flat[5]),
+            (flat[6], flat[7], flat[8]),
+        ]
 
     def _features_python(self, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
         """:meth:`features` by the Python path: the reference the kernel equals bit for bit."""
