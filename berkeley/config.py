@@ -83,9 +83,9 @@ class FieldConfig:
 
     # Defaults: the world search's choice (scripts/world_search.py, its tables in
     # berkeley/data/world_search.csv and world_finals.csv, shown in notebook 06).
-    length: float = 3.57  # x extent, m
-    width: float = 3.3558  # y extent, m
-    wall_height: float = 0.52  # m
+    length: float = 4.43  # x extent, m
+    width: float = 3.9427  # y extent, m
+    wall_height: float = 0.56  # m
     goal_width: float = 0.8  # m, drawn on the walls at x = 0 and x = length
     goal_height: float = 0.25  # m
     goals: bool = True  # draw the goals (they are never a feature)
@@ -112,8 +112,8 @@ class BallConfig:
     elasticity: float = 0.3
     damping: float = 0.6  # fraction of the ball's speed lost per second of rolling
     # placement of a new ball: the world search's choice (notebook 06)
-    wall_margin: float = 0.9  # m: a new ball is at least this far from every wall
-    robot_clearance: float = 0.555  # m: and at least this far from the robot's centre
+    wall_margin: float = 0.98  # m: a new ball is at least this far from every wall
+    robot_clearance: float = 0.6342  # m: and at least this far from the robot's centre
 
     def __post_init__(self) -> None:
         sizes = ("radius", "mass", "wall_margin", "robot_clearance")
@@ -210,13 +210,14 @@ class PinholeConfig(CameraConfig):
     """
 
     # Defaults: the world search's choice (scripts/world_search.py; notebook 06), the
-    # library's default camera: a wide, low forward view of a small image.
-    width_px: int = 32
-    height_px: int = 24
-    height: float = 0.1716  # m above the ground: a third of the wall, below the ball's top
-    tilt_deg: float = 4.45  # the axis's downward pitch
-    forward: float = 0.13  # m ahead of the robot's centre (its front edge is at 0.15)
-    hfov_deg: float = 140.14  # horizontal field of view
+    # library's default camera: a wide, low forward view, 36 rows at least so that the
+    # paper's own f2 fails the variation rule on its Table 2 (berkeley.world_search).
+    width_px: int = 48
+    height_px: int = 36
+    height: float = 0.168  # m above the ground: 5.8 cm above the ball's centre, below its top
+    tilt_deg: float = 9.3  # the axis's downward pitch
+    forward: float = 0.12  # m ahead of the robot's centre (its front edge is at 0.15)
+    hfov_deg: float = 119.61  # horizontal field of view
     model: str = dataclasses.field(default="pinhole", init=False)  # names it in to_dict
 
     def _checks(self) -> dict[str, Check]:

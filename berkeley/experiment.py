@@ -73,7 +73,7 @@ AFTER_TOUCH_CHOICES = ("respawn", "leave")
 # The default series rules (the paper leaves them open; chosen by the world search,
 # scripts/world_search.py, shown in notebook 06):
 WALL_POLICY = "keep"
-MEMORY: int | None = 50
+MEMORY: int | None = 100
 AFTER_TOUCH = "respawn"
 # The modules whose code shapes a dataset: their source is part of the cache key. Every
 # berkeley module this one imports, directly or through another, is here (a test walks the

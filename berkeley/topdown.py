@@ -59,8 +59,8 @@ def extent(config: WorldConfig) -> tuple[float, float, float, float]:
 
     Examples
     --------
-    >>> [round(v, 3) for v in extent(WorldConfig())]  # 3.57 x 3.356 m, 0.1 m round it
-    [-0.1, 3.67, -0.1, 3.456]
+    >>> [round(v, 3) for v in extent(WorldConfig())]  # 4.43 x 3.943 m, 0.1 m round it
+    [-0.1, 4.53, -0.1, 4.043]
     """
     field = check_instance("config", config, WorldConfig).field
     return (-MARGIN_M, field.length + MARGIN_M, -MARGIN_M, field.width + MARGIN_M)

@@ -63,15 +63,15 @@ SPACE: dict[str, tuple] = {
     "after_touch": ("choice", ("respawn", "leave")),
 }
 #: the library's default world as a point of :data:`SPACE` (:mod:`berkeley.config`,
-#: :mod:`berkeley.experiment`): trial 1 of an earlier, 39-world screen (the search of
-#: ``world_search.csv`` starts from it, as its trial 1), refined by hand on its two seeds at
-#: 20,000 actions (80 x 60 -> 32 x 24 px: 10-18 intervals; memory 40 -> 50: the class
-#: shares; ball margin 0.78 -> 0.90 m: f8), then run at full size on seeds 0-4
-#: (``world_finals.csv``)
+#: :mod:`berkeley.experiment`): trial 174 of the claims' screen (``world_search.csv``, the
+#: paper's claims as constraints), chosen from the finalists at the paper's size on seeds
+#: 0-4 (``world_finals.csv``) for the selection that holds with the widest margins (f2's
+#: variation half the minimum) and reaching from every start; then measured on seeds 0-9
+#: from ``WorldConfig()`` itself (``final --default``, trial -1)
 DEFAULT_POINT: dict[str, Any] = {
-    "wall_height": 0.52, "camera_share": 0.33, "hfov_deg": 140.14, "tilt_deg": 4.45,
-    "forward": 0.13, "res": "32x24", "field_length": 3.57, "field_aspect": 0.94,
-    "ball_wall_margin": 0.9, "clearance_share": 0.26, "wall_policy": "keep", "memory": 50,
+    "wall_height": 0.56, "camera_share": 0.3, "hfov_deg": 119.61, "tilt_deg": 9.3,
+    "forward": 0.12, "res": "48x36", "field_length": 4.43, "field_aspect": 0.89,
+    "ball_wall_margin": 0.98, "clearance_share": 0.24, "wall_policy": "keep", "memory": 100,
     "after_touch": "respawn",
 }  # fmt: skip
 #: the experiment's default series rules, as :func:`world_from_params` gives a point's

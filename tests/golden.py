@@ -53,6 +53,7 @@ WORLDS = {
     ),
     "small panorama": WorldConfig(
         field=SMALL_FIELD,
+        ball=BallConfig(wall_margin=0.9, robot_clearance=0.555),  # as frozen: a ball that fits
         camera=PanoramaConfig(width_px=64, height_px=32, vfov_deg=90, tilt_deg=0, height=0.15),
     ),
     "first pinhole": DEFAULT.replace(camera=PINHOLE_CAMERA),

@@ -113,8 +113,8 @@ def test_numpy_numbers_are_the_numbers_they_stand_for() -> None:
 def test_equal_worlds_have_equal_keys_whatever_number_type_spelled_them() -> None:
     plain = WorldConfig()
     spelled = WorldConfig(
-        field=FieldConfig(length=np.float64(3.57), width=np.float64(3.3558)),
-        camera=PinholeConfig(width_px=np.int64(32), height_px=np.int16(24), hfov_deg=140.14),
+        field=FieldConfig(length=np.float64(4.43), width=np.float64(3.9427)),
+        camera=PinholeConfig(width_px=np.int64(48), height_px=np.int16(36), hfov_deg=119.61),
     )
     assert json.dumps(spelled.to_dict(), sort_keys=True) == json.dumps(
         plain.to_dict(), sort_keys=True
@@ -130,7 +130,7 @@ def test_each_camera_model_has_its_own_fields_and_to_dict_names_it() -> None:
     pinhole, panorama = PinholeConfig(), PanoramaConfig()
     assert (pinhole.model, panorama.model) == ("pinhole", "panoramic")
     assert not hasattr(pinhole, "vfov_deg")  # a pinhole's height follows from its width
-    assert (panorama.hfov_deg, pinhole.hfov_deg) == (360.0, 140.14)
+    assert (panorama.hfov_deg, pinhole.hfov_deg) == (360.0, 119.61)
     shared = {"width_px": 64, "height_px": 48, "height": 0.2, "tilt_deg": 5.0, "forward": 0.1}
     keys = [WorldConfig(camera=kind(**shared)).to_dict()["camera"] for kind in CONFIGS]
     assert keys[0]["model"] == "pinhole" and keys[1]["model"] == "panoramic"
@@ -143,11 +143,13 @@ CONFIGS = (PinholeConfig, PanoramaConfig)
 
 
 def test_the_default_camera_is_the_searchs_forward_pinhole() -> None:
-    # berkeley.world_search.DEFAULT_POINT: 32 x 24 px, 140.14 deg wide, a third of the wall
+    # berkeley.world_search.DEFAULT_POINT: 48 x 36 px, 119.61 deg wide, 0.3 of a 0.56 m wall
     camera = WorldConfig().camera
     assert isinstance(camera, PinholeConfig)
-    assert (camera.width_px, camera.height_px, camera.hfov_deg) == (32, 24, 140.14)
-    assert (camera.height, camera.tilt_deg, camera.forward) == (0.1716, 4.45, 0.13)
+    assert (camera.width_px, camera.height_px, camera.hfov_deg) == (48, 36, 119.61)
+    assert (camera.height, camera.tilt_deg, camera.forward) == (0.168, 9.3, 0.12)
+    # 35 rows or more: the paper's f2 fails the variation rule, sqrt(2.9) / 35 < 0.05
+    assert math.sqrt(2.9) / camera.height_px < 0.05
     # the panorama of the first search (berkeley/data/panorama_finals.csv, trial 189)
     panorama = PanoramaConfig()
     assert (panorama.width_px, panorama.height_px, panorama.vfov_deg, panorama.hfov_deg) == (

@@ -122,7 +122,7 @@ def test_rgb_array_frames_show_the_robot_and_the_ball_where_they_are() -> None:
     for action in (A3, A3, A1, A3):  # no touch, no reflex for this seed
         assert not any(env.step(action)[2:4])
         frames.append(env.render())
-    assert frames[0].dtype == np.uint8 and frames[0].shape == (533, 566, 3)  # 3.77 x 3.56 m
+    assert frames[0].dtype == np.uint8 and frames[0].shape == (621, 694, 3)  # 4.63 x 4.14 m
     pose, ball = env.world.pose, env.world.ball_xy
     path = np.array(env._trajectory)[:, :2]  # the robot's centres, reset included
     np.testing.assert_array_equal(frames[-1], render_topdown(env.config, pose, ball, path))
@@ -323,7 +323,7 @@ def test_the_experiment_looking_only_at_kept_series_sees_what_looking_always_see
 
 def test_an_episode_observes_the_features_the_experiment_records() -> None:
     # the same generator drives both: the env's reset draws the start as run_life's does
-    seed = 4
+    seed = 7  # its first series ends within 300 actions (seed 4 did in the 3.57 m field)
     life = run_life(300, seed, WorldConfig(), wall_policy="keep", memory=None)
     first = life["series"][0]  # with "keep", the walk from the start to the first touch
     env = BallReachEnv()

@@ -481,17 +481,17 @@ def test_a_typical_mistake_fails_with_its_hint(exercise_id, func, hint) -> None:
 
 
 def test_blob_cases_include_frames_of_the_default_camera() -> None:
-    """Visible and hidden cases hold the default camera's 32 x 24 frames (as its render
+    """Visible and hidden cases hold the default camera's 48 x 36 frames (as its render
     draws them), with the ball seen and not; on every case the expected f1..f9 equal an
     independent exact-colour count (``_blobs``), so the colour cube reads them exactly."""
     ex = EXERCISES["blob_features"]
     config = WorldConfig()
-    assert (config.camera.width_px, config.camera.height_px) == (32, 24)
+    assert (config.camera.width_px, config.camera.height_px) == (48, 36)
     camera = make_camera(config)
     for cases, at_least in ((ex.cases, 5), (ex.hidden_cases, 4)):
         frames = [c for c in cases if c.label.startswith("the default camera")]
         assert len(frames) >= at_least, [c.label for c in cases]
-        assert {c.args[0].shape for c in frames} == {(24, 32, 3)}
+        assert {c.args[0].shape for c in frames} == {(36, 48, 3)}
         areas = [ex.reference(*c.args)[2] for c in frames]
         assert min(areas) == 0 and max(areas) > 0  # the ball out of view, and in it
     for case in ex.cases + ex.hidden_cases:
@@ -499,7 +499,7 @@ def test_blob_cases_include_frames_of_the_default_camera() -> None:
         np.testing.assert_allclose(expected, counted, atol=1e-9, err_msg=case.label)
     behind = next(c for c in ex.cases if c.label == "the default camera: the ball behind")
     np.testing.assert_array_equal(behind.args[0], camera.render((1.2, 1.68, 0.0), (0.6, 1.68)))
-    assert ex.reference(*behind.args)[:3].tolist() == [15.5, 11.5, 0.0]  # absent: the centre
+    assert ex.reference(*behind.args)[:3].tolist() == [23.5, 17.5, 0.0]  # absent: the centre
 
 
 def test_variation_cases_by_hand() -> None:

@@ -25,7 +25,7 @@ except ImportError:  # Python 3.10: pytest's own dependency
     import tomli as tomllib
 
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
-DECLARED = PYPROJECT["tool"]["setuptools"]["ext-modules"]
+DECLARED = PYPROJECT["tool"]["berkeley"]["kernels"]
 
 
 @pytest.mark.parametrize("entry", DECLARED, ids=[e["name"] for e in DECLARED])
@@ -54,8 +54,9 @@ def test_a_kernel_without_its_c_file_is_trusted_and_a_missing_one_is_none(
 
 
 def test_pip_install_builds_with_the_hashed_build_ext() -> None:
-    cmdclass = PYPROJECT["tool"]["setuptools"]["cmdclass"]
-    assert cmdclass == {"build_ext": "berkeley._kernel_build.HashedBuildExt"}
+    setup_py = (ROOT / "setup.py").read_text("utf-8")  # setup.py gives it to setuptools
+    assert '"build_ext": _hashed_build_ext()' in setup_py
+    assert 'HERE / "berkeley" / "_kernel_build.py"' in setup_py
     # setuptools loads it by path, before the package's dependencies: it imports no berkeley
     spec = importlib.util.spec_from_file_location("alone", ROOT / "berkeley/_kernel_build.py")
     module = importlib.util.module_from_spec(spec)

@@ -186,10 +186,17 @@ def test_python_m_berkeley_is_the_command() -> None:
 # --- dependencies: what the library imports ----------------------------------------------
 
 
-def library_imports() -> dict[str, set[str]]:
-    """Top-level names of every non-stdlib import in ``berkeley/`` -> files importing them."""
+# the build step pip runs (setup.py loads it by path): its imports are build requirements
+BUILD_STEP = ("berkeley/_kernel_build.py",)
+
+
+def library_imports(build: bool = False) -> dict[str, set[str]]:
+    """Top-level names of every non-stdlib import in ``berkeley/`` -> files importing them;
+    the build step's (:data:`BUILD_STEP`) only, with ``build``."""
     found: dict[str, set[str]] = {}
     for path in sorted((ROOT / "berkeley").rglob("*.py")):
+        if (str(path.relative_to(ROOT)) in BUILD_STEP) != build:
+            continue
         for node in ast.walk(ast.parse(path.read_text("utf-8"))):
             if isinstance(node, ast.Import):
                 names = [alias.name for alias in node.names]
@@ -216,6 +223,11 @@ def test_the_runtime_dependencies_are_what_the_library_imports() -> None:
         used |= candidates & declared
     assert undeclared == [], "imported, not in [project] dependencies:\n" + "\n".join(undeclared)
     assert declared - used == COURSE_ONLY
+
+
+def test_the_build_step_imports_only_what_the_build_requires() -> None:
+    requires = {_name(r) for r in PYPROJECT["build-system"]["requires"]}
+    assert set(library_imports(build=True)) == {"setuptools"} <= requires
 
 
 def test_the_test_tools_are_in_the_test_extra_only() -> None:

@@ -31,6 +31,7 @@ from berkeley.config import (
     PINHOLE_CAMERA,
     SKY,
     WALL,
+    BallConfig,
     FieldConfig,
     PinholeConfig,
     WorldConfig,
@@ -45,6 +46,7 @@ CONFIGS = {
     ),
     "no goals, small field, steep": WorldConfig(
         field=FieldConfig(length=3.0, width=2.4, wall_height=0.4, goals=False),
+        ball=BallConfig(wall_margin=0.6, robot_clearance=0.5),
         camera=PinholeConfig(width_px=40, height_px=30, hfov_deg=60, height=0.3, tilt_deg=45),
     ),
 }

@@ -184,19 +184,35 @@ def test_the_random_baseline_is_a_random_walk_from_the_same_starts() -> None:
     assert random_baseline(CONFIG, SPACE, SMALL, seed=3).success_rate == np.mean(touched)
 
 
-def test_q_learning_on_the_papers_state_beats_the_random_policy() -> None:
+@pytest.fixture(scope="module")
+def paper_space() -> dict[str, list[float]]:
+    """The paper's state on the default world: f3's ChiMerge intervals (eq. 2) on a
+    Table-4-sized sample of a short run (20,000 actions, seed 0), "no ball" first."""
+    from berkeley.chimerge import chimerge
+    from berkeley.experiment import run_experiment
+    from berkeley.frames import table_frames
+    from berkeley.reproduce import table4_sample
+    from berkeley.states import state_spaces
+
+    sample = table4_sample(table_frames(run_experiment(20_000, seed=0, use_cache=False)))
+    table4 = chimerge(sample.feature("f3"), sample.classes, classes=range(1, 11))
+    return state_spaces("f3", table4, CONFIG)["f3 (paper)"]
+
+
+def test_q_learning_on_the_papers_state_beats_the_random_policy(paper_space) -> None:
     """The paper's headline (section 4.3), on the paper's own state: Q-learning on f3's
     intervals alone learns to reach the ball far more often, and faster, than random
     actions do, from the same 50 unseen starts.
 
-    The intervals are ChiMerge's on the default world's Table 4 sample (only the frames
-    with the ball, so "no ball in view", [0, 1), comes first): the default forward
+    The intervals are ChiMerge's on the default world's Table 4 sample of a short run
+    (only the frames with the ball, so "no ball in view", [0, 1), comes first): the default forward
     camera sees the ball only ahead, so f3's interval and its absence are enough to
     steer. Seeded: three learners of 200 episodes (at most 60 actions each), with the
     library's decaying exploration.
     """
     settings = ReachSettings(episodes=200, eval_starts=50, max_steps=60)
-    space = {"f3": [0.0, 1.0, 4.0, 6.0, 8.0, 10.0, 13.0, 18.0, 36.0, 51.0, 79.0]}
+    space = paper_space
+    assert space["f3"][:2] == [0.0, 1.0] and len(space["f3"]) >= 8  # no ball, then the intervals
     runs = [learn_to_reach(CONFIG, "f3 (paper)", space, seed, settings) for seed in range(3)]
     rates = [run.success_rate for run in runs]
     walk = random_baseline(CONFIG, space, settings, seed=0)

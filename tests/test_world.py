@@ -27,7 +27,8 @@ from berkeley.config import (
 from berkeley.robot import Motion, action_motion, arc_pose, check_action, reflex_motions
 from berkeley.world import StepResult, World, robot_distance
 
-FAR_BALL = (2.6, 2.0)  # out of the way of a robot at the field's centre, for short runs
+FAR_BALL = (0.6, 0.6)  # a corner: out of the way of a robot at the field's centre, for short runs
+BEYOND_X = WorldConfig().field.length + 0.05  # through the wall at x = length
 
 
 def wrap(angle: float) -> float:
@@ -155,7 +156,7 @@ def test_respawn_without_a_generator_says_what_to_do() -> None:
     [
         ((0.05, 1.2, 0.0), FAR_BALL, "robot"),  # sticks out of the wall x = 0
         ((1.5, 1.2, 0.0), (1.5, 1.2), "ball"),  # inside the robot
-        ((1.5, 1.2, 0.0), (3.7, 1.2), "ball"),  # through the wall x = 3.7
+        ((1.5, 1.2, 0.0), (BEYOND_X, 1.2), "ball"),  # through the wall x = length
         ((1.5, math.nan, 0.0), FAR_BALL, "robot"),
         ((1.5, 1.2), FAR_BALL, "robot"),
         ((1.5, 1.2, 0.0), "ab", "ball"),
@@ -187,7 +188,7 @@ def test_step_rejects_bad_actions(world: World, bad: object) -> None:
         (lambda: WorldConfig(robot=RobotConfig(wall_margin=0.1)), "robot.wall_margin"),
         (lambda: WorldConfig(ball=BallConfig(robot_clearance=0.2)), "ball.robot_clearance"),
         (
-            lambda: WorldConfig(ball=BallConfig(radius=0.95, robot_clearance=1.2)),
+            lambda: WorldConfig(ball=BallConfig(radius=0.95, wall_margin=0.9, robot_clearance=1.2)),
             "ball.wall_margin",
         ),
         (lambda: WorldConfig(physics=PhysicsConfig(substeps=1)), "physics.substeps"),

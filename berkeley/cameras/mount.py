@@ -40,9 +40,9 @@ def camera_origin(
     Examples
     --------
     >>> from berkeley.config import WorldConfig
-    >>> config = WorldConfig()  # forward 0.13 m
+    >>> config = WorldConfig()  # forward 0.12 m, 0.168 m up
     >>> [round(v, 4) for v in camera_origin(config, 1.0, 1.0, 1.0, 0.0)]
-    [1.13, 1.0, 0.1716]
+    [1.12, 1.0, 0.168]
     >>> camera_origin(config, 0.05, 1.0, -1.0, 0.0)[0]  # would sit behind the wall x = 0
     0.001
     """
