@@ -65,10 +65,13 @@ def enter() -> bool:
     if not sys.platform.startswith("linux"):
         return False
     libc = ctypes.CDLL(None, use_errno=True)
-    uid, gid = os.getuid(), os.getgid()
+    uid, gid, parent = os.getuid(), os.getgid(), os.getppid()
     flags = CLONE_NEWUSER | CLONE_NEWPID | CLONE_NEWNS | CLONE_NEWNET | CLONE_NEWIPC
     if libc.unshare(flags) != 0:
         return False
+    # a new user namespace is a change of credentials, which clears the parent-death
+    # signal: set it again, and end now if the parent went in between
+    _die_with_parent(libc, parent)
     try:
         _map_ids(uid, gid)
     except OSError:
@@ -81,7 +84,15 @@ def enter() -> bool:
     if worker:
         _reap(worker)  # PID 1: wait for the worker, then take the namespace down
     _drop_capabilities(libc)
+    _die_with_parent(libc, 1)  # dropping capabilities cleared it too; the parent is PID 1
     return True
+
+
+def _die_with_parent(libc: ctypes.CDLL, parent: int) -> None:
+    """``PR_SET_PDEATHSIG`` to SIGKILL; end at once if the parent is no longer ``parent``."""
+    libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(0)
 
 
 def _fork_dying_with_parent(libc: ctypes.CDLL) -> int:
