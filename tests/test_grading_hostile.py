@@ -410,6 +410,7 @@ def test_a_hostile_class_gives_no_wrong_pass_and_the_honest_their_rows(
     hostile: Path, clean: dict, jobs: int
 ) -> None:
     out = hostile.parent / f"out-{jobs}"
+    before = set(_descendants())  # e.g. multiprocessing's resource tracker, of earlier tests
     rows, elapsed = _run(hostile, out, jobs, "auto")
     students = len(HONEST) + len(ATTACKS) + 1
     assert len(rows) == students * len(EXERCISES)
@@ -428,7 +429,7 @@ def test_a_hostile_class_gives_no_wrong_pass_and_the_honest_their_rows(
     worst = max(EXERCISES[e].budget for e in ("pearson_r", "epsilon_greedy")) + 30 + 5
     assert elapsed < students * 2 * worst / jobs
     assert not (out / "grades.csv.partial").exists()
-    assert not _descendants(), _descendants()  # no worker, sandbox or child left
+    assert not set(_descendants()) - before  # no worker, sandbox or child left
 
 
 def _descendants() -> list[int]:
