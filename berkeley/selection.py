@@ -36,6 +36,17 @@ as if its image were ours (the default camera), its Table 2 gives f2 a variation
 ``sqrt(2.9) / H`` and f3 one of ``sqrt(25600.1) / mean(f3)`` (f3's mean from Table 4's
 sample), and the notebook ``03_selection`` shows what the rule then keeps.
 
+**The r-threshold** (:data:`R_THRESHOLD`, 0.5) is our reading: the paper says only that
+the selected feature's r is "high". It is argued from the paper's Table 3 alone, never
+fitted to our data (:func:`table3_band`). In the signed reading (the library's default)
+any threshold in (0.30, 0.60] reproduces the paper's selection: f3's +0.60 is the r it
+selects, f8's +0.30 the highest positive r it rejects (f2 it rejects for its variance,
+not its r). In the absolute reading, ``|r|``, the band is (0.48, 0.60] (f5's -0.48).
+0.5 lies in both bands, so the choice does not hang on the other open point (signed or
+absolute), and it is a round value. :func:`verdict` then says what the rule selects at
+that threshold on our data and on the paper's Tables 2-3 read at our image size, and
+:func:`alone_band` the band of thresholds that select f3 alone on each.
+
 References
 ----------
 .. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
@@ -59,6 +70,7 @@ from berkeley._validate import (
     as_finite_1d,
     as_finite_2d,
     check_choice,
+    check_instance,
     check_int,
     check_range,
     check_real,
@@ -67,7 +79,8 @@ from berkeley._validate import (
 )
 from berkeley.tables import markdown_table
 
-R_THRESHOLD = 0.5  # between f3's 0.60 and the next positive r, f8's 0.30 (Table 3)
+R_THRESHOLD = 0.5  # in both of Table 3's bands, (0.30, 0.60] signed, (0.48, 0.60] absolute
+PAPER_FEATURE = "f3"  # the feature the paper selects (Table 3); its states are cut from it
 MIN_VARIATION = 0.05  # of the image's extent (a centroid) or of the mean (an area)
 MODES = ("signed", "absolute")
 
@@ -480,3 +493,218 @@ def bootstrap_r(
             if np.ptp(values[rows, k]) > 0 and np.ptp(s[rows]) > 0:
                 out[b, k] = pearson_r(values[rows, k], s[rows])
     return out
+
+
+# --- the verdict: what the rule selects, on our data and on the paper's tables ----------
+
+
+def _score(r: float, mode: str) -> float:
+    return r if mode == "signed" else abs(r)
+
+
+def _variation_passes(variation: float, min_variation: float) -> bool:
+    """As :func:`select_features` judges it: an unknown variation (no scale) passes."""
+    return math.isnan(variation) or variation >= min_variation
+
+
+def alone_band(result: SelectionResult, feature: str = PAPER_FEATURE) -> tuple[float, float] | None:
+    """The r-thresholds ``t`` at which ``result``'s rule (its mode and minimum variation
+    kept) selects ``feature`` alone: ``(low, high)``, read ``low < t <= high``.
+
+    A feature is selected at ``t`` when its score (r, or ``|r|`` in absolute mode) is at
+    least ``t`` and its variation passes; so ``feature`` is selected alone when ``t`` is at
+    most its score and above the score of every other feature whose variation passes.
+    ``low`` is -1 when no other feature's variation passes. None: no threshold selects
+    ``feature`` alone (its variation fails, its r is undefined, or another feature whose
+    variation passes scores at least as high).
+
+    >>> from berkeley.paper import TABLE2, TABLE3
+    >>> alone_band(select_from_summary(TABLE3, TABLE2, scale=paper_scales((64, 48))))
+    (0.03, 0.6)
+
+    (f8's variation fails at 48 rows, so f1's +0.03 is the highest other r that counts.)
+    """
+    scores = {row.id: _score(row.r, result.mode) for row in result.rows}
+    passing = {
+        row.id
+        for row in result.rows
+        if not math.isnan(row.r) and _variation_passes(row.variation, result.min_variation)
+    }
+    if feature not in scores:
+        raise ValueError(f"feature must be one of {sorted(scores)}, got {feature!r}")
+    if feature not in passing:
+        return None
+    low = max((scores[f] for f in passing if f != feature), default=-1.0)
+    high = scores[feature]
+    return (low, high) if low < high else None
+
+
+def table3_band(mode: str = "signed") -> tuple[float, float]:
+    """The r-thresholds at which the rule reproduces the paper's selection from its Table
+    3 alone, f2 taken as the paper rejects it (for its variance, not its r): ``(low,
+    high)``, read ``low < t <= high``. The argument for :data:`R_THRESHOLD`.
+
+    >>> table3_band(), table3_band("absolute")
+    ((0.3, 0.6), (0.48, 0.6))
+    """
+    from berkeley import paper
+
+    check_choice("mode", mode, MODES)
+    scores = {f: _score(r, mode) for f, r in paper.TABLE3.items() if f != "f2"}
+    return max(v for f, v in scores.items() if f != PAPER_FEATURE), scores[PAPER_FEATURE]
+
+
+def band_text(band: tuple[float, float] | None) -> str:
+    """``"(0.30, 0.60]"``, or ``"none"`` when no threshold selects the feature alone.
+
+    >>> band_text((0.3, 0.6)), band_text(None)
+    ('(0.30, 0.60]', 'none')
+    """
+    return "none" if band is None else f"({band[0]:.2f}, {band[1]:.2f}]"
+
+
+def selected_text(result: SelectionResult) -> str:
+    """What the rule selects, in words: ``"f3 alone"``, ``"nothing"``, ``"f2 and f3"``.
+
+    >>> from berkeley.paper import TABLE2, TABLE3
+    >>> selected_text(select_from_summary(TABLE3, TABLE2, scale=paper_scales((32, 24))))
+    'f2 and f3'
+    """
+    chosen = result.selected
+    if not chosen:
+        return "nothing"
+    if chosen == [PAPER_FEATURE]:
+        return f"{PAPER_FEATURE} alone"
+    return chosen[0] if len(chosen) == 1 else f"{', '.join(chosen[:-1])} and {chosen[-1]}"
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What the rule selects at one threshold, on our data and on the paper's Tables 2-3
+    read at our image size (:func:`verdict`): the one account of the selection step that
+    the report and every page render.
+
+    Attributes
+    ----------
+    ours, paper : SelectionResult
+        The rule on our data and on the paper's Tables 2 and 3.
+    image_size : (width_px, height_px)
+        Our image, at which the paper's Table 2 is read (:func:`paper_scales`).
+    """
+
+    ours: SelectionResult
+    paper: SelectionResult
+    image_size: tuple[int, int]
+
+    @property
+    def rule_text(self) -> str:
+        """The rule in words: threshold, signed or absolute, minimum variation."""
+        r = "r" if self.ours.mode == "signed" else "|r|"
+        return (
+            f"{r} >= {self.ours.r_threshold:g} and a variation of at least "
+            f"{self.ours.min_variation:g}"
+        )
+
+    @property
+    def reproduced(self) -> bool:
+        """Whether the rule selects the paper's feature alone on our data."""
+        return self.ours.selected == [PAPER_FEATURE]
+
+    def row(self, feature: str, which: str = "ours") -> FeatureRow:
+        """One feature's row on ``which`` (``"ours"`` or ``"paper"``)."""
+        result = {"ours": self.ours, "paper": self.paper}[
+            check_choice("which", which, ("ours", "paper"))
+        ]
+        return next(row for row in result.rows if row.id == feature)
+
+    def sentence(self) -> str:
+        """The selection step's one story, with the reasons for f3 and f2 on our data."""
+        width, height = self.image_size
+        f3, f2 = self.row(PAPER_FEATURE), self.row("f2")
+        return (
+            f"At {self.rule_text}, the rule selects **{selected_text(self.paper)}** on the "
+            f"paper's Tables 2-3 (read at our {width} x {height} px image) and "
+            f"**{selected_text(self.ours)}** on our data (f3: {f3.reason}; f2: {f2.reason})."
+        )
+
+    def conclusion(self) -> str:
+        """Whether our data reproduce the paper's selection, and what the states use."""
+        if self.reproduced:
+            head = "On our data the rule reproduces the paper's selection."
+        else:
+            head = (
+                "On our data the rule does not reproduce the paper's selection: a finding "
+                "of this world, not hidden."
+            )
+        return f"{head} The states are cut from {PAPER_FEATURE} either way, the paper's feature."
+
+    def to_markdown(self) -> str:
+        """Each feature on the paper's tables beside ours: r, variation, verdict."""
+        header = (
+            "feature", "name", "r (paper)", "r (ours)", "variation (paper)",
+            "variation (ours)", "paper's tables", "our data",
+        )  # fmt: skip
+        rows = []
+        for theirs, mine in zip(self.paper.rows, self.ours.rows, strict=True):
+            a, b = theirs.cells(), mine.cells()
+            rows.append([a[0], a[1], a[3], b[3], a[4], b[4], theirs.status, mine.status])
+        return markdown_table(header, rows, align="llrrrrll")
+
+    def bands_markdown(self) -> str:
+        """The thresholds that select f3 alone: from Table 3 alone (both readings), on the
+        paper's Tables 2-3 at our image size, and on our data; each against ours."""
+        t = self.ours.r_threshold
+        width, height = self.image_size
+        rows = [
+            ("the paper's Table 3 alone, signed r (f2 rejected, as the paper does)", table3_band()),
+            ("the paper's Table 3 alone, |r|", table3_band("absolute")),
+            (f"the paper's Tables 2-3 at our {width} x {height} px image", alone_band(self.paper)),
+            ("our data, this rule", alone_band(self.ours)),
+        ]  # fmt: skip
+        cells = [
+            [what, band_text(band), "yes" if band and band[0] < t <= band[1] else "no"]
+            for what, band in rows
+        ]
+        header = ["read on", "thresholds that select f3 alone", f"holds {t:g}?"]
+        return markdown_table(header, cells, align="llc")
+
+
+def verdict(ours: SelectionResult, image_size: tuple[int, int]) -> Verdict:
+    """:class:`Verdict`: ``ours`` beside the same rule on the paper's Tables 3 (r) and 2
+    (variance), read as if its image were ``image_size`` (:func:`paper_scales`)."""
+    from berkeley import paper
+
+    theirs = select_from_summary(
+        paper.TABLE3,
+        paper.TABLE2,
+        names=paper.FEATURE_NAMES,
+        scale=paper_scales(image_size),
+        r_threshold=ours.r_threshold,
+        mode=ours.mode,
+        min_variation=ours.min_variation,
+    )
+    return Verdict(check_instance("ours", ours, SelectionResult), theirs, tuple(image_size))
+
+
+def blob_verdict(
+    features: ArrayLike,
+    stimulus: ArrayLike,
+    series: ArrayLike,
+    image_size: tuple[int, int],
+    **rule: object,
+) -> Verdict:
+    """:func:`verdict` of the rule (``rule``: ``r_threshold``, ``mode``,
+    ``min_variation``) on f1..f9 of every table frame, their variation measured against
+    :func:`blob_scales` of ``image_size``."""
+    from berkeley import paper
+
+    ours = select_features(
+        features,
+        stimulus,
+        series,
+        names=paper.FEATURE_NAMES,
+        ids=paper.FEATURE_IDS,
+        scale=blob_scales(features, image_size),
+        **rule,
+    )
+    return verdict(ours, image_size)

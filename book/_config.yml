@@ -28,7 +28,9 @@ execute:
   # This is the one execution of the course's notebooks in a test run: nbmake leaves
   # them to the book (conftest.py), and tests/test_book.py reads how each one went from
   # _build/execution.json (book/_ext/execution.py).
-  execute_notebooks: force
+  # inline: each notebook runs in one kernel while its page is read, so the prose's
+  # {eval}`name` roles show the run's own figures (berkeley.story); still every build.
+  execute_notebooks: inline
   # Seconds one cell may take before the build fails.
   timeout: 300
   # A cell that raises fails the build (with -W); its traceback is written to
@@ -113,6 +115,8 @@ sphinx:
     # Cells print their tables as Markdown (IPython.display.Markdown); myst-nb's default
     # for such outputs is plain CommonMark, which has no tables: parse them as MyST.
     nb_render_markdown_format: myst
+    # {eval}`said.r_f3` in the prose: a name or a dotted attribute, nothing else
+    nb_eval_name_regex: "^[a-zA-Z_][a-zA-Z0-9_.]*$"
     html_theme_options:
       # No top navbar: with pydata-sphinx-theme 0.17 it would hold a second search
       # field above the one in the sidebar.

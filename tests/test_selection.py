@@ -11,15 +11,22 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from berkeley import selection
+from berkeley import paper, selection
 from berkeley.paper import FEATURE_NAMES, TABLE2, TABLE3
 from berkeley.selection import (
+    R_THRESHOLD,
+    SelectionResult,
+    Verdict,
+    alone_band,
     feature_variances,
     paper_scales,
     pearson_r,
     pearson_r_or_nan,
     select_features,
     select_from_summary,
+    selected_text,
+    table3_band,
+    verdict,
     within_series_variation,
 )
 from berkeley.stimulus import discounted_stimulus
@@ -302,3 +309,61 @@ def test_bootstrap_r_resamples_whole_series():
         selection.bootstrap_r(features, stimulus, series, n_resamples=0, seed=1)
     with pytest.raises(ValueError, match="seed must be an int >= 0"):
         selection.bootstrap_r(features, stimulus, series, n_resamples=2, seed=-1)
+
+
+# --- the verdict and the bands of thresholds (issue 25) ----------------------------------
+
+
+def _summary(r: dict, variance: dict, **rule) -> SelectionResult:
+    return select_from_summary(r, variance, **rule)
+
+
+def test_alone_band_by_hand() -> None:
+    # f3 +0.6 passes; f2 +0.7 fails on variation (0.01 < 0.05); f8 +0.3 passes: f3 alone
+    # for 0.3 < t <= 0.6; f2 never counts
+    r = {"f2": 0.7, "f3": 0.6, "f8": 0.3}
+    variance = {"f2": 0.0001, "f3": 1.0, "f8": 1.0}
+    result = _summary(r, variance)
+    assert alone_band(result) == (0.3, 0.6)
+    # at 0.31 and 0.6 the rule selects f3 alone, at 0.3 f8 joins, above 0.6 nothing
+    for t, want in ((0.31, ["f3"]), (0.6, ["f3"]), (0.3, ["f3", "f8"]), (0.61, [])):
+        assert _summary(r, variance, r_threshold=t).selected == want, t
+
+
+def test_alone_band_none_when_a_passing_feature_scores_higher() -> None:
+    result = _summary({"f2": 0.7, "f3": 0.6}, {"f2": 1.0, "f3": 1.0})
+    assert alone_band(result) is None
+    assert alone_band(_summary({"f3": 0.6}, {"f3": 1.0})) == (-1.0, 0.6)
+
+
+def test_absolute_band_counts_negative_r() -> None:
+    result = _summary({"f3": 0.6, "f5": -0.48}, {"f3": 1.0, "f5": 1.0}, mode="absolute")
+    assert alone_band(result) == (0.48, 0.6)
+
+
+def test_table3_bands_hold_the_library_threshold() -> None:
+    # the decision's argument: from Table 3 alone, f2 rejected as the paper rejects it
+    assert table3_band() == (paper.TABLE3["f8"], paper.TABLE3["f3"]) == (0.3, 0.6)
+    assert table3_band("absolute") == (abs(paper.TABLE3["f5"]), paper.TABLE3["f3"])
+    for low, high in (table3_band(), table3_band("absolute")):
+        assert low < R_THRESHOLD <= high
+
+
+def test_verdict_on_the_papers_tables_depends_on_the_image_height() -> None:
+    # the paper's f2 moves by sqrt(2.9) = 1.70 px: 7.1 % of 24 rows passes 5 %, 3.5 % of 48 fails
+    ours = _summary(paper.TABLE3, paper.TABLE2)
+    small, tall = verdict(ours, (32, 24)), verdict(ours, (64, 48))
+    assert small.paper.selected == ["f2", "f3"] and alone_band(small.paper) is None
+    assert tall.paper.selected == ["f3"]
+    assert selected_text(tall.paper) == "f3 alone" and selected_text(small.paper) == "f2 and f3"
+    assert (
+        "**f3 alone** on the paper's Tables 2-3 (read at our 64 x 48 px image)" in tall.sentence()
+    )
+
+
+def test_verdict_says_nothing_when_nothing_is_selected() -> None:
+    ours = _summary({"f2": 0.49, "f3": 0.47}, {"f2": 1.0, "f3": 1.0})
+    found = Verdict(ours, ours, (32, 24))
+    assert selected_text(ours) == "nothing" and not found.reproduced
+    assert "**nothing** on our data" in found.sentence()
+    assert "does not reproduce" in found.conclusion() and "cut from f3" in found.conclusion()

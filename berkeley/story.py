@@ -1,0 +1,66 @@
+"""A run's figures for the prose of the notebooks: each one computed, never typed.
+
+A notebook's Markdown states a figure of ours only through MyST's inline role
+``{eval}`name```: the book (MyST-NB, ``nb_eval_name_regex`` in ``book/_config.yml``) and
+JupyterLab (jupyterlab-myst) evaluate ``name`` in the notebook's kernel and put its text
+in the sentence, so a changed default changes the page. The values come from here:
+:class:`Text` (a string whose repr is itself, so no quotes show), :func:`said` (a
+namespace of them) and a few formatters that print numbers as the prose writes them.
+``tests/test_prose_figures.py`` fails when a Markdown cell or a page holds a figure of
+ours typed by hand.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+__all__ = ["Text", "count", "percent", "r_text", "said"]
+
+
+class Text(str):
+    """A string that shows as itself where the kernel returns its repr (``{eval}``).
+
+    >>> Text("+0.47")
+    +0.47
+    """
+
+    def __repr__(self) -> str:
+        return str(self)
+
+
+def said(**values: object) -> SimpleNamespace:
+    """A namespace of :class:`Text`, one per keyword (``str`` of each value): what a
+    notebook's prose reads as ``{eval}`said.name```.
+
+    >>> said(intervals=10, r=r_text(0.4712)).r
+    +0.47
+    """
+    return SimpleNamespace(**{k: Text(v) for k, v in values.items()})
+
+
+def r_text(r: float) -> str:
+    """A correlation as the tables print it: signed, two decimals; "undefined" for NaN.
+
+    >>> r_text(0.6), r_text(-0.048), r_text(float("nan"))
+    ('+0.60', '-0.05', 'undefined')
+    """
+    return "undefined" if math.isnan(r) else f"{r:+.2f}"
+
+
+def percent(share: float, digits: int = 0) -> str:
+    """A share as a percentage: ``percent(0.995, 1)`` is ``'99.5 %'``.
+
+    >>> percent(1.0), percent(0.0357, 1)
+    ('100 %', '3.6 %')
+    """
+    return f"{100 * share:.{digits}f} %"
+
+
+def count(n: int) -> str:
+    """A count with thousands separators: ``count(58223)`` is ``'58,223'``.
+
+    >>> count(58223)
+    '58,223'
+    """
+    return f"{int(n):,}"
