@@ -29,7 +29,7 @@ from berkeley.reaching import (
     settings_dict,
 )
 from berkeley.results import Results
-from berkeley.selection import feature_variances
+from berkeley.selection import Verdict, feature_variances, selected_text, verdict
 from berkeley.tables import markdown_table
 from berkeley.topdown import extent, render_topdown
 
@@ -38,7 +38,10 @@ __all__ = [
     "figure5",
     "figures",
     "markdown",
+    "mechanism",
     "reaching_targets",
+    "scorecard_markdown",
+    "selection_verdict",
     "summary",
     "targets",
     "write",
@@ -134,20 +137,58 @@ def targets(results: Results) -> list[dict]:
     own state reaching the ball first (its last claim), then the selection, Table 3 and
     the fingerprints (:meth:`berkeley.fidelity.Fidelity.targets`)."""
     rows = reaching_targets(results)
-    selection = results.selection
-    f2 = next(row for row in selection.rows if row.id == "f2")
-    f2_r_passes = not np.isnan(f2.r) and f2.r >= selection.r_threshold
+    found = selection_verdict(results)
+    f2 = found.row("f2")
+    width, height = found.image_size
     rows.append(
         {
             "target": "the rule selects f3 alone and rejects f2 for its small variation",
-            "met": selection.selected == ["f3"] and f2_r_passes and not f2.selected,
-            "ours": f"selected {', '.join(selection.selected) or 'none'}; f2: {f2.reason}",
+            "met": found.reproduced and f2.status == "low variation",
+            "ours": f"selected {selected_text(found.ours)}; f2: {f2.reason}",
+        }
+    )
+    rows.append(
+        {
+            "target": f"the same rule on the paper's Tables 2-3, read at our {width} x "
+            f"{height} px image, selects f3 alone",
+            "met": found.paper.selected == ["f3"],
+            "ours": f"selected {selected_text(found.paper)}",
         }
     )
     rows += [
         {"target": t["target"], "met": t["met"], "ours": t["ours"]} for t in results.fit.targets()
     ]
-    return [{**row, "met": bool(row["met"])} for row in rows]
+    return [{**row, "met": bool(row["met"]), "mechanism": mechanism(row["target"])} for row in rows]
+
+
+#: where each kind of target's mechanism is shown, by the target's first words
+MECHANISMS = (
+    ("the paper's state", "notebook 05 (sections 5-7)"),
+    ("the rule selects", "notebook 03 (section 5)"),
+    ("the same rule", "notebook 03 (section 5)"),
+    ("Table 4's first interval", "notebook 04 (section 5), notebook 06 (section 3)"),
+    ("ball in view", "notebook 06 (section 3)"),
+    ("var ratio", "notebook 06 (section 2)"),
+    ("class shares", "notebook 06 (section 2)"),
+    ("touch series", "notebook 06 (section 2)"),
+    ("intervals", "notebook 04 (section 7)"),
+    ("f", "notebook 06 (section 4)"),
+)
+
+
+def mechanism(target: str) -> str:
+    """Where the page shows the mechanism behind ``target`` (met or missed)."""
+    for start, where in MECHANISMS:
+        if target.startswith(start) or (start in target and start != "f"):
+            return where
+    return "notebook 06"
+
+
+def selection_verdict(results: Results) -> Verdict:
+    """What the rule selects on our data and on the paper's Tables 2-3 read at the run's
+    image size (:func:`berkeley.selection.verdict`)."""
+    camera = results.config.camera
+    return verdict(results.selection, (camera.width_px, camera.height_px))
 
 
 def reaching_targets(results: Results) -> list[dict]:
@@ -251,7 +292,9 @@ def markdown(results: Results) -> str:
     facts = summary(results)
     lines = ["# berkeley reproduce", "", _opening(facts), ""]
     lines += _tables_2_and_3(facts)
-    lines += ["", "## Selection", "", results.selection.to_markdown(), ""]
+    found = selection_verdict(results)
+    lines += ["", "## Selection", "", found.sentence(), "", found.conclusion(), ""]
+    lines += [found.bands_markdown(), "", results.selection.to_markdown(), ""]
     lines += _table4(facts, results)
     lines += ["", "## Reaching the ball (Q-learning)", "", _qlearning_table(facts)]
     lines += [
@@ -260,14 +303,22 @@ def markdown(results: Results) -> str:
         "",
         "Where a target is missed, notebook 06 shows why (the world search and the mechanisms).",
         "",
-        markdown_table(
-            ["target", "met", "ours"],
-            [[t["target"], "yes" if t["met"] else "no", t["ours"]] for t in facts["targets"]],
-            align="lcl",
-        ),
+        scorecard_markdown(facts["targets"]),
     ]
     lines += ["", f"Elapsed: {facts['elapsed_s']} s.", ""]
     return "\n".join(lines)
+
+
+def scorecard_markdown(rows: list[dict]) -> str:
+    """The targets (:func:`targets`) as one table, with the count met: what the report
+    and notebook 06 both print."""
+    met = sum(row["met"] for row in rows)
+    table = markdown_table(
+        ["target", "met", "ours", "mechanism"],
+        [[t["target"], "yes" if t["met"] else "**no**", t["ours"], t["mechanism"]] for t in rows],
+        align="lcll",
+    )
+    return f"{met} of {len(rows)} targets met.\n\n{table}"
 
 
 def _opening(facts: dict) -> str:

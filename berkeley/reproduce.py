@@ -45,7 +45,7 @@ from berkeley.reaching import (
     random_baseline,
 )
 from berkeley.results import Results
-from berkeley.selection import SelectionResult, blob_scales, select_features
+from berkeley.selection import PAPER_FEATURE, SelectionResult, blob_scales, select_features
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
 
@@ -216,14 +216,13 @@ def _seeds_for(n: int, dataset: Dataset, seeds: list[int]) -> list[int]:
 
 
 def state_feature(selection: SelectionResult) -> str:
-    """The feature the states are built on: f3, the paper's, when the rule selects it
-    (in our world the rule may select f2 as well: our camera sees the ball move down the
-    image as it nears, where the paper's f2 barely moved); otherwise the selected
-    feature with the largest r, and f3 if the rule selects none."""
-    rows = [row for row in selection.rows if row.selected]
-    if not rows or "f3" in selection.selected:
-        return "f3"
-    return max(rows, key=lambda row: row.r).id
+    """The feature the states are cut from: always f3, the paper's
+    (:data:`berkeley.selection.PAPER_FEATURE`), because the paper's state is what step 4
+    tests. Whether our rule selects f3 (alone, with others, or nothing) is a finding the
+    report states (:func:`berkeley.selection.verdict`), never a reason to cut another
+    feature."""
+    check_instance("selection", selection, SelectionResult)
+    return PAPER_FEATURE
 
 
 def _select(data: Dataset, config: WorldConfig) -> SelectionResult:

@@ -622,9 +622,9 @@ class Verdict:
         width, height = self.image_size
         f3, f2 = self.row(PAPER_FEATURE), self.row("f2")
         return (
-            f"At {self.rule_text}, the rule selects **{selected_text(self.paper)}** on the "
+            f"At {self.rule_text}, the rule selects {selected_text(self.paper)} on the "
             f"paper's Tables 2-3 (read at our {width} x {height} px image) and "
-            f"**{selected_text(self.ours)}** on our data (f3: {f3.reason}; f2: {f2.reason})."
+            f"{selected_text(self.ours)} on our data (f3: {f3.reason}; f2: {f2.reason})."
         )
 
     def conclusion(self) -> str:

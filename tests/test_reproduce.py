@@ -16,9 +16,11 @@ from berkeley.report import summary
 from berkeley.reproduce import (
     intervals_against_examples,
     reproduce,
+    state_feature,
     table4_sample,
     table4_samples,
 )
+from berkeley.selection import select_from_summary
 
 SMALL = ReachSettings(episodes=15, eval_starts=6, max_steps=40)
 KEYS = {
@@ -122,11 +124,13 @@ def test_results_carry_the_fingerprints(runs) -> None:
 
 def test_every_target_has_a_verdict(runs) -> None:
     _, results, _ = runs
-    # selection, six strong r, near-zero, series, TVD, ball in view, 3 ratios,
-    # intervals, greedy success, actions against the random walk
-    assert len(results["targets"]) == 17
+    # selection on ours and on the paper's tables at our image size, six strong r,
+    # near-zero, series, TVD, ball in view, 3 ratios, intervals, greedy success, actions
+    # against the random walk
+    assert len(results["targets"]) == 18
     for row in results["targets"]:
-        assert set(row) == {"target", "met", "ours"} and isinstance(row["met"], bool)
+        assert set(row) == {"target", "met", "ours", "mechanism"} and isinstance(row["met"], bool)
+        assert row["mechanism"].startswith("notebook 0"), row
     series = next(t for t in results["targets"] if "touch series" in t["target"])
     assert series["met"] == (380 <= results["touch_series"] * paper.RANDOM_ACTIONS / 4000 <= 540)
 
@@ -170,6 +174,16 @@ def test_every_table_of_the_report_is_as_wide_as_its_header(runs, read_markdown_
     assert len(tables) >= 5  # Tables 2 and 3, selection, Table 4, Q-learning, targets
     for header, rows in tables:
         assert rows and {len(row) for row in rows} == {len(header)}, header
+
+
+def test_the_states_are_cut_from_f3_whatever_the_rule_selects() -> None:
+    # no fallback by fiat: f3 is the paper's feature; what our rule selects is reported
+    r = {"f2": 0.7, "f3": 0.2}
+    for rule in ({}, {"r_threshold": 0.9}):
+        chosen = select_from_summary(r, {"f2": 1.0, "f3": 1.0}, **rule)
+        assert chosen.selected in (["f2"], []) and state_feature(chosen) == "f3"
+    with pytest.raises(TypeError, match="selection must be"):
+        state_feature(["f3"])
 
 
 def test_table4_samples_start_with_table4_and_derive_the_rest() -> None:

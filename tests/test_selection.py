@@ -356,14 +356,12 @@ def test_verdict_on_the_papers_tables_depends_on_the_image_height() -> None:
     assert small.paper.selected == ["f2", "f3"] and alone_band(small.paper) is None
     assert tall.paper.selected == ["f3"]
     assert selected_text(tall.paper) == "f3 alone" and selected_text(small.paper) == "f2 and f3"
-    assert (
-        "**f3 alone** on the paper's Tables 2-3 (read at our 64 x 48 px image)" in tall.sentence()
-    )
+    assert "f3 alone on the paper's Tables 2-3 (read at our 64 x 48 px image)" in tall.sentence()
 
 
 def test_verdict_says_nothing_when_nothing_is_selected() -> None:
     ours = _summary({"f2": 0.49, "f3": 0.47}, {"f2": 1.0, "f3": 1.0})
     found = Verdict(ours, ours, (32, 24))
     assert selected_text(ours) == "nothing" and not found.reproduced
-    assert "**nothing** on our data" in found.sentence()
+    assert "nothing on our data" in found.sentence()
     assert "does not reproduce" in found.conclusion() and "cut from f3" in found.conclusion()
