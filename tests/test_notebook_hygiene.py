@@ -136,10 +136,9 @@ def test_tables_in_the_prose_are_as_wide_as_their_headers(path: Path, read_markd
 
 # A function in a notebook cell longer than this (from its ``def`` to its last line) is
 # machinery: it goes into the library, where it is tested and the notebook shows the call.
-LONG_FUNCTION = 20
-# 04's threshold explorer (its widget cell) is being rewritten in the widgets' own change;
-# strict, so the mark must go once it is short.
-LONG_YET = {"04_chimerge.ipynb": "threshold_explorer is a widget cell under rewrite"}
+LONG_FUNCTION = 15
+# Notebooks whose long function is not yet in the library (strict xfail): none now.
+LONG_YET: dict[str, str] = {}
 
 
 def long_functions(nb: dict, limit: int = LONG_FUNCTION) -> list[str]:

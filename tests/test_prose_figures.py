@@ -127,7 +127,7 @@ NUMBERING = re.compile(r"^\s*(?:#+\s*)?\d+\.(?=\s)|\b(?:0\d|10)(?=\s*·)|\b0\d\b
 CITATION = re.compile(
     r"pp\.\s*\d+\s*[–-]\s*\d+|\b\d+\(\d+(?:[–-]\d+)?\)|arXiv:[\d.]+|\d+[–-]\d+\.|\[\d+\]"
 )
-NOTEBOOK_LINK = re.compile(r"\[(?:\d\d(?:[-–]\d\d)?)(?: · [^\]]*)?\]")
+NOTEBOOK_LINK = re.compile(r"\[\d\d(?:[-–]\d\d)?(?:(?: · |_)[^\]]*)?\]")
 NUMBER = re.compile(r"(?<![\w.])[+\-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:\s?%)?")
 # a paper number counts as one only where its sentence says whose it is
 PAPERS = re.compile(r"paper|table|figure|kerber|section|berkeley", re.I)
