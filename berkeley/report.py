@@ -10,6 +10,7 @@ the figures, which :mod:`berkeley.plotting` draws.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -20,11 +21,13 @@ from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
 from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
+from berkeley.fidelity import Fidelity
 from berkeley.reaching import (
     MAX_ACTIONS_SHARE,
     MIN_SUCCESS,
     MIN_SUCCESS_EACH,
     Episode,
+    ReachResult,
     mean_actions,
     settings_dict,
 )
@@ -40,6 +43,7 @@ __all__ = [
     "markdown",
     "mechanism",
     "reaching_targets",
+    "scorecard",
     "scorecard_markdown",
     "selection_verdict",
     "summary",
@@ -113,14 +117,17 @@ def summary(results: Results) -> dict:
 
 def _qlearning(results: Results) -> dict:
     """Greedy success per seed and mean actions per state space, and the random policy's."""
-    walk = results.random_run
+    return _qlearning_of(results.runs, results.random_run)
+
+
+def _qlearning_of(runs_of: Mapping[str, list[ReachResult]], walk: ReachResult) -> dict:
     out: dict = {
         "random": {
             "success": walk.success_rate,
             "mean_actions": round(mean_actions(walk.lengths), 2),
         }
     }
-    for name, runs in results.runs.items():
+    for name, runs in runs_of.items():
         success = [r.success_rate for r in runs]
         lengths = np.concatenate([r.eval_lengths for r in runs])
         out[name] = {
@@ -133,11 +140,23 @@ def _qlearning(results: Results) -> dict:
 
 
 def targets(results: Results) -> list[dict]:
-    """Every target of the paper's pattern with our figure and a verdict: the paper's
-    own state reaching the ball first (its last claim), then the selection, Table 3 and
-    the fingerprints (:meth:`berkeley.fidelity.Fidelity.targets`)."""
-    rows = reaching_targets(results)
-    found = selection_verdict(results)
+    """Every target of the paper's pattern with our figure, a verdict and where its
+    mechanism is shown (:func:`scorecard` of the run's parts)."""
+    return scorecard(selection_verdict(results), results.fit, results.runs, results.random_run)
+
+
+def scorecard(
+    found: Verdict,
+    fit: Fidelity,
+    runs: Mapping[str, list[ReachResult]],
+    random_run: ReachResult,
+) -> list[dict]:
+    """The one list of targets that the report and notebook 06 print: the paper's own
+    state reaching the ball first (its last claim; ``runs`` holds it first, per learning
+    seed, and ``random_run`` the random policy from the same starts), then the selection
+    (``found``, :func:`berkeley.selection.verdict`), Table 3 and the fingerprints
+    (:meth:`berkeley.fidelity.Fidelity.targets`)."""
+    rows = reaching_targets(runs, random_run)
     f2 = found.row("f2")
     width, height = found.image_size
     rows.append(
@@ -155,9 +174,7 @@ def targets(results: Results) -> list[dict]:
             "ours": f"selected {selected_text(found.paper)}",
         }
     )
-    rows += [
-        {"target": t["target"], "met": t["met"], "ours": t["ours"]} for t in results.fit.targets()
-    ]
+    rows += [{"target": t["target"], "met": t["met"], "ours": t["ours"]} for t in fit.targets()]
     return [{**row, "met": bool(row["met"]), "mechanism": mechanism(row["target"])} for row in rows]
 
 
@@ -191,15 +208,15 @@ def selection_verdict(results: Results) -> Verdict:
     return verdict(results.selection, (camera.width_px, camera.height_px))
 
 
-def reaching_targets(results: Results) -> list[dict]:
+def reaching_targets(runs: Mapping[str, list[ReachResult]], random_run: ReachResult) -> list[dict]:
     """The paper's claim of section 4.3 on the paper's own state (the selected feature's
     intervals alone, the first of :func:`berkeley.states.state_spaces`): greedy success
     of at least :data:`MIN_SUCCESS` averaged over the learning seeds and at least
     :data:`MIN_SUCCESS_EACH` on each, in at most a third of the random policy's actions
     from the same starts."""
-    q = _qlearning(results)
+    q = _qlearning_of(runs, random_run)
     walk = q.pop("random")
-    name = next(iter(results.spaces))  # the paper's state comes first
+    name = next(iter(runs))  # the paper's state comes first
     own = q[name]
     each = ", ".join(f"{s:.0%}" for s in own["success"])
     return [

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-__all__ = ["Text", "count", "percent", "r_text", "said"]
+__all__ = ["MODULES", "Text", "count", "first_sentence", "module_rows", "percent", "r_text", "said"]
 
 
 class Text(str):
@@ -64,3 +64,55 @@ def count(n: int) -> str:
     '58,223'
     """
     return f"{int(n):,}"
+
+
+# --- notebook 00's map of the library -------------------------------------------------
+
+#: the library's modules in the paper's order (notebook 00's table); any other public
+#: module follows them (:func:`module_rows`)
+MODULES = (
+    "config", "world", "robot", "bumper", "cameras", "topdown", "features", "env",
+    "stimulus", "selection", "chimerge", "qlearning", "states", "experiment", "frames",
+    "paper", "reaching", "fidelity", "reproduce", "report", "results", "story",
+    "world_search", "plotting", "explorers", "tables",
+)  # fmt: skip
+
+
+def module_rows() -> list[list[str]]:
+    """``[["`berkeley.name`", summary], ...]``: each public module of the library with the
+    first sentence of its docstring, read from its source without importing it, its
+    reStructuredText roles and literals as plain code (:func:`first_sentence`)."""
+    import ast
+    import importlib.util
+    import pkgutil
+    from pathlib import Path
+
+    import berkeley
+
+    public = [m.name for m in pkgutil.iter_modules(berkeley.__path__) if not m.name.startswith("_")]
+    names = [m for m in MODULES if m in public]
+    names += sorted(m for m in public if m not in MODULES and m not in ("cli", "book", "grading"))
+    rows = []
+    for name in names:
+        origin = importlib.util.find_spec(f"berkeley.{name}").origin
+        docstring = ast.get_docstring(ast.parse(Path(origin).read_text())) or ""
+        rows.append([f"`berkeley.{name}`", first_sentence(docstring)])
+    return rows
+
+
+def first_sentence(docstring: str) -> str:
+    """The first sentence of a docstring (up to the first full stop that ends one, or
+    its first paragraph), with ``:func:`x``` and ````x```` written as Markdown's `` `x` ``.
+
+    >>> first_sentence("The report of one ``berkeley reproduce`` run: ``results.json``,\\n"
+    ...                "the figures, from :class:`Results`. More here.")
+    'The report of one `berkeley reproduce` run: `results.json`, the figures, from `Results`.'
+    """
+    import re
+
+    paragraph = docstring.strip().split("\n\n")[0]
+    text = " ".join(line.strip() for line in paragraph.splitlines())
+    text = re.sub(r":[a-z]+:`~?([^`]+)`", r"`\1`", text)
+    text = re.sub(r"``([^`]+)``", r"`\1`", text)
+    match = re.search(r"^.*?\.(?=\s+[A-Z]|$)", text)
+    return match.group() if match else text

@@ -8,13 +8,16 @@ the exercises' README) may hold a number only when it is one of these:
   stimulus class number ("eq. (2)", "Tables 2-4", "notebook 03", "class 10"), a feature
   or action id (f1..f9, a1..a5), or a link's text to a notebook or exercise;
 - a **paper number**: a value :mod:`berkeley.paper` holds (Tables 2-4, the experiment's
-  size, the significance and its chi2, Table 4's row and column sums and shares) or one
-  the paper's section 3.1 defines (:data:`berkeley.stimulus.GAMMA`, the ten classes),
+  size, the significance and its chi2, Table 4's row and column sums and shares),
   compared at the digits the prose shows (0.60 is Table 3's 0.6; 3.6 % is Table 4's
-  first share);
+  first share), and only in a paragraph (or under a heading) that names the paper, a
+  table, a figure or a section; a signed number only with its sign (+0.47 is not
+  Table 3's -0.47); a small whole number only an equal one (3 is not Table 2's 3.3);
 - a **year** (1700-2030, written without a thousands separator);
-- a **library default** the prose names, compared with the library's current value
-  (:data:`DEFAULTS`): change a default and the page fails until it follows;
+- a **library default** the prose names, compared with the library's current value and
+  only beside the words that name it (:data:`DEFAULTS`; the stimulus's 0.9 and ten
+  classes of the paper's section 3.1 among them): change a default and the page fails
+  until it follows;
 - on the short allow-list below, each with its reason.
 
 Figures of a run (an r, a count of intervals, a success rate) are none of these: in an
@@ -33,7 +36,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from berkeley import paper
+from berkeley import fidelity, paper
 from berkeley.config import WorldConfig
 from berkeley.reaching import ReachSettings
 from berkeley.selection import MIN_VARIATION, R_THRESHOLD, table3_band
@@ -57,24 +60,38 @@ ALLOWED = {
     "16": "the bumper's 16 sensors (section 4, Figure 3)",
     "5": "the five actions a1..a5 (Figure 3)",
     "100": "per cent as a whole (100 %)",
+    "255": "an 8-bit image's full value (a 0/255 mask)",
 }
 
 CT = WorldConfig().camera
 Q = ReachSettings()
-#: library defaults the prose may name; their current values
+#: library defaults the prose may name: their current values, and the words that must
+#: stand in the same paragraph (so that a stale figure equal to some default by chance,
+#: "about 18 actions", is not taken for the interval range's 18)
 DEFAULTS = {
-    "R_THRESHOLD": R_THRESHOLD,
-    "MIN_VARIATION": MIN_VARIATION,
-    "camera width_px": CT.width_px,
-    "camera height_px": CT.height_px,
-    "camera hfov_deg": CT.hfov_deg,
-    "ReachSettings.episodes": Q.episodes,
-    "ReachSettings.eval_starts": Q.eval_starts,
-    "ReachSettings.max_steps": Q.max_steps,
-    "ReachSettings.alpha": Q.alpha,
-    "ReachSettings.gamma": Q.gamma,
-    "ReachSettings.epsilon": Q.epsilon,
-    "ReachSettings.epsilon_final": Q.epsilon_final,
+    # the paper's section 3.1 defines these: the stimulus 0.9^t and its ten classes
+    "stimulus.GAMMA": (GAMMA, r"stimulus|s_t|\\gamma|γ|gamma|discount"),
+    "stimulus.N_CLASSES": (N_CLASSES, r"class"),
+    "a class's width": (1 / N_CLASSES, r"class"),
+    "R_THRESHOLD": (R_THRESHOLD, r"threshold"),
+    "MIN_VARIATION": (MIN_VARIATION, r"variation"),
+    "camera width_px": (CT.width_px, r"px|pixel|image"),
+    "camera height_px": (CT.height_px, r"px|pixel|image|rows"),
+    "camera hfov_deg": (CT.hfov_deg, r"degree|°|wide"),
+    "ReachSettings.episodes": (Q.episodes, r"episode"),
+    "ReachSettings.eval_starts": (Q.eval_starts, r"start"),
+    "ReachSettings.max_steps": (Q.max_steps, r"actions per episode|action limit|at most"),
+    "ReachSettings.alpha": (Q.alpha, r"alpha|α"),
+    "ReachSettings.gamma": (Q.gamma, r"gamma|γ"),
+    "ReachSettings.epsilon": (Q.epsilon, r"epsilon|ε|explor"),
+    "ReachSettings.epsilon_final": (Q.epsilon_final, r"epsilon|ε|explor"),
+    "fidelity.MAX_TVD": (fidelity.MAX_TVD, r"TVD"),
+    "fidelity.FIRST_FACTOR": (fidelity.FIRST_FACTOR, r"factor"),
+    "fidelity.RATIO_FACTOR": (fidelity.RATIO_FACTOR, r"factor|ratio"),
+    "fidelity.STRENGTH": (fidelity.STRENGTH, r"strength"),
+    "fidelity.NEAR_ZERO_LIMIT": (fidelity.NEAR_ZERO_LIMIT, r"zero"),
+    "fidelity.MIN_BALL_VISIBLE": (fidelity.MIN_BALL_VISIBLE, r"in view|visib"),
+    "fidelity.INTERVAL_DRAWS": (fidelity.INTERVAL_DRAWS, r"draw"),
 }
 
 
@@ -108,9 +125,9 @@ PAPER = paper_values()
 
 # --- what is not prose, and what is a reference ---------------------------------------
 
-CODE = re.compile(r"```.*?```|`[^`\n]*`", re.S)
+CODE = re.compile(r"```.*?```|`[^`]*`", re.S)
 EVAL = re.compile(r"\{eval\}`[^`]*`")
-LINK_TARGET = re.compile(r"\]\([^)]*\)")
+LINK_TARGET = re.compile(r"(?<=\])\([^)]*\)")
 HTML_TAG = re.compile(r"<[^>]+>")
 REF_WORDS = (
     r"eqs?\.|equations?|tables?|figures?|sections?|notebooks?|exercises?|chapters?|"
@@ -118,14 +135,18 @@ REF_WORDS = (
 )
 NUM_REF = r"\(?\d+(?:\.\d+)*\)?"
 REFERENCE = re.compile(
-    rf"\b(?:{REF_WORDS})\s*{NUM_REF}(?:\s*(?:-|–|,|and|or|to|\.\.)\s*{NUM_REF})*", re.I
+    rf"\b(?:{REF_WORDS})[-\s]*{NUM_REF}(?:\s*(?:-|–|,|and|or|to|\.\.)\s*{NUM_REF})*", re.I
 )
 IDS = re.compile(r"\b[fa]\d\b|\bf1\.\.f9\b|\ba1\.\.a5\b")
 # numbered headings and list items, notebook numbers (00..10 written with two digits)
-NUMBERING = re.compile(r"^\s*(?:#+\s*)?\d+\.(?=\s)|\b(?:0\d|10)(?=\s*·)|\b0\d\b", re.M)
+NUMBERING = re.compile(r"^\s*(?:#+\s*)?\d+\.(?=\s)|\b\d\d?(?=\s*·)|\b0\d\b", re.M)
+# a lesson plan's minutes and a tool's limits (seconds, memory): not figures of a run
+DURATION = re.compile(
+    r"\b\d+(?:\.\d+)?(?:\s*[–-]\s*\d+(?:\.\d+)?)?\s*(?:min|minutes|s|ms|GB|MB|KB)\b"
+)
 # a bibliography's volumes, pages and identifiers
 CITATION = re.compile(
-    r"pp\.\s*\d+\s*[–-]\s*\d+|\b\d+\(\d+(?:[–-]\d+)?\)|arXiv:[\d.]+|\d+[–-]\d+\.|\[\d+\]"
+    r"AAAI-\d+|pp\.\s*\d+\s*[–-]\s*\d+|\b\d+\(\d+(?:[–-]\d+)?\)|arXiv:[\d.]+|\d+[–-]\d+\.|\[\d+\]"
 )
 NOTEBOOK_LINK = re.compile(r"\[\d\d(?:[-–]\d\d)?(?:(?: · |_)[^\]]*)?\]")
 NUMBER = re.compile(r"(?<![\w.])[+\-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:\s?%)?")
@@ -144,6 +165,7 @@ def strip(text: str) -> str:
         HTML_TAG,
         NOTEBOOK_LINK,
         CITATION,
+        DURATION,
         REFERENCE,
         IDS,
         NUMBERING,
@@ -153,14 +175,17 @@ def strip(text: str) -> str:
 
 
 def _matches(token: str, value: float) -> bool:
+    """``token`` shows ``value`` at its digits; a small whole number only an equal one
+    (3 is not Table 2's 3.3)."""
     if value < 0:
         return False
     digits = len(token.split(".")[1]) if "." in token else 0
-    number = float(token)
-    return math.isclose(round(value, digits), number, abs_tol=1e-9)
+    if digits == 0 and abs(value) < 100 and value != round(value):
+        return False
+    return math.isclose(round(value, digits), float(token), abs_tol=1e-9)
 
 
-def accounted(token: str, papers: bool = True) -> bool:
+def accounted(token: str, papers: bool = True, context: str = "") -> bool:
     """Whether one number of the prose (``"0.60"``, ``"+0.60"``, ``"3.6 %"``,
     ``"58,223"``) is a paper number (only where ``papers``: its sentence names the
     paper), a year, a library default or allowed. A signed number is compared with
@@ -172,7 +197,10 @@ def accounted(token: str, papers: bool = True) -> bool:
         return True
     if "," not in token and not is_share and bare.isdigit() and 1700 <= int(bare) <= 2030:
         return True
-    candidates = (PAPER if papers else []) + [float(v) for v in DEFAULTS.values() if v is not None]
+    named = [
+        v for v, words in DEFAULTS.values() if v is not None and re.search(words, context, re.I)
+    ]
+    candidates = (PAPER if papers else []) + [float(v) for v in named]
     if signed:
         sign = -1.0 if token[0] in "-−" else 1.0
         candidates = [sign * v for v in candidates]
@@ -189,7 +217,7 @@ def unaccounted(text: str) -> list[str]:
     for paragraph in PARAGRAPH.split(text):
         papers = headed or bool(PAPERS.search(paragraph))
         found = NUMBER.finditer(strip(paragraph))
-        out += [m.group().strip() for m in found if not accounted(m.group(), papers)]
+        out += [m.group().strip() for m in found if not accounted(m.group(), papers, paragraph)]
     return out
 
 
@@ -200,6 +228,18 @@ def _markdown_cells(path: Path) -> list[tuple[str, str]]:
     cells = json.loads(path.read_text())["cells"]
     return [(c.get("id", str(i)), "".join(c["source"])) for i, c in enumerate(cells)
             if c["cell_type"] == "markdown"]  # fmt: skip
+
+
+def _page(path: Path) -> str:
+    """A page's text; the instructor page without its threat model (the grader's: the
+    sandbox's limits, no figure of a run)."""
+    if path.name == "README.md" and path.parent == ROOT:
+        return _readme()
+    text = path.read_text()
+    if path.name == "instructors.md":
+        start, end = text.index("## Threat model"), text.index("## Teaching notes")
+        text = text[:start] + text[end:]
+    return text
 
 
 def _readme() -> str:
@@ -216,7 +256,6 @@ def _name(path: Path) -> str:
 # passes (issue 25; the report to the lead lists them).
 NOT_YET: set[str] = {
     "README.md",
-    "book/instructors.md",
     "book/intro.md",
     "book/references.md",
     "exercises/README.md",
@@ -224,14 +263,9 @@ NOT_YET: set[str] = {
     "exercises/source/02_discounted_stimulus.ipynb",
     "exercises/source/03_stimulus_class.ipynb",
     "exercises/source/06_pair_chi2.ipynb",
-    "exercises/source/07_chimerge.ipynb",
-    "exercises/source/10_epsilon_greedy.ipynb",
-    "notebooks/00_idea.ipynb",
     "notebooks/01_world.ipynb",
     "notebooks/02_camera.ipynb",
-    "notebooks/03_selection.ipynb",
     "notebooks/04_chimerge.ipynb",
-    "notebooks/05_qlearning.ipynb",
     "notebooks/06_beyond.ipynb",
 }
 
@@ -249,8 +283,7 @@ def test_markdown_cells_state_no_figure_of_ours_by_hand(path: Path) -> None:
 
 @pytest.mark.parametrize("path", [_param(p) for p in [*PAGES, ROOT / "README.md"]])
 def test_pages_not_executed_state_no_figure_of_ours(path: Path) -> None:
-    text = _readme() if path.name == "README.md" and path.parent == ROOT else path.read_text()
-    bad = unaccounted(text)
+    bad = unaccounted(_page(path))
     assert not bad, f"{_name(path)}: numbers that are no reference, paper number or default: {bad}"
 
 
