@@ -40,6 +40,8 @@ parts:
         title: "Exercise 9 · The Q-learning update"
       - file: exercises/10_epsilon_greedy
         title: "Exercise 10 · Epsilon-greedy exploration"
+      - file: exercises/11_selection_rule
+        title: "Exercise 11 · The selection rule, end to end"
   - caption: For instructors
     chapters:
       - file: instructors

@@ -12,6 +12,7 @@ from .chimerge_cases import CHIMERGE, PAIR_CHI2
 from .features_cases import BLOB_FEATURES
 from .qlearning_cases import EPSILON_GREEDY, Q_UPDATE
 from .selection_cases import PEARSON_R, VARIATION
+from .selection_rule_cases import SELECTION_RULE
 from .spec import Case, Exercise, Hint
 from .states_cases import INTERVAL_STATE
 from .stimulus_cases import DISCOUNTED_STIMULUS, STIMULUS_CLASS
@@ -29,6 +30,7 @@ EXERCISES: dict[str, Exercise] = {
         INTERVAL_STATE,
         Q_UPDATE,
         EPSILON_GREEDY,
+        SELECTION_RULE,
     )
 }
 
