@@ -146,7 +146,18 @@ DURATION = re.compile(
 )
 # a bibliography's volumes, pages and identifiers
 CITATION = re.compile(
-    r"AAAI-\d+|pp\.\s*\d+\s*[–-]\s*\d+|\b\d+\(\d+(?:[–-]\d+)?\)|arXiv:[\d.]+|\d+[–-]\d+\.|\[\d+\]"
+    "|".join(
+        (
+            r"\*\s+\d+(?:\(\d+(?:[–-]\d+)?\))?,\s*\d+[–-]\d+",  # *Journal* 9(3), 90–95
+            r"Python \d+\.\d+",
+            r"AAAI-\d+",
+            r"pp\.\s*\d+\s*[–-]\s*\d+",
+            r"\b\d+\(\d+(?:[–-]\d+)?\)",
+            r"arXiv:[\d.]+",
+            r"\d+[–-]\d+\.",
+            r"\[\d+\]",
+        )
+    )
 )
 NOTEBOOK_LINK = re.compile(r"\[\d\d(?:[-–]\d\d)?(?:(?: · |_)[^\]]*)?\]")
 NUMBER = re.compile(r"(?<![\w.])[+\-−]?\d(?:[\d,]*\d)?(?:\.\d+)?(?:\s?%)?")
@@ -255,10 +266,6 @@ def _name(path: Path) -> str:
 # Pages whose figures are not yet computed: strict, so each mark must go once its page
 # passes (issue 25; the report to the lead lists them).
 NOT_YET: set[str] = {
-    "README.md",
-    "book/intro.md",
-    "book/references.md",
-    "exercises/README.md",
     "exercises/source/01_blob_features.ipynb",
     "exercises/source/02_discounted_stimulus.ipynb",
     "exercises/source/03_stimulus_class.ipynb",
