@@ -36,8 +36,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from berkeley import fidelity, paper
-from berkeley.config import WorldConfig
+from berkeley import experiment, fidelity, paper
+from berkeley.chimerge import pair_chi2
+from berkeley.config import PINHOLE_CAMERA, WorldConfig
 from berkeley.reaching import ReachSettings
 from berkeley.selection import MIN_VARIATION, R_THRESHOLD, table3_band
 from berkeley.stimulus import GAMMA, N_CLASSES
@@ -56,10 +57,7 @@ ALLOWED = {
     "0": "zero: an empty class, a bound at 0, 'no ball' (f3 = 0)",
     "1": "one: a unit, the stimulus at the touch, a first step",
     "2": "two: a pair of intervals, a square, degrees of freedom of a 2 x k table",
-    "22": "the first step with s_t < 0.1 (0.9^22 < 0.1 <= 0.9^21): class 1's boundary",
     "16": "the bumper's 16 sensors (section 4, Figure 3)",
-    "5": "the five actions a1..a5 (Figure 3)",
-    "100": "per cent as a whole (100 %)",
     "255": "an 8-bit image's full value (a 0/255 mask)",
 }
 
@@ -70,9 +68,15 @@ Q = ReachSettings()
 #: "about 18 actions", is not taken for the interval range's 18)
 DEFAULTS = {
     # the paper's section 3.1 defines these: the stimulus 0.9^t and its ten classes
-    "stimulus.GAMMA": (GAMMA, r"stimulus|s_t|\\gamma|γ|gamma|discount"),
-    "stimulus.N_CLASSES": (N_CLASSES, r"class"),
-    "a class's width": (1 / N_CLASSES, r"class"),
+    "stimulus.GAMMA": (GAMMA, r"stimulus|s_t|s_0|\\gamma|γ|gamma|discount"),
+    **{f"class {k}": (k, r"class") for k in range(1, N_CLASSES + 1)},
+    **{f"class edge {k}": (k / N_CLASSES, r"class|s_t") for k in range(1, N_CLASSES)},
+    "experiment.MEMORY": (experiment.MEMORY, r"remember|memory|credits the"),
+    "BallConfig.wall_margin": (WorldConfig().ball.wall_margin, r"wall"),
+    **{
+        f"PINHOLE_CAMERA {k}": (getattr(PINHOLE_CAMERA, k), r"PINHOLE_CAMERA")
+        for k in ("width_px", "height_px", "hfov_deg", "height", "tilt_deg")
+    },
     "R_THRESHOLD": (R_THRESHOLD, r"threshold"),
     "MIN_VARIATION": (MIN_VARIATION, r"variation"),
     "camera width_px": (CT.width_px, r"px|pixel|image"),
@@ -80,7 +84,10 @@ DEFAULTS = {
     "camera hfov_deg": (CT.hfov_deg, r"degree|°|wide"),
     "ReachSettings.episodes": (Q.episodes, r"episode"),
     "ReachSettings.eval_starts": (Q.eval_starts, r"start"),
-    "ReachSettings.max_steps": (Q.max_steps, r"actions per episode|action limit|at most"),
+    "ReachSettings.max_steps": (
+        Q.max_steps,
+        r"actions per episode|action limit|at most|within|failure",
+    ),
     "ReachSettings.alpha": (Q.alpha, r"alpha|α"),
     "ReachSettings.gamma": (Q.gamma, r"gamma|γ"),
     "ReachSettings.epsilon": (Q.epsilon, r"epsilon|ε|explor"),
@@ -96,7 +103,8 @@ DEFAULTS = {
 
 
 def paper_values() -> list[float]:
-    """Every value the paper prints or its section 3.1 defines."""
+    """Every value the paper prints, and a few read off its tables (shares, ratios, the
+    bands of Table 3, Table 4's first chi2 under Kerber's convention)."""
     t4 = paper.TABLE4
     values = [paper.RANDOM_ACTIONS, paper.TOUCH_SERIES, paper.SIGNIFICANCE]
     values += [paper.CHI2_THRESHOLD, paper.TABLE4_EXAMPLES, len(t4.bounds), N_CLASSES - 1]
@@ -109,16 +117,10 @@ def paper_values() -> list[float]:
     ratios = [
         paper.TABLE2[a] / paper.TABLE2[b] for a, b in (("f2", "f1"), ("f5", "f4"), ("f8", "f7"))
     ]
-    values += [
-        *shares,
-        *ratios,
-        GAMMA,
-        N_CLASSES,
-        1 / N_CLASSES,
-        *table3_band(),
-        *table3_band("absolute"),
-    ]
-    return [float(v) for v in values]  # fmt: skip
+    values += [*shares, *ratios, *table3_band(), *table3_band("absolute")]
+    # Table 4's first pair under Kerber's convention for an empty class (E = 0.1)
+    values.append(pair_chi2(t4.counts[0], t4.counts[1], empty="kerber"))
+    return [float(v) for v in values]
 
 
 PAPER = paper_values()
@@ -265,16 +267,7 @@ def _name(path: Path) -> str:
 
 # Pages whose figures are not yet computed: strict, so each mark must go once its page
 # passes (issue 25; the report to the lead lists them).
-NOT_YET: set[str] = {
-    "exercises/source/01_blob_features.ipynb",
-    "exercises/source/02_discounted_stimulus.ipynb",
-    "exercises/source/03_stimulus_class.ipynb",
-    "exercises/source/06_pair_chi2.ipynb",
-    "notebooks/01_world.ipynb",
-    "notebooks/02_camera.ipynb",
-    "notebooks/04_chimerge.ipynb",
-    "notebooks/06_beyond.ipynb",
-}
+NOT_YET: set[str] = set()
 
 
 def _param(path: Path):
@@ -310,6 +303,7 @@ def test_exercises_have_no_eval_roles() -> None:
         "ChiMerge cuts f3 into 10 intervals on our sample.",
         "The paper's state reached the ball in 16.1 actions on average.",
         "It reached the ball from 99.5 % of the starts.",
+        "The paper's state reached the ball from 100 % of the starts.",
         "about 18 actions",
         "The paper's state: 58,223 actions, and ours 10 intervals at +0.47.",
     ],
