@@ -14,7 +14,11 @@ import pytest  # noqa: E402
 
 import berkeley  # noqa: E402
 from berkeley import paper, story  # noqa: E402
+from berkeley.chimerge import chimerge  # noqa: E402
 from berkeley.explorers import draw_paper_intervals, threshold_explorer  # noqa: E402
+
+# the smallest chi2 between two of Table 4's intervals, as eq. (2) computes it
+SMALLEST = float(chimerge(*paper.table4_examples(), paper.CHI2_THRESHOLD).chi2.min())
 
 
 def test_text_shows_without_quotes() -> None:
@@ -36,7 +40,7 @@ def test_module_rows_cover_every_public_module_without_raw_roles() -> None:
 
 @pytest.mark.parametrize(
     ("threshold", "fewest", "most"),
-    [(paper.CHI2_THRESHOLD, 14, 14), (float(min(paper.TABLE4.chi2)) + 0.01, 2, 13), (1e6, 1, 1)],
+    [(paper.CHI2_THRESHOLD, 14, 14), (SMALLEST + 0.01, 2, 13), (1e6, 1, 1)],
 )
 def test_draw_paper_intervals_merges_the_papers_table(
     threshold: float, fewest: int, most: int
