@@ -38,7 +38,8 @@ class Results:
     fit : Fidelity
         The run against the paper's pattern and fingerprints.
     state_feature : str
-        The feature the states are cut from (f3 where the rule selects it).
+        The feature the states are cut from: always f3, the paper's (what our rule
+        selects is in ``selection``).
     sample, table4 : Dataset, ChiMergeResult
         Table 4's sample and ChiMerge's intervals on it (eq. 2).
     growth : list of (int, int)
