@@ -14,6 +14,7 @@ book call the same drawing functions.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from html import escape
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -52,7 +53,7 @@ def explore_selection(
     plt.show()
     # HTML, not Markdown: a widget's output is drawn by the widget manager too, which
     # shows Markdown as raw text (Table carries both; every front end picks one).
-    display(HTML(f"<p>{found.sentence()} The table: {data}.</p>"))
+    display(HTML(f"<p>{escape(found.sentence())} The table: {data}.</p>"))
     display(selection_table(found.paper if data == "paper" else found.ours))
 
 
