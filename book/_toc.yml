@@ -30,18 +30,18 @@ parts:
         title: "Exercise 4 · Pearson's r and feature selection"
       - file: exercises/05_variation
         title: "Exercise 5 · The variation criterion: why f2 is rejected"
-      - file: exercises/06_pair_chi2
-        title: "Exercise 6 · Chi2 of two adjacent intervals"
-      - file: exercises/07_chimerge
-        title: "Exercise 7 · ChiMerge"
-      - file: exercises/08_interval_state
-        title: "Exercise 8 · The state from intervals, with no ball in view"
-      - file: exercises/09_q_update
-        title: "Exercise 9 · The Q-learning update"
-      - file: exercises/10_epsilon_greedy
-        title: "Exercise 10 · Epsilon-greedy exploration"
-      - file: exercises/11_selection_rule
-        title: "Exercise 11 · The selection rule, end to end"
+      - file: exercises/06_selection_rule
+        title: "Exercise 6 · The selection rule, end to end"
+      - file: exercises/07_pair_chi2
+        title: "Exercise 7 · Chi2 of two adjacent intervals"
+      - file: exercises/08_chimerge
+        title: "Exercise 8 · ChiMerge"
+      - file: exercises/09_interval_state
+        title: "Exercise 9 · The state from intervals, with no ball in view"
+      - file: exercises/10_q_update
+        title: "Exercise 10 · The Q-learning update"
+      - file: exercises/11_epsilon_greedy
+        title: "Exercise 11 · Epsilon-greedy exploration"
   - caption: For instructors
     chapters:
       - file: instructors

@@ -31,6 +31,7 @@ IDS = (
     "stimulus_class",
     "pearson_r",
     "variation",
+    "selection_rule",
     "pair_chi2",
     "chimerge",
     "interval_state",

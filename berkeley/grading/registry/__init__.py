@@ -25,12 +25,12 @@ EXERCISES: dict[str, Exercise] = {
         STIMULUS_CLASS,
         PEARSON_R,
         VARIATION,
+        SELECTION_RULE,
         PAIR_CHI2,
         CHIMERGE,
         INTERVAL_STATE,
         Q_UPDATE,
         EPSILON_GREEDY,
-        SELECTION_RULE,
     )
 }
 
