@@ -53,7 +53,14 @@ def explore_selection(
     plt.show()
     # HTML, not Markdown: a widget's output is drawn by the widget manager too, which
     # shows Markdown as raw text (Table carries both; every front end picks one).
-    display(HTML(f"<p>{escape(found.sentence())} The table: {data}.</p>"))
+    theirs, mine = (", ".join(r.selected) or "none" for r in (found.paper, found.ours))
+    display(
+        HTML(
+            f"<p><b>Selected</b> at r-threshold {r_threshold:.2f} ({escape(mode)}, minimum "
+            f"variation {min_variation:g}): on the paper's numbers {theirs}; on ours {mine}. "
+            f"The table: {escape(data)}.</p>"
+        )
+    )
     display(selection_table(found.paper if data == "paper" else found.ours))
 
 
