@@ -15,7 +15,17 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-__all__ = ["MODULES", "Text", "count", "first_sentence", "module_rows", "percent", "r_text", "said"]
+__all__ = [
+    "MODULES",
+    "Text",
+    "count",
+    "first_sentence",
+    "module_rows",
+    "percent",
+    "r_text",
+    "said",
+    "world_words",
+]
 
 
 class Text(str):
@@ -37,6 +47,31 @@ def said(**values: object) -> SimpleNamespace:
     +0.47
     """
     return SimpleNamespace(**{k: Text(v) for k, v in values.items()})
+
+
+def world_words(config: object = None, memory: int | None = None) -> SimpleNamespace:
+    """The default world's numbers as the prose writes them: ``size`` ("48 x 36"),
+    ``hfov`` (degrees, whole), ``memory`` (the frames a touch credits) and
+    ``wall_margin`` (m), from ``config`` (``WorldConfig()``) and ``memory``
+    (:data:`berkeley.experiment.MEMORY`).
+
+    >>> from berkeley.config import PinholeConfig, WorldConfig
+    >>> words = world_words(WorldConfig(camera=PinholeConfig(width_px=64, height_px=48)), 50)
+    >>> words.size, words.memory
+    (64 x 48, 50)
+    """
+    from berkeley.config import WorldConfig
+    from berkeley.experiment import MEMORY
+
+    config = WorldConfig() if config is None else config
+    camera = config.camera
+    memory = MEMORY if memory is None else memory
+    return said(
+        size=f"{camera.width_px} x {camera.height_px}",
+        hfov=f"{camera.hfov_deg:.0f}",
+        memory="every" if memory is None else memory,
+        wall_margin=f"{config.ball.wall_margin:g}",
+    )
 
 
 def r_text(r: float) -> str:

@@ -67,4 +67,4 @@ def test_the_command_writes_the_canvas_file(tmp_path: Path) -> None:
 def test_every_exercise_has_a_column_of_its_own() -> None:
     """Canvas matches a column by its name: two exercises of one title would be one."""
     names = [assignment(e) for e in EXERCISES]
-    assert len(set(names)) == len(names) == 10
+    assert len(set(names)) == len(names) == len(EXERCISES) == 11

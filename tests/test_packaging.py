@@ -36,7 +36,7 @@ PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
 PROJECT = PYPROJECT["project"]
 # Declared, not imported by the library: the course's notebooks run in JupyterLab on
 # an IPython kernel, with ipywidgets' sliders (README: `jupyter lab notebooks/...`).
-COURSE_ONLY = {"ipywidgets", "jupyterlab", "ipykernel", "jupyterlab-myst"}
+COURSE_ONLY = {"jupyterlab", "ipykernel", "jupyterlab-myst"}
 
 
 def _name(requirement: str) -> str:
