@@ -186,6 +186,23 @@ class MergeHistory:
             n_intervals=int(self.n_intervals[s]),
         )
 
+    def merges_at(self, threshold: float) -> int:
+        """How many of these merges ChiMerge makes at chi2 ``threshold``: those before the
+        first whose chi2 is >= ``threshold`` (each merge joins the most alike pair, so
+        the order does not depend on the threshold). On a history merged down to one
+        interval, ``chimerge(x, y, t, max_intervals=1).merges``, ``state(merges_at(t'))``
+        is ChiMerge's result at any threshold ``t'`` without interval limits; the last
+        merge's chi2 is the threshold from which all is one interval.
+
+        >>> from berkeley.paper import table4_examples
+        >>> merges = chimerge(*table4_examples(), 16.92, max_intervals=1).merges
+        >>> merges.merges_at(16.92), len(merges.state(merges.merges_at(100.0)).bounds)
+        (0, 4)
+        """
+        threshold = check_positive("threshold", threshold)
+        reached = np.flatnonzero(self.chi2 >= threshold)
+        return int(reached[0]) if len(reached) else len(self)
+
     def state(self, step: int) -> Snapshot:
         """The intervals after the first ``step`` merges (``0`` = one per distinct value)."""
         step = check_int("step", step, minimum=0)

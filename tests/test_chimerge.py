@@ -713,3 +713,29 @@ def test_chi2_that_differ_past_the_last_float_digit_are_still_ordered_exactly(co
         done = engine.run_heap(counts, P, Q, 100.0, len(counts) - 1, float("inf"), "skip")
     assert (done.left, done.right) == ([1], [2])
     assert done.chi2 == [1.0]  # the float nearest 1 + 2**-59
+
+
+@settings(max_examples=60, deadline=None)
+@given(labelled_examples, st.floats(0.05, 80.0))
+def test_one_history_merged_to_one_interval_holds_the_intervals_at_every_threshold(
+    examples, threshold
+):
+    values, labels = (np.array(v) for v in examples)
+    if len(set(labels.tolist())) < 2:
+        return
+    merges = chimerge(values.astype(float), labels, 1.0, max_intervals=1).merges
+    direct = chimerge(values.astype(float), labels, threshold)  # ChiMerge run at threshold
+    state = merges.state(merges.merges_at(threshold))
+    np.testing.assert_array_equal(state.bounds, direct.bounds)
+    np.testing.assert_array_equal(state.counts, direct.counts)
+    assert len(merges.state(len(merges)).bounds) == 1  # merged down to one interval
+
+
+def test_merges_at_by_hand():
+    # two values of class 1, then two of class 2: the pure pairs merge first (chi2 0),
+    # then the last pair (chi2 = N = 4, two pure intervals)
+    merges = chimerge([1.0, 2.0, 3.0, 4.0], [1, 1, 2, 2], 1.0, max_intervals=1).merges
+    assert merges.chi2.tolist() == [0.0, 0.0, 4.0]
+    assert [merges.merges_at(t) for t in (0.5, 4.0, 4.5)] == [2, 2, 3]
+    with pytest.raises(ValueError, match="threshold must be > 0, got 0.0"):
+        merges.merges_at(0.0)
