@@ -4,33 +4,154 @@ Each function takes plain arrays (or the library's result objects), draws on a g
 matplotlib ``Axes`` (or a new figure) and returns the figure, so notebooks and
 ``berkeley reproduce`` share one drawing of each of the paper's figures.
 
-:func:`threshold_player` is the static book's stand-in for a slider: without a kernel a
-slider cannot redraw, so it renders one frame per threshold value into a self-contained
-HTML player (matplotlib's ``to_jshtml``); :func:`frame_player` does the same for any
-sequence of frames. Both leave out the Font Awesome stylesheet that matplotlib links from
-a CDN for the player's button icons: JupyterLab and the book's theme ship Font Awesome
-themselves, and a page of the course loads nothing from another host.
+**One style.** Every figure is drawn in :data:`STYLE` (the decorator :func:`styled`):
+100 dpi, text no smaller than :data:`MIN_FONT_PT` (9 pt) and figures at most
+:data:`PAGE_WIDTH_IN` wide, so the book, whose content column shows an image at most
+:data:`PAGE_WIDTH_PX` wide, never shrinks a figure's text below 9 pt.
+:func:`shown_font_sizes` gives the size each text of a figure appears at on that page
+(its point size times the page's shrink, ``PAGE_WIDTH_PX / (W * D)`` for a figure ``W``
+inches wide at ``D`` dpi, or 1). :func:`use_style` puts the style on a notebook's own
+figures too.
+
+**Players.** :func:`threshold_player` is the static book's stand-in for a slider:
+without a kernel a slider cannot redraw, so it renders one frame per threshold value
+into a self-contained HTML player (matplotlib's ``to_jshtml``), which opens on a chosen
+frame (the paper's value) and can show an HTML table per frame under the picture;
+:func:`frame_player` does the same for any sequence of frames. Both leave out the Font
+Awesome stylesheet that matplotlib links from a CDN for the player's button icons:
+JupyterLab and the book's theme ship Font Awesome themselves, and a page of the course
+loads nothing from another host. A player only the book needs is built only there:
+:func:`book_player` draws it when :func:`on_static_page` (the book build sets
+:data:`STATIC_PAGE_ENV`), and in JupyterLab, where the live slider beside it redraws,
+shows one line instead. :func:`live` adds to a live widget the note a student needs
+after a kernel restart.
 """
 
 from __future__ import annotations
 
+import functools
 import importlib
 import inspect
+import io
+import os
 import re
+import struct
 from collections.abc import Callable, Mapping, Sequence
 
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
+from matplotlib.font_manager import FontProperties
 from matplotlib.patches import FancyBboxPatch, Patch, Polygon
+from matplotlib.text import Text
 
 from berkeley._validate import as_finite_1d, check_int, check_same_length
 from berkeley.stimulus import N_CLASSES
+from berkeley.tables import html_table
 from berkeley.topdown import robot_outline
 
 CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
 
+# --- one style for every figure ------------------------------------------------------------
 
+#: the widest an image is shown in the book's content column (px); wider ones are shrunk
+PAGE_WIDTH_PX = 720
+#: the resolution every figure is drawn (and saved inline) at
+DPI = 100
+#: the margin the inline backend adds around a figure it crops (``bbox_inches="tight"``)
+PAD_IN = 0.1
+#: the widest figure that the book shows at its own size (inches): the page less margins
+PAGE_WIDTH_IN = PAGE_WIDTH_PX / DPI - 2 * PAD_IN
+#: the smallest text on a page (points, at the size the page shows the figure)
+MIN_FONT_PT = 9.0
+#: the rcParams of every figure: with a base of 11 pt, "small" (ticks, legends) is 9.2 pt
+STYLE: dict[str, object] = {
+    "figure.dpi": DPI,
+    "savefig.dpi": DPI,
+    "savefig.pad_inches": PAD_IN,
+    "figure.figsize": (PAGE_WIDTH_IN, 3.4),
+    "font.size": 11.0,
+    "axes.titlesize": "medium",
+    "axes.labelsize": "medium",
+    "xtick.labelsize": "small",
+    "ytick.labelsize": "small",
+    "legend.fontsize": "small",
+    "legend.title_fontsize": "small",
+    "figure.titlesize": "medium",
+    "axes.titleweight": "normal",
+}
+
+
+def _points(size: str | float) -> float:
+    """A font size (``"small"`` or points) in points, under the current rcParams."""
+    return FontProperties(size=size).get_size_in_points()
+
+
+def _keep_tick_size(axes: Sequence[plt.Axes]) -> None:
+    """Fix the tick labels' size on ``axes`` (ticks made later take it, not the
+    rcParams of the moment they are drawn)."""
+    for ax in axes:
+        ax.tick_params(labelsize=_points(STYLE["xtick.labelsize"]))
+
+
+def styled(draw: Callable) -> Callable:
+    """Decorate a drawing function: it runs in :data:`STYLE`, and the tick labels of
+    the axes it drew on (the figure it returns, or the ``Axes`` it was given) keep the
+    style's size."""
+
+    @functools.wraps(draw)
+    def in_style(*args, **kwargs):
+        with mpl.rc_context(STYLE):
+            result = draw(*args, **kwargs)
+            drawn = result[0] if isinstance(result, tuple) else result
+            given = [a for a in (*args, *kwargs.values()) if isinstance(a, plt.Axes)]
+            _keep_tick_size(drawn.axes if isinstance(drawn, plt.Figure) else given)
+        return result
+
+    return in_style
+
+
+def use_style() -> None:
+    """Put :data:`STYLE` on every figure drawn from now on (a notebook's own figures)."""
+    mpl.rcParams.update(STYLE)
+
+
+@styled
+def subplots(nrows: int = 1, ncols: int = 1, *, height: float = 3.4, **kwargs):
+    """``plt.subplots`` in :data:`STYLE`: :data:`PAGE_WIDTH_IN` wide, ``height`` inches
+    high, constrained layout; other keywords go to ``plt.subplots``."""
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(PAGE_WIDTH_IN, height), layout="constrained", **kwargs
+    )
+    return fig, axes
+
+
+def _png_width(fig: plt.Figure, tight: bool) -> int:
+    """The width in pixels of the PNG the figure saves to (``bbox_inches="tight"`` as
+    IPython's inline backend saves it, or the whole canvas as a player's frame)."""
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", bbox_inches="tight" if tight else None)
+    return struct.unpack(">I", buffer.getvalue()[16:20])[0]  # IHDR: width, height
+
+
+def shown_font_sizes(
+    fig: plt.Figure, *, page_px: int = PAGE_WIDTH_PX, tight: bool = True
+) -> list[tuple[str, float]]:
+    """``(text, points)`` of every visible, non-empty text of ``fig`` at the size the
+    book shows it: the font's size times ``min(1, page_px / width)``, ``width`` the
+    figure's PNG in pixels (at its dpi; ``tight`` as the inline backend crops it).
+
+    A figure of 7.2 in at 100 dpi (720 px) is shown as it is; one of 13 in (1,300 px)
+    is shrunk to 720 px, so its 9 pt text appears at about 5 pt.
+    """
+    shrink = min(1.0, page_px / _png_width(fig, tight))
+    fig.canvas.draw()
+    texts = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+    return [(t.get_text(), t.get_fontsize() * shrink) for t in texts]
+
+
+@styled
 def stimulus_histogram(
     values: np.ndarray,
     classes: np.ndarray,
@@ -46,7 +167,7 @@ def stimulus_histogram(
     values = as_finite_1d("values", values)
     classes = as_finite_1d("classes", classes)
     check_same_length(values=values, classes=classes)
-    fig, ax = _axes(ax, figsize=(9, 4))
+    fig, ax = _axes(ax, height=3.6)
     edges = np.histogram_bin_edges(values, bins=bins)
     stacks = [values[classes == k] for k in range(1, N_CLASSES + 1)]
     ax.hist(stacks, bins=edges, stacked=True, color=CLASS_COLOURS, label=_class_labels())
@@ -61,7 +182,7 @@ def stimulus_histogram(
         ax.set_title(title)
     ax.set_xlabel(feature_name)
     ax.set_ylabel("examples")
-    ax.legend(title="stimulus class", ncol=2, fontsize="small", loc="upper right")
+    ax.legend(title="stimulus class", ncol=2, loc="upper right")
     return fig
 
 
@@ -70,6 +191,7 @@ def _class_labels() -> list[str]:
     return [f"{k}: [{(k - 1) / 10:.1f}, {k / 10:.1f}{ends[k - 1]}" for k in range(1, N_CLASSES + 1)]
 
 
+@styled
 def paper_beside_ours(
     ours: Mapping[str, float],
     paper: Mapping[str, float],
@@ -83,11 +205,11 @@ def paper_beside_ours(
     keys = list(paper)
     theirs = as_finite_1d("paper", [paper[k] for k in keys], allow_nan=True)
     mine = as_finite_1d("ours", [ours.get(k, np.nan) for k in keys], allow_nan=True)
-    fig, ax = _axes(ax, figsize=(9, 3.5))
+    fig, ax = _axes(ax, height=3.4)
     x = np.arange(len(keys))
     ax.bar(x - 0.2, theirs, width=0.4, label="paper", color="0.6")
     ax.bar(x + 0.2, mine, width=0.4, label="ours", color="C0")
-    ax.set_xticks(x, [f"{k}\n{names[k]}" if names else k for k in keys], fontsize="small")
+    ax.set_xticks(x, [_two_lines(k, names[k]) if names else k for k in keys])
     ax.axhline(0, color="k", lw=0.8)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
@@ -95,6 +217,12 @@ def paper_beside_ours(
     return fig
 
 
+def _two_lines(key: str, name: str) -> str:
+    """A feature's tick label: its id over its name, one word a line (``"f3\\nred\\narea"``)."""
+    return "\n".join([key, *name.split()])
+
+
+@styled
 def learning_curves(
     curves: Mapping[str, np.ndarray],
     *,
@@ -106,7 +234,7 @@ def learning_curves(
     """Moving averages of per-episode outcomes, one line per state space (or seed)."""
     window = check_int("window", window, minimum=1)
     outcomes = {name: as_finite_1d(f"curves[{name!r}]", c) for name, c in curves.items()}
-    fig, ax = _axes(ax, figsize=(8, 3.5))
+    fig, ax = _axes(ax, height=3.4)
     for name, outcome in outcomes.items():
         w = min(window, len(outcome))
         smooth = np.convolve(outcome, np.ones(w) / w, mode="valid")
@@ -118,28 +246,44 @@ def learning_curves(
     return fig
 
 
+@styled
 def image_row(
     images: Sequence[np.ndarray],
     captions: Sequence[str] | None = None,
     *,
     bgr: bool = True,
     title: str | None = None,
+    per_row: int = 4,
 ) -> plt.Figure:
-    """Camera frames side by side (OpenCV BGR by default)."""
+    """Camera frames side by side (OpenCV BGR by default), at most ``per_row`` to a row
+    (the page's width holds four with a legible caption each)."""
     if len(images) == 0:
         raise ValueError("images must hold at least one image")
     if captions is not None:
         check_same_length(images=images, captions=captions)
-    fig, axes = plt.subplots(1, len(images), figsize=(2.2 * len(images), 2.2), squeeze=False)
-    for i, (ax, image) in enumerate(zip(axes[0], images, strict=True)):
-        ax.imshow(image[..., ::-1] if bgr else image)
+    per_row = check_int("per_row", per_row, minimum=1)
+    ncols = min(per_row, len(images))
+    nrows = -(-len(images) // ncols)
+    height, width = np.shape(images[0])[:2]
+    panel = PAGE_WIDTH_IN / ncols  # inches per frame, its caption above it
+    fig, axes = plt.subplots(
+        nrows,
+        ncols,
+        figsize=(PAGE_WIDTH_IN, nrows * (panel * height / width + 0.45) + 0.4 * bool(title)),
+        squeeze=False,
+        layout="constrained",
+    )
+    for i, ax in enumerate(axes.flat):
         ax.set_xticks([])
         ax.set_yticks([])
+        if i >= len(images):
+            ax.remove()  # fig.axes: one per image, in order
+            continue
+        ax.imshow(images[i][..., ::-1] if bgr else images[i])
         if captions:
             ax.set_title(captions[i], fontsize="small")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
     return fig
 
 
@@ -147,79 +291,44 @@ def threshold_player(
     draw: Callable[[plt.Axes, float], None],
     values: Sequence[float],
     *,
-    figsize: tuple[float, float] = (8, 3.5),
+    height: float = 3.4,
+    start: float | None = None,
     interval_ms: int = 700,
     table: Callable[[float], tuple[Sequence[object], Sequence[Sequence[object]]]] | None = None,
 ) -> str:
     """A self-contained HTML player with one frame per threshold value.
 
-    ``draw(ax, value)`` draws the frame for one value on a cleared ``ax``. With ``table``,
-    ``table(value)`` returns ``(header, rows)`` of a table drawn under the plot in the
-    same frame (:func:`draw_table`), so the frame shows the table the live widget prints
-    (a frame is an image: the table is drawn, never raw Markdown); ``figsize`` is then
-    the plot's, and the figure grows by the table's height. The result is HTML
-    (matplotlib's ``to_jshtml``): display it with ``IPython.display.HTML``. It needs no
-    kernel, so the static book shows each threshold's effect as a scrubbable frame.
+    ``draw(ax, value)`` draws the frame for one value on a cleared ``ax`` of a figure
+    :data:`PAGE_WIDTH_IN` wide and ``height`` high, in :data:`STYLE`. The player opens
+    on the frame of ``start`` (one of ``values``; default the first), e.g. the paper's
+    value. With ``table``, ``table(value)`` returns ``(header, rows)`` of an HTML table
+    shown under the picture for that frame (:func:`berkeley.tables.html_table`: real
+    text, which the page wraps and a reader can select). The result is HTML: display it
+    with ``IPython.display.HTML``. It needs no kernel, so the static book shows each
+    threshold's effect as a scrubbable frame.
     """
     if len(values) == 0:
         raise ValueError("values must hold at least one threshold")
-    if table is None:
-        fig, ax = plt.subplots(figsize=figsize, layout="constrained")
-        below = None
-    else:
-        n_rows = len(table(values[0])[1]) + 1
-        table_height = 0.25 * n_rows + 0.3
-        fig, (ax, below) = plt.subplots(
-            2,
-            1,
-            figsize=(figsize[0], figsize[1] + table_height),
-            height_ratios=(figsize[1], table_height),
-            layout="constrained",
-        )
+    first = 0 if start is None else _index_of("start", start, values)
+    with mpl.rc_context(STYLE):
+        fig, ax = plt.subplots(figsize=(PAGE_WIDTH_IN, height), layout="constrained")
 
     def frame(i: int) -> None:
-        ax.clear()
-        draw(ax, values[i])
-        if below is not None:
-            below.clear()
-            draw_table(below, *table(values[i]))
+        with mpl.rc_context(STYLE):
+            ax.clear()
+            draw(ax, values[i])
+            _keep_tick_size([ax, *ax.child_axes])
 
-    return frame_player(fig, frame, len(values), interval_ms=interval_ms)
+    below = None if table is None else [html_table(*table(v)) for v in values]
+    return frame_player(fig, frame, len(values), interval_ms=interval_ms, start=first, below=below)
 
 
-def draw_table(
-    ax: plt.Axes,
-    header: Sequence[object],
-    rows: Sequence[Sequence[object]],
-    *,
-    fontsize: float = 8,
-) -> plt.Axes:
-    """Draw a table (the cells of :func:`berkeley.tables.markdown_table`) on ``ax``.
-
-    The axes is turned off and filled by the table; the header row is bold on grey.
-    Cells are ``str(cell)`` (``None`` empty). Raises ``ValueError`` for a row with
-    another number of cells than ``header``.
-    """
-    header = [str(h) for h in header]
-    cells = []
-    for i, row in enumerate(rows):
-        row = ["" if c is None else str(c) for c in row]
-        if len(row) != len(header):
-            raise ValueError(
-                f"rows[{i}] must have one cell per column of the header ({len(header)}), "
-                f"got {len(row)}: {row!r}"
-            )
-        cells.append(row)
-    ax.axis("off")
-    drawn = ax.table(cellText=cells or None, colLabels=header, loc="upper center", cellLoc="left")
-    drawn.auto_set_font_size(False)
-    drawn.set_fontsize(fontsize)
-    drawn.auto_set_column_width(list(range(len(header))))
-    for (row, _), cell in drawn.get_celld().items():
-        if row == 0:
-            cell.set_text_props(fontweight="bold")
-            cell.set_facecolor("0.9")
-    return ax
+def _index_of(name: str, value: float, values: Sequence[float]) -> int:
+    """Where ``value`` is in ``values`` (to 1e-9), or a ValueError naming ``name``."""
+    near = [i for i, v in enumerate(values) if abs(float(v) - float(value)) <= 1e-9]
+    if not near:
+        raise ValueError(f"{name} must be one of the values {list(values)!r}, got {value!r}")
+    return near[0]
 
 
 # The stylesheet link that matplotlib's HTML animation template starts with.
@@ -227,54 +336,162 @@ _FONT_AWESOME_LINK = re.compile(
     r"<link\b[^>]*href=[\"']https?://[^\"']*/font-awesome/[^\"']*[\"'][^>]*>\s*",
     re.IGNORECASE,
 )
+_PLAYER_ID = re.compile(r'id="_anim_img(\w+)"')
+#: the class of the per-frame text under a player's picture
+FRAME_TEXT_CLASS = "berkeley-frame-text"
+# After matplotlib's player is made (its own setTimeout), open it on a frame and show
+# each frame's text with it. {id}: the player's, {start}: the frame to open on.
+_PLAYER_SCRIPT = """<script>
+(function() {{
+  setTimeout(function() {{
+    var anim = window["anim{id}"];
+    var texts = document.querySelectorAll('[data-player="{id}"] > .{cls}');
+    var plain = anim.set_frame;
+    anim.set_frame = function(frame) {{
+      plain.call(this, frame);
+      texts.forEach(function(text, i) {{ text.hidden = (i !== frame); }});
+    }};
+    anim.set_frame({start});
+  }}, 0);
+}})();
+</script>"""
 
 
 def frame_player(
-    fig: plt.Figure, draw: Callable[[int], None], n_frames: int, *, interval_ms: int = 700
+    fig: plt.Figure,
+    draw: Callable[[int], None],
+    n_frames: int,
+    *,
+    interval_ms: int = 700,
+    start: int = 0,
+    below: Sequence[str] | None = None,
 ) -> str:
     """A self-contained HTML player of ``n_frames`` frames of ``fig``; closes ``fig``.
 
-    ``draw(k)`` draws frame ``k`` (``0 <= k < n_frames``) on the figure's axes. The result
-    is matplotlib's ``to_jshtml`` without its Font Awesome link to a CDN (see the module's
-    docstring): display it with ``IPython.display.HTML``.
+    ``draw(k)`` draws frame ``k`` (``0 <= k < n_frames``) on the figure's axes. The
+    player opens on frame ``start``; ``below`` holds one HTML fragment per frame, shown
+    under the picture with its frame (a table, a line of text). The result is
+    matplotlib's ``to_jshtml`` without its Font Awesome link to a CDN (see the module's
+    docstring), and a short script of ours: display it with ``IPython.display.HTML``.
     """
     if isinstance(n_frames, bool) or not isinstance(n_frames, int) or n_frames < 1:
         plt.close(fig)
         raise ValueError(f"n_frames must be a positive int, got {n_frames!r}")
+    start = check_int("start", start, minimum=0, maximum=n_frames - 1)
+    if below is not None and len(below) != n_frames:
+        plt.close(fig)
+        raise ValueError(f"below must hold one fragment per frame ({n_frames}), got {len(below)}")
     animation = FuncAnimation(fig, draw, frames=n_frames, interval=interval_ms)
-    html = animation.to_jshtml(default_mode="once")
+    player = animation.to_jshtml(default_mode="once")
     plt.close(fig)
-    return _FONT_AWESOME_LINK.sub("", html)
+    player = _FONT_AWESOME_LINK.sub("", player)
+    key = _PLAYER_ID.search(player)[1]
+    texts = [
+        f'<div class="{FRAME_TEXT_CLASS}"{"" if k == start else " hidden"}>{fragment}</div>'
+        for k, fragment in enumerate(below or [])
+    ]
+    script = _PLAYER_SCRIPT.format(id=key, start=start, cls=FRAME_TEXT_CLASS)
+    return f'{player}<div data-player="{key}">{"".join(texts)}</div>{script}'
+
+
+#: the environment variable the book build sets: its notebooks run for a static page
+STATIC_PAGE_ENV = "BERKELEY_STATIC_PAGE"
+#: what a notebook in JupyterLab shows where the book has a player
+IN_THE_BOOK = (
+    "<p><i>The book shows a player here: the frames of the slider above, for a page "
+    "without a kernel. With a kernel the slider above redraws; nothing is drawn here "
+    f"(the book build sets <code>{STATIC_PAGE_ENV}=1</code>).</i></p>"
+)
+
+
+def on_static_page() -> bool:
+    """Whether this kernel runs a notebook for the static book (:data:`STATIC_PAGE_ENV`
+    is ``"1"``), where no kernel will be there to redraw a slider."""
+    return os.environ.get(STATIC_PAGE_ENV) == "1"
+
+
+def book_player(make: Callable[[], str]):
+    """``IPython.display.HTML`` of the player ``make()`` builds, on a static page
+    (:func:`on_static_page`); elsewhere one line (:data:`IN_THE_BOOK`), and ``make``
+    is never called: in JupyterLab the live slider does the player's work."""
+    from IPython.display import HTML
+
+    return HTML(make() if on_static_page() else IN_THE_BOOK)
+
+
+#: under a live widget: what a moved control that redraws nothing means
+RESTART_NOTE = (
+    "<small>Moved a control and nothing redraws? After a kernel restart (or on a page "
+    "opened with saved output) these controls are no longer connected to Python: run "
+    "this cell again.</small>"
+)
+
+
+def live(function: Callable[..., None], /, **controls):
+    """``ipywidgets.interactive(function, **controls)`` with :data:`RESTART_NOTE` under
+    it, as one widget to display."""
+    import ipywidgets as widgets
+
+    interactive = widgets.interactive(function, **controls)
+    return widgets.VBox([interactive, widgets.HTML(RESTART_NOTE)])
 
 
 # --- Figure 1: the paper's architecture as the library's modules -------------------------
 
-# Each box: (x, y) of its centre, label, the library object that does it (its module is
-# shown, read from the code), kind ("info" rounded, "process" square, as in the paper).
+# Each box: (x, y) of its centre (inches on the figure's page-wide axes), label, the
+# library object that does it (its module is shown, read from the code), kind ("info"
+# rounded, "process" square, as in the paper). Four columns and three rows: the vision
+# path along the top, the touch path under it, the learning loop back to the world.
+_COLUMNS, _ROWS = (0.8, 2.65, 4.5, 6.35), (2.75, 1.55, 0.35)
 FIGURE1_BOXES: dict[str, tuple[float, float, str, str, str]] = {
-    "image": (3.2, 4.0, "camera image", "berkeley.cameras.PinholeCamera", "info"),
-    "blobs": (6.8, 4.0, "blob features\nf1..f9", "berkeley.features.blob_features", "info"),
+    "image": (_COLUMNS[0], _ROWS[0], "camera image", "berkeley.cameras.PinholeCamera", "info"),
+    "blobs": (
+        _COLUMNS[1],
+        _ROWS[0],
+        "blob features\nf1..f9",
+        "berkeley.features.blob_features",
+        "info",
+    ),
     "select": (
-        10.4,
-        4.0,
+        _COLUMNS[2],
+        _ROWS[0],
         "feature selection\neq. (1)",
         "berkeley.selection.select_features",
         "process",
     ),
-    "chimerge": (14.0, 4.0, "ChiMerge\neq. (2)", "berkeley.chimerge.ChiMerge", "process"),
-    "states": (17.6, 4.0, "states\n(intervals of f3)", "berkeley.states.IntervalStates", "info"),
-    "touch": (3.2, 2.0, "touch\n(16 sensors)", "berkeley.bumper.Bumper", "info"),
+    "chimerge": (
+        _COLUMNS[3],
+        _ROWS[0],
+        "ChiMerge\neq. (2)",
+        "berkeley.chimerge.ChiMerge",
+        "process",
+    ),
+    "touch": (_COLUMNS[1], _ROWS[1], "touch\n(16 sensors)", "berkeley.bumper.Bumper", "info"),
     "stimulus": (
-        8.6,
-        2.0,
+        _COLUMNS[2],
+        _ROWS[1],
         "discounted stimulus\ns_t = 0.9^t",
         "berkeley.stimulus.discounted_stimulus",
         "process",
     ),
-    "qlearn": (17.6, 2.0, "Q-learning\neq. (3)", "berkeley.qlearning.QLearner", "process"),
-    "action": (17.6, 0.0, "action a1..a5", "berkeley.robot.action_motion", "info"),
+    "states": (
+        _COLUMNS[3],
+        _ROWS[1],
+        "states\n(intervals of f3)",
+        "berkeley.states.IntervalStates",
+        "info",
+    ),
+    "qlearn": (
+        _COLUMNS[3],
+        _ROWS[2],
+        "Q-learning\neq. (3)",
+        "berkeley.qlearning.QLearner",
+        "process",
+    ),
+    "action": (_COLUMNS[1], _ROWS[2], "action a1..a5", "berkeley.robot.action_motion", "info"),
 }
-# The world: one tall box on the left, and the objects whose modules it names.
+# The world: one tall box in the first column, under the image, and the objects whose
+# modules it names.
 FIGURE1_WORLD = (
     "world\n(field, walls,\nball, robot)",
     ("berkeley.world.World", "berkeley.env.BallReachEnv"),
@@ -294,8 +511,11 @@ FIGURE1_ARROWS: tuple[tuple[str, str, str], ...] = (
     ("qlearn", "action", ""),
     ("action", "world", ""),
 )
-_HALF_W, _HALF_H = 1.3, 0.5  # half the size of a box
-_WORLD_X, _WORLD_HALF_W = 0.0, 0.9  # the world's box spans y from -0.5 to 4.5
+_HALF_W, _HALF_H = 0.78, 0.38  # half the size of a box (inches)
+# the world's box: centre and half sizes, over the second and third rows
+_WORLD = (_COLUMNS[0], (_ROWS[1] + _ROWS[2]) / 2, 0.62, (_ROWS[1] - _ROWS[2]) / 2 + _HALF_H)
+_LABEL_PT, _MODULE_PT = 10.0, 9.0  # a box's label, its module's file
+_FIGURE1_WIDTH = 7.2  # the axes' width in its units (about inches: it fills the page)
 
 
 def module_file(path: str) -> str:
@@ -309,14 +529,16 @@ def module_file(path: str) -> str:
     return defining.replace(".", "/") + ".py"
 
 
+@styled
 def figure1_modules(ax: plt.Axes | None = None) -> plt.Figure:
     """The paper's Figure 1 (the loop of information and processing), each box naming the
     ``berkeley`` module that does it."""
-    fig, ax = _axes(ax, figsize=(13, 4.0))
-    _box(ax, _WORLD_X, 2.0, _WORLD_HALF_W, 2.5, "process")
+    fig, ax = _axes(ax, height=4.1)
+    x, y, half_w, half_h = _WORLD
+    _box(ax, x, y, half_w, half_h, "process")
     world_label, world_objects = FIGURE1_WORLD
     world_modules = "\n".join(module_file(p) for p in world_objects)
-    _box_text(ax, _WORLD_X, 2.3, world_label, world_modules, gap=1.0)
+    _box_text(ax, x, y + 0.2, world_label, world_modules, gap=0.62)
     for x, y, label, path, kind in FIGURE1_BOXES.values():
         _box(ax, x, y, _HALF_W, _HALF_H, kind)
         _box_text(ax, x, y, label, module_file(path))
@@ -324,59 +546,68 @@ def figure1_modules(ax: plt.Axes | None = None) -> plt.Figure:
         start, end = _arrow_ends(a, b)
         arrow = {"arrowstyle": "-|>", "color": "0.25", "lw": 1.2, "shrinkA": 0, "shrinkB": 0}
         ax.annotate("", xy=end, xytext=start, arrowprops=arrow)
-        if label:
-            middle = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2 + 0.12)
-            ax.text(
-                *middle, label, fontsize=8.5, color="C3", ha="center", va="bottom", style="italic"
-            )
+        if label:  # above a level arrow, right of one that climbs or falls
+            level = abs(end[1] - start[1]) < 1e-9
+            middle = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2)
+            at = (middle[0], middle[1] + 0.04) if level else (middle[0] + 0.08, middle[1])
+            align = {"ha": "center", "va": "bottom"} if level else {"ha": "left", "va": "top"}
+            ax.text(*at, label, color="C3", style="italic", **align)
     walk = module_file("berkeley.experiment.run_experiment")
     ax.text(
-        9.0,
-        0.1,
-        "the action drives the robot's wheels",
-        fontsize=8.5,
+        (_COLUMNS[1] + _COLUMNS[3]) / 2,
+        _ROWS[2] + 0.06,
+        "the action drives\nthe robot's wheels",
         color="0.35",
         ha="center",
         va="bottom",
+        fontsize="small",
     )
     ax.text(
-        9.0,
-        -0.1,
-        f"(a random walk, {walk}, collects the data of eqs. 1 and 2)",
-        fontsize=8,
-        color="0.45",
+        _FIGURE1_WIDTH / 2,
+        -0.2,
+        f"A random walk ({walk}) collects the data of eqs. 1 and 2.",
+        color="0.35",
         ha="center",
         va="top",
+        fontsize="small",
     )
-    ax.set(xlim=(-1.0, 19.0), ylim=(-0.6, 4.6), aspect="equal")
+    ax.set(xlim=(0, _FIGURE1_WIDTH), ylim=(-0.55, _ROWS[0] + _HALF_H + 0.05), aspect="equal")
     ax.axis("off")
     ax.set_title(
-        "The paper's Figure 1 as berkeley's modules (rounded: information, square: processing)"
+        "The paper's Figure 1 as berkeley's modules\n(rounded: information, square: processing)"
     )
     return fig
 
 
-def _on_edge(centre: tuple[float, float], towards: tuple[float, float]) -> tuple[float, float]:
-    """Where the line from a box's centre towards a point leaves the box."""
+def _on_edge(
+    centre: tuple[float, float], towards: tuple[float, float], half: tuple[float, float]
+) -> tuple[float, float]:
+    """Where the line from a box's centre towards a point leaves the box (half sizes
+    ``half``)."""
     dx, dy = towards[0] - centre[0], towards[1] - centre[1]
-    t = min(_HALF_W / abs(dx) if dx else np.inf, _HALF_H / abs(dy) if dy else np.inf)
+    t = min(half[0] / abs(dx) if dx else np.inf, half[1] / abs(dy) if dy else np.inf)
     return centre[0] + t * dx, centre[1] + t * dy
 
 
 def _arrow_ends(a: str, b: str) -> tuple[tuple[float, float], tuple[float, float]]:
-    """The two ends of the arrow from box ``a`` to box ``b``; the world's run horizontally."""
+    """The two ends of the arrow from box ``a`` to box ``b``. An arrow to or from the
+    world runs straight from the other box: vertically when that box is above the world,
+    else horizontally."""
     centre = {name: box[:2] for name, box in FIGURE1_BOXES.items()}
-    if a == "world":
-        y = centre[b][1]
-        return (_WORLD_X + _WORLD_HALF_W, y), _on_edge(centre[b], (_WORLD_X, y))
-    if b == "world":
-        y = centre[a][1]
-        return _on_edge(centre[a], (_WORLD_X, y)), (_WORLD_X + _WORLD_HALF_W, y)
-    return _on_edge(centre[a], centre[b]), _on_edge(centre[b], centre[a])
+    half = (_HALF_W, _HALF_H)
+    if "world" not in (a, b):
+        return _on_edge(centre[a], centre[b], half), _on_edge(centre[b], centre[a], half)
+    other = centre[b if a == "world" else a]
+    wx, wy, whw, whh = _WORLD
+    if abs(other[0] - wx) < whw:  # above the world: a vertical arrow
+        at_world, at_other = (other[0], wy + whh), _on_edge(other, (other[0], wy), half)
+    else:
+        at_world, at_other = (wx + whw, other[1]), _on_edge(other, (wx, other[1]), half)
+    return (at_world, at_other) if a == "world" else (at_other, at_world)
 
 
 def _box(ax: plt.Axes, x: float, y: float, half_w: float, half_h: float, kind: str) -> None:
-    style = "round,pad=0,rounding_size=0.45" if kind == "info" else "square,pad=0"
+    style = "round,pad=0,rounding_size=0.15" if kind == "info" else "square,pad=0"
     face = "#e8f1fb" if kind == "info" else "#fdf1e3"
     corner = (x - half_w, y - half_h)
     ax.add_patch(
@@ -386,33 +617,35 @@ def _box(ax: plt.Axes, x: float, y: float, half_w: float, half_h: float, kind: s
     )
 
 
-def _box_text(ax: plt.Axes, x: float, y: float, label: str, module: str, gap: float = 0.46) -> None:
-    ax.text(x, y + 0.12, label, ha="center", va="center", fontsize=9.5)
+def _box_text(ax: plt.Axes, x: float, y: float, label: str, module: str, gap: float = 0.27) -> None:
+    ax.text(x, y + 0.08, label, ha="center", va="center", fontsize=_LABEL_PT)
     ax.text(
         x,
-        y + 0.12 - gap,
+        y + 0.08 - gap,
         module,
         ha="center",
         va="center",
-        fontsize=7,
-        color="0.4",
+        fontsize=_MODULE_PT,
+        color="0.35",
         family="monospace",
     )
 
 
-def _axes(ax: plt.Axes | None, figsize: tuple[float, float]) -> tuple[plt.Figure, plt.Axes]:
+def _axes(ax: plt.Axes | None, height: float) -> tuple[plt.Figure, plt.Axes]:
+    """``ax`` and its figure, or a new page-wide figure ``height`` inches high."""
     if ax is not None:
         return ax.figure, ax
-    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    fig, ax = plt.subplots(figsize=(PAGE_WIDTH_IN, height), layout="constrained")
     return fig, ax
 
 
+@styled
 def steps_profiles(
     profiles: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray]],
     paper_r: Mapping[str, float],
     *,
     titles: Mapping[str, str] | None = None,
-    ncols: int = 3,
+    ncols: int = 2,
 ) -> plt.Figure:
     """Each feature's mean against the steps before the touch (t = 0 is the touching
     action's frame), with the sign Table 3 gives it: the mechanism behind each r.
@@ -422,7 +655,9 @@ def steps_profiles(
     """
     names = list(profiles)
     nrows = -(-len(names) // ncols)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(3.6 * ncols, 2.7 * nrows), layout="constrained")
+    fig, axes = plt.subplots(
+        nrows, ncols, figsize=(PAGE_WIDTH_IN, 2.4 * nrows), layout="constrained", squeeze=False
+    )
     for ax, name in zip(np.ravel(axes), names, strict=False):
         t, mean, sem = profiles[name]
         ax.fill_between(t, mean - sem, mean + sem, alpha=0.3)
@@ -431,13 +666,14 @@ def steps_profiles(
         r = paper_r[name]
         trend = "rises" if r > 0 else "falls"
         label = (titles or {}).get(name, name)
-        ax.set_title(f"{label}: paper r {r:+.2f} ({trend})", fontsize="medium")
+        ax.set_title(f"{label}: paper r {r:+.2f} ({trend})")
         ax.set_xlabel("steps before the touch t")
     for ax in np.ravel(axes)[len(names) :]:
         ax.axis("off")
     return fig
 
 
+@styled
 def pareto_plot(
     rows: Sequence[Mapping[str, object]],
     front: Sequence[Mapping[str, object]],
@@ -449,7 +685,7 @@ def pareto_plot(
 ) -> plt.Figure:
     """Every screened world by its two shortfalls (0 = every target met), coloured by
     ``group``, with the Pareto front as a line and the chosen world ringed."""
-    fig, ax = _axes(ax, figsize=(7, 4.5))
+    fig, ax = _axes(ax, height=4.2)
     a, b = keys
     for value in sorted({str(row[group]) for row in rows}):
         mine = [row for row in rows if str(row[group]) == value]
@@ -462,7 +698,7 @@ def pareto_plot(
     ax.set_yscale("symlog", linthresh=0.1)
     ax.set_xlabel(a.replace("_", " "))
     ax.set_ylabel(b.replace("_", " "))
-    ax.legend(fontsize="small")
+    ax.legend()
     return fig
 
 
@@ -485,6 +721,7 @@ def log_bins(values: np.ndarray, n: int = 50) -> np.ndarray:
     return np.concatenate([[0.0], np.geomspace(1, top, n + 1)])
 
 
+@styled
 def figure4(
     values: np.ndarray,
     classes: np.ndarray,
@@ -505,6 +742,7 @@ def figure4(
     return fig
 
 
+@styled
 def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
     """One state of ChiMerge's merging (eq. 2): the class counts of every interval as
     stacked bars, the pair merged next ringed, each adjacent pair's chi2 above it.
@@ -525,27 +763,26 @@ def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
         verdict = f"next: merge at chi2 = {nxt.chi2:.2f} < {threshold:.2f}"
     else:
         verdict = f"stop: every chi2 >= {threshold:.2f}"
-    if k <= 25:
+    if k <= 16:  # what the page's width holds at 9 pt
         _label_pairs(ax, state, bottom.max(), threshold)
     else:
         ax.set_xticks([])
     ax.set_ylim(0, bottom.max() * 1.12)
     ax.set_xlabel("interval (its lower bound of f3, red area in px)")
     ax.set_ylabel("examples")
-    ax.set_title(
-        f"after {step} of {len(history)} merges: {k} intervals; {verdict}", fontsize="medium"
-    )
+    ax.set_title(f"after {step} of {len(history)} merges: {k} intervals\n{verdict}")
 
 
 def _label_pairs(ax: plt.Axes, state, top: float, threshold: float) -> None:
     """Each adjacent pair's chi2 between its bars (red below the threshold), bounds below."""
     for i, value in enumerate(state.chi2):
         colour = "C3" if value < threshold else "k"
-        ax.text(i + 0.5, top * 1.02, f"{value:.1f}", ha="center", fontsize="x-small", color=colour)
+        ax.text(i + 0.5, top * 1.02, f"{value:.1f}", ha="center", fontsize="small", color=colour)
     ticks = [f"{b:g}" for b in state.bounds]
-    ax.set_xticks(np.arange(len(ticks)), ticks, rotation=90, fontsize="x-small")
+    ax.set_xticks(np.arange(len(ticks)), ticks, rotation=90)
 
 
+@styled
 def intervals_vs_examples(
     sizes: Sequence[int],
     counts: Sequence[Sequence[int]],
@@ -561,7 +798,7 @@ def intervals_vs_examples(
         raise ValueError(f"counts must hold one non-empty list per size, got {counts!r}"[:300])
     mean = np.array([np.mean(c) for c in counts])
     low, high = np.array([min(c) for c in counts]), np.array([max(c) for c in counts])
-    fig, ax = _axes(ax, figsize=(8, 4))
+    fig, ax = _axes(ax, height=3.6)
     label = "ours: mean, min and max over samples" if max(map(len, counts)) > 1 else "ours"
     ax.errorbar(sizes, mean, yerr=[mean - low, high - mean], fmt="o-", capsize=3, label=label)
     if paper_point is not None:
@@ -577,6 +814,7 @@ def intervals_vs_examples(
 # --- Figure 5: a learned reaching series -----------------------------------------------
 
 
+@styled
 def figure5(
     top: np.ndarray,
     extent: tuple[float, float, float, float],
@@ -588,17 +826,21 @@ def figure5(
     spanning ``extent`` in m, as :func:`berkeley.topdown.extent` gives it) beside the
     camera's view (RGB ``frames``) at ``steps``."""
     check_same_length(frames=frames, steps=steps)
-    fig = plt.figure(figsize=(12, 4.2), layout="constrained")
-    grid = fig.add_gridspec(2, len(frames) + 2)
-    ax = fig.add_subplot(grid[:, :2])
+    n = max(len(frames), 1)
+    frame_height = (
+        PAGE_WIDTH_IN / n * np.shape(frames[0])[0] / np.shape(frames[0])[1] if frames else 0
+    )
+    fig = plt.figure(figsize=(PAGE_WIDTH_IN, 3.4 + frame_height + 0.6), layout="constrained")
+    grid = fig.add_gridspec(2, n, height_ratios=(3.4, frame_height + 0.3))
+    ax = fig.add_subplot(grid[0, :])
     ax.imshow(top, extent=extent)
     ax.set(xlabel="x (m)", ylabel="y (m)")
-    ax.set_title("from above: the path to the ball", fontsize="small")
+    ax.set_title("from above: the path to the ball; below, what the camera saw")
     fig.suptitle(title)
     for k, (step, frame) in enumerate(zip(steps, frames, strict=True)):
-        axk = fig.add_subplot(grid[:, k + 2])
+        axk = fig.add_subplot(grid[1, k])
         axk.imshow(frame)
-        axk.set_title(f"camera, step {step}", fontsize="small")
+        axk.set_title(f"step {step}", fontsize="small")
         axk.axis("off")
     return fig
 
@@ -609,6 +851,7 @@ def figure5(
 STATUS_COLOURS = {"selected": "C2", "low variation": "C1", "r too low": "0.8"}
 
 
+@styled
 def selection_bars(
     theirs,
     ours,
@@ -625,7 +868,7 @@ def selection_bars(
     """
     if [r.id for r in theirs.rows] != [r.id for r in ours.rows]:
         raise ValueError("theirs and ours must rate the same features, in the same order")
-    fig, ax = _axes(ax, figsize=(10, 4))
+    fig, ax = _axes(ax, height=3.8)
     x = np.arange(len(ours.rows))
     for offset, result, hatch in ((-0.2, theirs, "//"), (0.2, ours, "")):
         heights = [0.0 if np.isnan(row.r) else row.r for row in result.rows]
@@ -636,27 +879,27 @@ def selection_bars(
         ax.axhline(sign * threshold, color="C3", ls="--")
     ax.axhline(0, color="k", lw=0.8)
     labels = names or [row.name for row in ours.rows]
-    ticks = [f"{row.id}\n{label}" for row, label in zip(ours.rows, labels, strict=True)]
-    ax.set_xticks(x, ticks, fontsize="small")
+    ticks = [_two_lines(row.id, label) for row, label in zip(ours.rows, labels, strict=True)]
+    ax.set_xticks(x, ticks)
     ax.set_ylim(-1, 1)
     ax.set_ylabel("Pearson r with the stimulus")
     ax.set_title(
         f"r-threshold {threshold:.2f} ({mode}): paper keeps {theirs.selected or 'none'}, "
-        f"ours {ours.selected or 'none'}",
-        fontsize="medium",
+        f"ours {ours.selected or 'none'}"
     )
     handles = [Patch(facecolor=c, edgecolor="k", label=s) for s, c in STATUS_COLOURS.items()]
     handles += [
         Patch(facecolor="w", edgecolor="k", hatch="//", label="paper"),
         Patch(facecolor="w", edgecolor="k", label="ours"),
     ]
-    ax.legend(handles=handles, fontsize="x-small", ncol=5, loc="lower left")
+    ax.legend(handles=handles, ncol=3, loc="lower left")
     return fig
 
 
 # --- the world's geometry: the camera from the side, a touch from above -------------------
 
 
+@styled
 def camera_side_view(
     config,
     vfov_deg: float,
@@ -669,7 +912,7 @@ def camera_side_view(
     dashed, its optical axis dotted, the robot and balls at ``balls`` (label -> x of the
     ball's centre ahead of the robot's centre, e.g. :func:`berkeley.world.ball_ahead`)."""
     cam, radius = config.camera, config.ball.radius
-    fig, ax = _axes(ax, figsize=(11, 3.6))
+    fig, ax = _axes(ax, height=2.6)
     half, tilt = np.radians(vfov_deg / 2), np.radians(cam.tilt_deg)
     for angle, style in ((tilt - half, "--"), (tilt, ":"), (tilt + half, "--")):
         # a ray pitched down by `angle`, drawn until it meets the floor or leaves the plot
@@ -682,15 +925,14 @@ def camera_side_view(
     ax.plot(cam.forward, cam.height, "o", color="k")
     for label, x in balls.items():
         ax.add_patch(plt.Circle((x, radius), radius, fc="red", alpha=0.6))
-        ax.text(x, 2 * radius + 0.02, label, ha="center", fontsize=8)
+        ax.text(x, 2 * radius + 0.02, label, ha="center", fontsize="small")
     ax.set(xlim=(-0.3, reach), ylim=(-0.05, 0.65), aspect="equal")
     ax.set(xlabel="ahead of the robot's centre (m)", ylabel="height (m)")
-    ax.set_title(
-        "Side view: the camera's vertical field of view (dashed) and optical axis (dotted)"
-    )
+    ax.set_title("Side view: the camera's field of view (dashed), its axis (dotted)")
     return fig
 
 
+@styled
 def bumper_touch(ax: plt.Axes, config, bumper, touch) -> None:
     """One contact from above (Figure 3): the robot at the moment of the touch, every
     sensor of its bumper (the fired ones red and thicker) and the ball.

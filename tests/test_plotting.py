@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import math
 import re
 from pathlib import Path
@@ -31,32 +32,50 @@ def test_threshold_player_has_one_frame_per_value_and_loads_nothing_from_elsewhe
     assert "fa-play" in html  # the buttons keep their icons (the host's Font Awesome)
 
 
-def test_draw_table_shows_every_cell_in_its_place() -> None:
-    fig, ax = plt.subplots()
-    plotting.draw_table(ax, ["feature", "why"], [["f3", "r = +0.60 >= 0.5"], ["f2", None]])
-    cells = {key: cell.get_text().get_text() for key, cell in ax.tables[0].get_celld().items()}
-    plt.close(fig)
-    assert cells == {
-        (0, 0): "feature", (0, 1): "why",
-        (1, 0): "f3", (1, 1): "r = +0.60 >= 0.5",
-        (2, 0): "f2", (2, 1): "",
-    }  # fmt: skip
-    with pytest.raises(ValueError, match=r"rows\[0\] must have one cell per column"):
-        plotting.draw_table(plt.subplots()[1], ["a", "b"], [["only"]])
-    plt.close("all")
-
-
-def test_threshold_player_with_a_table_draws_each_values_table_in_its_frame() -> None:
+def test_threshold_player_opens_on_start_and_shows_each_values_table_with_its_frame() -> None:
     asked = []
 
     def table(value: float) -> tuple[list[str], list[list[str]]]:
         asked.append(value)
-        return ["value"], [[f"{value:g}"]]
+        return ["value", "why"], [[f"{value:g}", "r < 0.5"]]
 
-    html = plotting.threshold_player(lambda ax, v: ax.plot([0, v]), [0.1, 0.5], table=table)
+    html = plotting.threshold_player(
+        lambda ax, v: ax.plot([0, v]), [0.1, 0.5, 0.9], start=0.5, table=table
+    )
     frames = re.findall(r"frames\[\d+\] = \"data:image/png;base64,([^\"]+)\"", html)
-    assert len(frames) == 2 and frames[0] != frames[1]
-    assert {0.1, 0.5} <= set(asked)  # every frame asked for its own value's table
+    assert len(frames) == 3 and len(set(frames)) == 3
+    assert asked == [0.1, 0.5, 0.9]  # each value's own table
+    texts = re.findall(r'<div class="berkeley-frame-text"( hidden)?>(.*?)</div>', html, re.S)
+    assert [bool(hidden) for hidden, _ in texts] == [True, False, True]  # frame 1 shown
+    assert "<td" in texts[1][1] and "0.5" in texts[1][1] and "r &lt; 0.5" in texts[1][1]
+    assert "anim.set_frame(1);" in html  # the player opens on start's frame
+    with pytest.raises(ValueError, match="start must be one of the values"):
+        plotting.threshold_player(lambda ax, v: None, [0.1, 0.5], start=0.3)
+
+
+def test_frame_player_refuses_a_text_per_frame_of_another_length() -> None:
+    fig, _ = plt.subplots()
+    with pytest.raises(ValueError, match=r"below must hold one fragment per frame \(2\)"):
+        plotting.frame_player(fig, lambda k: None, 2, below=["only one"])
+
+
+def test_book_player_is_built_only_on_a_static_page(monkeypatch: pytest.MonkeyPatch) -> None:
+    built = []
+
+    def make() -> str:
+        built.append(1)
+        return "<p>player</p>"
+
+    monkeypatch.delenv(plotting.STATIC_PAGE_ENV, raising=False)
+    assert plotting.book_player(make).data == plotting.IN_THE_BOOK and built == []
+    monkeypatch.setenv(plotting.STATIC_PAGE_ENV, "1")
+    assert plotting.book_player(make).data == "<p>player</p>" and built == [1]
+
+
+def test_the_book_build_sets_the_static_page_variable() -> None:
+    # book/_ext/live.py sets it for the kernels the build starts; one name in both places
+    live = (BERKELEY.parent / "book" / "_ext" / "live.py").read_text()
+    assert f'os.environ["{plotting.STATIC_PAGE_ENV}"] = "1"' in live
 
 
 def test_matplotlib_still_links_font_awesome_so_the_filter_is_needed() -> None:
@@ -204,3 +223,162 @@ def test_the_topdown_extent_follows_the_field(first_version_field) -> None:
     config = WorldConfig(field=first_version_field, ball=ball)
     # by hand: 3.0 x 2.4 m with 0.1 m of surround on every side
     assert extent(config) == pytest.approx((-0.1, 3.1, -0.1, 2.5))
+
+
+# --- one style: every figure the library draws is legible at the book's width ------------
+
+
+def _selections():
+    from berkeley import paper
+    from berkeley.selection import paper_scales, select_from_summary
+
+    theirs = select_from_summary(
+        paper.TABLE3, paper.TABLE2, names=paper.FEATURE_NAMES, scale=paper_scales((32, 24))
+    )
+    ours = select_from_summary(
+        {**paper.TABLE3, "f3": 0.47}, paper.TABLE2, names=paper.FEATURE_NAMES
+    )
+    return theirs, ours
+
+
+def _merges():
+    from berkeley import paper
+    from berkeley.chimerge import chimerge
+
+    return chimerge(*paper.table4_examples(), 16.92, max_intervals=1).merges
+
+
+def _touch():
+    from berkeley.bumper import Bumper, Touch
+
+    config = WorldConfig()
+    pose = (1.0, 1.0, 0.3)
+    ball = (1.0 + config.robot.length / 2 + config.ball.radius, 1.0)
+    return config, Bumper(config.robot), Touch("ball", 6, 9, pose, ball)
+
+
+RNG = np.random.default_rng(0)
+IMAGE = RNG.integers(0, 255, (24, 32, 3), dtype=np.uint8)
+VALUES, CLASSES = RNG.gamma(2.0, 60.0, 500), RNG.integers(1, 11, 500)
+
+
+def _on_axes(draw, height: float = 3.4):
+    """A drawing on a page-wide axes, as a notebook would place it."""
+    fig, ax = plotting.subplots(height=height)
+    draw(ax)
+    return fig
+
+
+# Every function of plotting that draws, with the inputs a page gives it. A player is
+# read through the figure of its first frame (the player closes it; it still draws).
+FIGURES = {
+    "stimulus_histogram": lambda: plotting.stimulus_histogram(VALUES, CLASSES, [0.0, 50.0]),
+    "paper_beside_ours": lambda: plotting.paper_beside_ours(
+        {"f1": 0.1, "f3": 0.5}, {"f1": 0.0, "f3": 0.6}, names={"f1": "red x", "f3": "red area"}
+    ),
+    "learning_curves": lambda: plotting.learning_curves({"f3": (RNG.random(300) > 0.5) * 1.0}),
+    "image_row": lambda: plotting.image_row(
+        [IMAGE] * 8, [f"t={t}, f3={t * 40}, f2={t}" for t in range(8)], title="eight frames"
+    ),
+    "figure1_modules": lambda: plotting.figure1_modules(),
+    "steps_profiles": lambda: plotting.steps_profiles(
+        {f: (np.arange(10), RNG.random(10), RNG.random(10) / 10) for f in ("f2", "f3", "f6")},
+        {"f2": 0.62, "f3": 0.6, "f6": -0.5},
+        titles={"f2": "f2 red y", "f3": "f3 red area", "f6": "f6 green area"},
+    ),
+    "pareto_plot": lambda: plotting.pareto_plot(
+        [{"model": "pinhole", "a_shortfall": 0.3, "b_shortfall": 2.0}] * 3,
+        [{"model": "pinhole", "a_shortfall": 0.3, "b_shortfall": 2.0}],
+        ("a_shortfall", "b_shortfall"),
+    ),
+    "figure4": lambda: plotting.figure4(VALUES, CLASSES, [0.0, 30.0, 90.0]),
+    "merge_step": lambda: _on_axes(lambda ax: plotting.merge_step(ax, _merges(), 0, 16.92)),
+    "intervals_vs_examples": lambda: plotting.intervals_vs_examples(
+        [100, 1000], [[3, 5], [9, 10]], (2381, 14)
+    ),
+    "figure5": lambda: plotting.figure5(
+        RNG.random((300, 400, 3)),
+        (0, 4, 0, 3),
+        [IMAGE] * 5,
+        [0, 5, 10, 15, 20],
+        "Figure 5 (ours): start 7, reaches the ball in 21 actions",
+    ),  # fmt: skip
+    "selection_bars": lambda: plotting.selection_bars(*_selections()),
+    "camera_side_view": lambda: plotting.camera_side_view(
+        WorldConfig(), 40.0, {"1.6 m": 1.9, "0.6 m": 0.9, "0 m": 0.3}
+    ),
+    "bumper_touch": lambda: _on_axes(lambda ax: plotting.bumper_touch(ax, *_touch()), 4.0),
+    "threshold_player": "player",
+    "frame_player": "player",
+    "subplots": lambda: plotting.subplots(1, 2)[0],
+}
+# plotting's functions that draw nothing themselves
+NOT_DRAWING = {
+    "module_file", "log_bins", "shown_font_sizes", "styled", "use_style", "on_static_page",
+    "book_player", "live",
+}  # fmt: skip
+
+
+def test_every_drawing_function_of_plotting_is_checked_for_legibility() -> None:
+    public = {
+        name
+        for name, f in inspect.getmembers(plotting, inspect.isfunction)
+        if f.__module__ == plotting.__name__ and not name.startswith("_")
+    }
+    assert public - NOT_DRAWING == set(FIGURES), "add each new figure to FIGURES"
+
+
+def _player_figure(monkeypatch: pytest.MonkeyPatch) -> list[plt.Figure]:
+    """Record the figure of each player's first frame (matplotlib's animation drawn)."""
+    figures = []
+    plain = plotting.FuncAnimation
+
+    def recording(fig, draw, *args, **kwargs):
+        draw(0)
+        figures.append(fig)
+        return plain(fig, lambda k: None, *args, **kwargs)
+
+    monkeypatch.setattr(plotting, "FuncAnimation", recording)
+    return figures
+
+
+@pytest.mark.parametrize("name", sorted(FIGURES))
+def test_every_text_is_at_least_9_pt_at_the_width_the_book_shows_it(
+    name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    if FIGURES[name] == "player":
+        figures = _player_figure(monkeypatch)
+        if name == "threshold_player":
+            plotting.threshold_player(
+                lambda ax, v: plotting.selection_bars(*_selections(), ax=ax), [0.3, 0.5]
+            )
+        else:
+            fig, ax = plotting.subplots()
+            plotting.frame_player(fig, lambda k: ax.imshow(IMAGE) and ax.set_title("step 3"), 2)
+        fig, tight = figures[0], False  # a frame is the whole canvas
+    else:
+        fig, tight = FIGURES[name](), True  # inline: cropped to what is drawn
+    sizes = plotting.shown_font_sizes(fig, tight=tight)
+    plt.close(fig)
+    assert sizes, f"{name} drew no text"
+    small = [(text, round(pt, 1)) for text, pt in sizes if pt < plotting.MIN_FONT_PT - 1e-9]
+    assert not small, f"{name}: text below {plotting.MIN_FONT_PT} pt on the page: {small[:6]}"
+
+
+def test_shown_font_sizes_shrink_a_figure_wider_than_the_page() -> None:
+    # by hand: 14.4 in at 100 dpi is 1,440 px, shown at 720 px: half size
+    fig = plt.figure(figsize=(14.4, 2), dpi=100)
+    fig.text(0.5, 0.5, "ten points", fontsize=10)
+    [(text, shown)] = plotting.shown_font_sizes(fig, tight=False)
+    assert text == "ten points" and shown == pytest.approx(5.0)
+    fig.set_size_inches(7.2, 2)  # the page's width: shown as it is
+    assert plotting.shown_font_sizes(fig, tight=False)[0][1] == pytest.approx(10.0)
+    plt.close(fig)
+
+
+def test_the_style_draws_at_a_resolution_where_a_point_is_no_smaller_than_on_screen() -> None:
+    # a CSS pixel is 1/96 in: at 96 dpi or more a figure's point is at least a page's point
+    assert plotting.STYLE["figure.dpi"] >= 96 and plotting.DPI == plotting.STYLE["figure.dpi"]
+    # a page-wide figure, with the margins the inline backend adds, fits the page
+    with_margins = (plotting.PAGE_WIDTH_IN + 2 * plotting.PAD_IN) * plotting.DPI
+    assert with_margins == pytest.approx(plotting.PAGE_WIDTH_PX)

@@ -9,10 +9,17 @@ JupyterLab, which needs no internet) and points to the page's player (matplotlib
 
 A page whose widget has no player would leave the reader with nothing to move: that is
 a build warning (an error under ``-W``).
+
+The players are drawn only for this static page: :func:`setup` sets
+``BERKELEY_STATIC_PAGE=1`` (``berkeley.plotting.STATIC_PAGE_ENV``) before any notebook
+is executed, the kernels inherit it, and ``berkeley.plotting.book_player`` builds a
+player only where it is set. In JupyterLab, where the live slider redraws, Run All
+does not spend its time drawing frames.
 """
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from docutils import nodes
@@ -53,6 +60,8 @@ def replace_dead_controls(app: Sphinx, doctree: nodes.document, docname: str) ->
 
 
 def setup(app: Sphinx) -> dict[str, Any]:
+    # the kernels this build starts draw the players (berkeley.plotting.book_player)
+    os.environ["BERKELEY_STATIC_PAGE"] = "1"
     # after myst-nb has turned cell outputs into raw HTML (doctree-read), before writing
     app.connect("doctree-resolved", replace_dead_controls)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
