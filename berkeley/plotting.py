@@ -323,6 +323,43 @@ def threshold_player(
     return frame_player(fig, frame, len(values), interval_ms=interval_ms, start=first, below=below)
 
 
+def either_side(grid: Sequence[float], points: Sequence[float], step: float = 0.01) -> list[float]:
+    """A player's values: ``grid`` and, for each of ``points``, the multiple of ``step``
+    at or just below it and the one above, sorted, each once (rounded to ``step``): the
+    frames on both sides of a value where the picture changes (a feature's r, where the
+    r-threshold stops selecting it).
+
+    >>> either_side([0.1, 0.5], [0.4712, 0.49])
+    [0.1, 0.47, 0.48, 0.49, 0.5]
+    """
+    digits = max(0, -int(np.floor(np.log10(step))))
+    values = {round(float(v), digits) for v in grid}
+    for point in as_finite_1d("points", points):
+        below = np.floor(point / step + 1e-9) * step
+        values |= {round(float(below), digits), round(float(below) + step, digits)}
+    return sorted(values)
+
+
+#: the columns of :func:`selections_side_by_side`
+SIDE_BY_SIDE_HEADER = ("feature", "paper: r", "paper: verdict", "ours: r", "ours: verdict")
+
+
+def selections_side_by_side(theirs, ours) -> tuple[tuple[str, ...], list[list[str]]]:
+    """``(header, rows)`` of two selections (:class:`berkeley.selection.SelectionResult`
+    of the same features), one row per feature: its r and verdict with the reason
+    (``FeatureRow.reason``) on the paper's numbers, then on ours."""
+    if [r.id for r in theirs.rows] != [r.id for r in ours.rows]:
+        raise ValueError("theirs and ours must rate the same features, in the same order")
+    rows = []
+    for paper_row, our_row in zip(theirs.rows, ours.rows, strict=True):
+        cells = []
+        for row in (paper_row, our_row):
+            verdict = "selected" if row.selected else "not selected"
+            cells += [row.cells()[3], f"{verdict}: {row.reason}"]
+        rows.append([f"{our_row.id} {our_row.name}", *cells])
+    return SIDE_BY_SIDE_HEADER, rows
+
+
 def _index_of(name: str, value: float, values: Sequence[float]) -> int:
     """Where ``value`` is in ``values`` (to 1e-9), or a ValueError naming ``name``."""
     near = [i for i, v in enumerate(values) if abs(float(v) - float(value)) <= 1e-9]
@@ -747,7 +784,9 @@ def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
     """One state of ChiMerge's merging (eq. 2): the class counts of every interval as
     stacked bars, the pair merged next ringed, each adjacent pair's chi2 above it.
 
-    ``history`` is a :class:`berkeley.chimerge.MergeHistory` (``result.merges``).
+    ``history`` is a :class:`berkeley.chimerge.MergeHistory` (``result.merges``); on a
+    history that goes on past ``threshold`` (merged down to one interval),
+    ``step = history.merges_at(threshold)`` shows where ChiMerge stops at it.
     """
     step = check_int("step", step, minimum=0, maximum=len(history))
     state = history.state(step)
@@ -756,12 +795,12 @@ def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
     for j in range(state.counts.shape[1]):  # the classes, 1..10 (or as many as counted)
         ax.bar(np.arange(k), state.counts[:, j], bottom=bottom, color=CLASS_COLOURS[j], width=0.8)
         bottom += state.counts[:, j]
-    if step < len(history):
+    if step < len(history) and history[step].chi2 < threshold:
         nxt = history[step]
         i = int(np.searchsorted(state.bounds, nxt.left_bound))
         ax.bar([i, i + 1], bottom[[i, i + 1]], width=0.9, fill=False, edgecolor="C3", lw=2)
         verdict = f"next: merge at chi2 = {nxt.chi2:.2f} < {threshold:.2f}"
-    else:
+    else:  # the end of the history, or (on a longer one) where this threshold stops
         verdict = f"stop: every chi2 >= {threshold:.2f}"
     if k <= 16:  # what the page's width holds at 9 pt
         _label_pairs(ax, state, bottom.max(), threshold)

@@ -341,6 +341,7 @@ def compare_state_spaces(
     seeds: Sequence[int],
     settings: ReachSettings,
     n_jobs: int | None = None,
+    progress: bool = False,
 ) -> dict[str, list[ReachResult]]:
     """Every state space trained with every seed (in parallel through joblib).
 
@@ -357,6 +358,9 @@ def compare_state_spaces(
     n_jobs : int >= 1 or None
         Worker processes (default: the machine's cores, at most one per run, as the
         experiment's). Changes the speed only.
+    progress : bool
+        Show a progress bar of the finished runs (``tqdm.auto``: a widget in
+        JupyterLab, a line in a terminal). Changes what is shown only.
 
     Returns
     -------
@@ -372,9 +376,13 @@ def compare_state_spaces(
         raise ValueError("seeds must hold at least one seed")
     n_jobs = check_n_jobs("n_jobs", n_jobs)
     jobs = [(name, space, s) for name, space in spaces.items() for s in seeds]
-    runs = Parallel(n_jobs=n_jobs or min(len(jobs), os.cpu_count() or 1))(
+    runs = Parallel(n_jobs=n_jobs or min(len(jobs), os.cpu_count() or 1), return_as="generator")(
         delayed(learn_to_reach)(config, name, space, s, settings) for name, space, s in jobs
     )
+    if progress:
+        from tqdm.auto import tqdm
+
+        runs = tqdm(runs, total=len(jobs), desc="training runs", unit="run")
     out: dict[str, list[ReachResult]] = {name: [] for name in spaces}
     for run in runs:
         out[run.name].append(run)

@@ -46,6 +46,27 @@ def test_no_outputs_and_a_kernelspec(path: Path) -> None:
     assert kernel.get("name") == "python3", f"{_name(path)}: kernelspec is {kernel!r}"
 
 
+# What JupyterLab writes into a notebook's metadata once its kernel is connected
+# (kernelspec from the kernel's spec, language_info from its kernel_info reply): a
+# notebook that holds less is marked modified the moment a student opens it.
+LANGUAGE_INFO_KEYS = {
+    "codemirror_mode", "file_extension", "mimetype", "name", "nbconvert_exporter",
+    "pygments_lexer", "version",
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("path", COURSE, ids=_name)
+def test_metadata_is_what_jupyterlab_writes_so_opening_leaves_it_unmodified(path: Path) -> None:
+    metadata = _load(path)["metadata"]
+    assert set(metadata["language_info"]) == LANGUAGE_INFO_KEYS, metadata["language_info"]
+    assert metadata["language_info"]["name"] == "python"
+    assert metadata["kernelspec"] == {
+        "display_name": "Python 3 (ipykernel)",  # ipykernel's spec, as JupyterLab reads it
+        "language": "python",
+        "name": "python3",
+    }
+
+
 @pytest.mark.parametrize("path", COURSE, ids=_name)
 def test_course_notebook_uses_the_library_and_links_its_exercise(path: Path) -> None:
     nb = _load(path)
@@ -137,9 +158,9 @@ def test_tables_in_the_prose_are_as_wide_as_their_headers(path: Path, read_markd
 # A function in a notebook cell longer than this (from its ``def`` to its last line) is
 # machinery: it goes into the library, where it is tested and the notebook shows the call.
 LONG_FUNCTION = 20
-# 04's threshold explorer (its widget cell) is being rewritten in the widgets' own change;
-# strict, so the mark must go once it is short.
-LONG_YET = {"04_chimerge.ipynb": "threshold_explorer is a widget cell under rewrite"}
+# A notebook whose long function is still to be moved (strict: the mark must go once it
+# is short).
+LONG_YET: dict[str, str] = {}
 
 
 def long_functions(nb: dict, limit: int = LONG_FUNCTION) -> list[str]:
@@ -180,3 +201,31 @@ def test_a_long_function_is_found_and_a_short_one_is_not() -> None:
 
     assert long_functions(notebook(LONG_FUNCTION - 1)) == []  # def + 19 lines = 20
     assert long_functions(notebook(LONG_FUNCTION)) == [f"cell 1: f ({LONG_FUNCTION + 1} lines)"]
+
+
+# --- the filter that keeps a student's clone clean (README, "Keep your clone clean") ------
+
+FILTER = re.compile(r'git config filter\.strip-notebook-output\.clean "(?P<command>[^"]+)"')
+
+
+def test_the_documented_filter_gives_back_the_committed_notebook_from_a_run_one() -> None:
+    import subprocess
+    import sys
+
+    readme = (ROOT / "README.md").read_text()
+    command = FILTER.search(readme)["command"].split()
+    assert command[0] == ".venv/bin/jupyter", command  # run from the clone, as git does
+    assert "*.ipynb filter=strip-notebook-output" in (ROOT / ".gitattributes").read_text()
+    committed = (ROOT / "notebooks" / "00_idea.ipynb").read_text()
+    run = json.loads(committed)  # as JupyterLab saves it after Run All
+    for k, cell in enumerate(c for c in run["cells"] if c["cell_type"] == "code"):
+        cell["execution_count"] = k + 1
+        cell["outputs"] = [{"output_type": "stream", "name": "stdout", "text": ["ran\n"]}]
+    cleaned = subprocess.run(
+        [sys.executable, "-m", "jupyter", *command[1:]],
+        input=json.dumps(run, indent=1),
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    assert cleaned == committed

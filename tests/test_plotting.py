@@ -315,7 +315,7 @@ FIGURES = {
 # plotting's functions that draw nothing themselves
 NOT_DRAWING = {
     "module_file", "log_bins", "shown_font_sizes", "styled", "use_style", "on_static_page",
-    "book_player", "live",
+    "book_player", "live", "either_side", "selections_side_by_side",
 }  # fmt: skip
 
 
@@ -382,3 +382,20 @@ def test_the_style_draws_at_a_resolution_where_a_point_is_no_smaller_than_on_scr
     # a page-wide figure, with the margins the inline backend adds, fits the page
     with_margins = (plotting.PAGE_WIDTH_IN + 2 * plotting.PAD_IN) * plotting.DPI
     assert with_margins == pytest.approx(plotting.PAGE_WIDTH_PX)
+
+
+def test_selections_side_by_side_puts_each_features_verdicts_and_reasons_in_one_row() -> None:
+    from berkeley.selection import select_from_summary
+
+    theirs = select_from_summary({"f1": 0.6, "f2": 0.2}, {"f1": 4.0, "f2": 1.0})
+    ours = select_from_summary({"f1": 0.4, "f2": math.nan}, {"f1": 4.0, "f2": 1.0})
+    header, rows = plotting.selections_side_by_side(theirs, ours)
+    assert header == plotting.SIDE_BY_SIDE_HEADER
+    assert rows == [
+        ["f1 f1", "+0.60", "selected: r = +0.60 >= 0.5 and variation 2 >= 0.05",
+         "+0.40", "not selected: r = +0.40 < 0.5"],
+        ["f2 f2", "+0.20", "not selected: r = +0.20 < 0.5", "undefined",
+         "not selected: constant: r undefined"],
+    ]  # fmt: skip
+    with pytest.raises(ValueError, match="the same features"):
+        plotting.selections_side_by_side(theirs, select_from_summary({"f3": 0.6}, {"f3": 4.0}))
