@@ -109,9 +109,9 @@ def timed(call: Callable[[], object], repeat: int) -> list[float]:
 
 
 def reference(shell) -> Callable[[], object]:
-    """A blank page-wide figure, shown through the inline backend."""
-    shell.run_cell("import matplotlib.pyplot as plt\nfrom berkeley import plotting")
-    return lambda: shell.run_cell("fig, ax = plotting.subplots(height=3.4)\nplt.show()")
+    """A blank page-wide figure (7 x 3.4 in), shown through the inline backend."""
+    shell.run_cell("import matplotlib.pyplot as plt")
+    return lambda: shell.run_cell("fig, ax = plt.subplots(figsize=(7, 3.4))\nplt.show()")
 
 
 def main() -> None:

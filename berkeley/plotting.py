@@ -42,6 +42,7 @@ import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import FuncAnimation
+from matplotlib.collections import PolyCollection
 from matplotlib.font_manager import FontProperties
 from matplotlib.patches import FancyBboxPatch, Patch, Polygon
 from matplotlib.text import Text
@@ -169,8 +170,9 @@ def stimulus_histogram(
     check_same_length(values=values, classes=classes)
     fig, ax = _axes(ax, height=3.6)
     edges = np.histogram_bin_edges(values, bins=bins)
-    stacks = [values[classes == k] for k in range(1, N_CLASSES + 1)]
-    ax.hist(stacks, bins=edges, stacked=True, color=CLASS_COLOURS, label=_class_labels())
+    counts = [np.histogram(values[classes == k], edges)[0] for k in range(1, N_CLASSES + 1)]
+    tops = stacked_bars(ax, edges[:-1], edges[1:], np.column_stack(counts))
+    ax.set_ylim(0, max(float(tops.max()), 1.0) * 1.05)
     if bounds is not None:
         top = ax.get_ylim()[1]
         for b in list(bounds)[1:]:
@@ -182,8 +184,29 @@ def stimulus_histogram(
         ax.set_title(title)
     ax.set_xlabel(feature_name)
     ax.set_ylabel("examples")
-    ax.legend(title="stimulus class", ncol=2, loc="upper right")
+    handles = [Patch(color=c, label=s) for c, s in zip(CLASS_COLOURS, _class_labels(), strict=True)]
+    ax.legend(handles=handles, title="stimulus class", ncol=2, loc="upper right")
     return fig
+
+
+def stacked_bars(
+    ax: plt.Axes, left: np.ndarray, right: np.ndarray, counts: np.ndarray
+) -> np.ndarray:
+    """Stacked bars from ``left[i]`` to ``right[i]``, one per row of ``counts`` (its
+    columns the stimulus classes, coloured by :data:`CLASS_COLOURS`), drawn as one
+    collection: ChiMerge's first merges show thousands of rectangles, which as one artist
+    each took seconds to draw. Returns each bar's top."""
+    counts = np.asarray(counts, dtype=float)
+    tops = np.cumsum(counts, axis=1)
+    i, j = np.nonzero(counts > 0)
+    low, high = tops[i, j] - counts[i, j], tops[i, j]
+    x0, x1 = np.asarray(left, dtype=float)[i], np.asarray(right, dtype=float)[i]
+    corners = np.stack(
+        [np.column_stack(c) for c in ((x0, low), (x1, low), (x1, high), (x0, high))], 1
+    )
+    ax.add_collection(PolyCollection(corners, facecolors=CLASS_COLOURS[j], edgecolors="none"))
+    ax.autoscale_view()
+    return tops[:, -1] if len(tops) else np.zeros(0)
 
 
 def _class_labels() -> list[str]:
@@ -791,10 +814,7 @@ def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
     step = check_int("step", step, minimum=0, maximum=len(history))
     state = history.state(step)
     k = len(state.bounds)
-    bottom = np.zeros(k)
-    for j in range(state.counts.shape[1]):  # the classes, 1..10 (or as many as counted)
-        ax.bar(np.arange(k), state.counts[:, j], bottom=bottom, color=CLASS_COLOURS[j], width=0.8)
-        bottom += state.counts[:, j]
+    bottom = stacked_bars(ax, np.arange(k) - 0.4, np.arange(k) + 0.4, state.counts)
     if step < len(history) and history[step].chi2 < threshold:
         nxt = history[step]
         i = int(np.searchsorted(state.bounds, nxt.left_bound))

@@ -13,7 +13,13 @@ command, then moves the widgets as a student would and checks what they redraw:
   data can only grow as the threshold falls.
 - 04: the significance from 0.95 to 0.5 (dragged, one redraw on release) lowers the
   printed chi2 threshold to ``scipy.stats.chi2.ppf(0.5, 9)`` and gives more intervals;
-  only the slider that "set by" chooses is shown; a chi2 of 60 gives fewer intervals.
+  only the slider that "set by" chooses is shown; a chi2 of 60 gives fewer intervals,
+  and the slider's largest value leaves one interval of ours and of the paper's (the
+  threshold where merging stops is within its reach).
+
+Opening a notebook must leave it unmodified (its metadata is what JupyterLab writes),
+and each widget carries the note on what a kernel restart does
+(``berkeley.plotting.RESTART_NOTE``).
 
 Every page must show no widget error ("Error displaying widget", "Model not found"),
 log no console error, make no request that fails or goes to another host. The time from
@@ -179,6 +185,9 @@ def open_and_run(browser: object, lab: Lab, name: str) -> tuple[object, PageProb
         arg=name,
         timeout=SERVER_START_S * 1000,
     )
+    page.wait_for_timeout(500)  # the kernel's language_info is written on connection
+    dirty = page.evaluate(f"(path) => ({PANEL})(path).context.model.dirty", name)
+    assert dirty is False, f"{name} is marked modified as soon as it is opened"
     started = time.perf_counter()
     page.evaluate(
         f"""(path) => {{
@@ -277,6 +286,7 @@ def drag_to_left_end(control: object) -> float:
 
 def assert_page_clean(page: object, problems: PageProblems, name: str) -> None:
     text = page.locator("body").text_content()  # off screen too (not drawn, still there)
+    assert "run this cell again" in text, f"{name}: no kernel-restart note by the widget"
     shown = [e for e in WIDGET_ERRORS if e in text]
     assert shown == [], f"{name}: the page shows {shown}"
     assert problems.items == [], f"{name}:\n" + "\n".join(problems.items)
@@ -298,6 +308,8 @@ SELECTED = (
     r"on the paper's numbers (?P<paper>[^;]+); on ours (?P<ours>[^.]+)\."
 )
 INTERVALS = r"(?P<n>\d+) intervals at chi2 threshold (?P<t>[\d.]+)"
+# one interval of ours and one of the paper's: merging has stopped
+ALL_MERGED = r"\b1 intervals at chi2 threshold (?P<t>[\d.]+),.*the paper's Table 4: 1 intervals"
 
 
 # --- the tests ----------------------------------------------------------------------------
@@ -391,6 +403,10 @@ def test_threshold_widget_in_notebook_04(browser: object, lab: Lab, tmp_path: Pa
         high, seconds = wait_for_output(box, INTERVALS.replace("(?P<t>[\\d.]+)", "60.00"), started)
         print(f"04 chi2 16.92 -> 60: output redrawn after {seconds:.2f} s")
         assert int(high.group("n")) < int(back.group("n"))
+
+        started = type_into_readout(chi2, "100000")  # past the end: the slider's largest
+        top, seconds = wait_for_output(box, ALL_MERGED, started)
+        print(f"04 chi2 60 -> its largest ({top.group('t')}): output redrawn after {seconds:.2f} s")
         screenshot(page, box, tmp_path / "04_chimerge.png")
         assert_page_clean(page, problems, "04_chimerge")
     finally:

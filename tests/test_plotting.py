@@ -145,19 +145,32 @@ def test_log_bins_keep_zero_apart_and_cover_the_largest_value() -> None:
     assert counts[0] == 2 and counts.sum() == 4  # the zeros alone in the first bin
 
 
+def _rectangles(ax) -> list[tuple[float, float, float, float]]:
+    """(x0, x1, bottom, top) of every rectangle of the stacked bars (one collection)."""
+    [bars] = ax.collections
+    boxes = [path.vertices for path in bars.get_paths()]
+    return [(b[0, 0], b[1, 0], b[0, 1], b[2, 1]) for b in boxes]
+
+
 def test_figure4_stacks_every_example_on_a_log_axis() -> None:
     values = np.array([0.0, 2.0, 40.0, 300.0, 300.0])
     classes = np.array([1, 2, 10, 10, 3])
     fig = plotting.figure4(values, classes, [0.0, 30.0], title="t")
     ax = fig.axes[0]
-    # the top of the stacked bars over all bins counts every example once
-    tops = {}
-    for patch in ax.patches:
-        if patch.get_height() > 0:
-            x = round(patch.get_x(), 9)
-            tops[x] = max(tops.get(x, 0), patch.get_y() + patch.get_height())
-    assert sum(tops.values()) == len(values)
+    rectangles = _rectangles(ax)
+    assert sum(top - bottom for _, _, bottom, top in rectangles) == len(values)
+    # the two examples at 300 (classes 3 and 10) are stacked in one bin: 0-1, then 1-2
+    last_bin = sorted((b, t) for x0, x1, b, t in rectangles if x0 <= 300 < x1)
+    assert last_bin == [(0, 1), (1, 2)]
     assert ax.get_xscale() == "symlog" and ax.get_title() == "t: 2 intervals"
+    plt.close(fig)
+
+
+def test_stacked_bars_by_hand() -> None:
+    fig, ax = plt.subplots()
+    tops = plotting.stacked_bars(ax, np.array([0, 1]), np.array([1, 2]), [[2, 0, 1], [0, 3, 0]])
+    assert tops.tolist() == [3, 3]
+    assert sorted(_rectangles(ax)) == [(0, 1, 0, 2), (0, 1, 2, 3), (1, 2, 0, 3)]  # no empty one
     plt.close(fig)
 
 
@@ -311,6 +324,9 @@ FIGURES = {
     "threshold_player": "player",
     "frame_player": "player",
     "subplots": lambda: plotting.subplots(1, 2)[0],
+    "stacked_bars": lambda: _on_axes(
+        lambda ax: plotting.stacked_bars(ax, np.arange(3), np.arange(3) + 0.8, np.eye(3))
+    ),
 }
 # plotting's functions that draw nothing themselves
 NOT_DRAWING = {
