@@ -36,12 +36,14 @@ import io
 import os
 import re
 import struct
+import tempfile
 from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
-from matplotlib.animation import FuncAnimation
+from matplotlib.animation import HTMLWriter
 from matplotlib.collections import PolyCollection
 from matplotlib.font_manager import FontProperties
 from matplotlib.patches import FancyBboxPatch, Patch, Polygon
@@ -441,10 +443,10 @@ def frame_player(
     if below is not None and len(below) != n_frames:
         plt.close(fig)
         raise ValueError(f"below must hold one fragment per frame ({n_frames}), got {len(below)}")
-    animation = FuncAnimation(fig, draw, frames=n_frames, interval=interval_ms)
-    player = animation.to_jshtml(default_mode="once")
-    plt.close(fig)
-    player = _FONT_AWESOME_LINK.sub("", player)
+    try:
+        player = _FONT_AWESOME_LINK.sub("", _drawn_frames(fig, draw, n_frames, interval_ms))
+    finally:
+        plt.close(fig)
     key = _PLAYER_ID.search(player)[1]
     texts = [
         f'<div class="{FRAME_TEXT_CLASS}"{"" if k == start else " hidden"}>{fragment}</div>'
@@ -452,6 +454,24 @@ def frame_player(
     ]
     script = _PLAYER_SCRIPT.format(id=key, start=start, cls=FRAME_TEXT_CLASS)
     return f'{player}<div data-player="{key}">{"".join(texts)}</div>{script}'
+
+
+def _drawn_frames(
+    fig: plt.Figure, draw: Callable[[int], None], n_frames: int, interval_ms: int
+) -> str:
+    """matplotlib's HTML player (``HTMLWriter``, the writer of ``to_jshtml``) of the
+    frames ``draw`` makes, each drawn once. ``FuncAnimation`` drew each frame three
+    times (its own draw, an idle redraw, the frame's PNG); the layout (constrained) is
+    computed on the first frame and kept for the others, whose axes are redrawn in place."""
+    writer = HTMLWriter(fps=1000 / interval_ms, embed_frames=True, default_mode="once")
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "player.html"
+        with writer.saving(fig, path, dpi=fig.dpi):
+            for k in range(n_frames):
+                draw(k)
+                writer.grab_frame()
+                fig.set_layout_engine("none")  # the first frame's layout, for every frame
+        return path.read_text()
 
 
 #: the environment variable the book build sets: its notebooks run for a static page

@@ -92,7 +92,7 @@ def test_frame_player_draws_every_frame_and_closes_its_figure() -> None:
     fig, ax = plt.subplots()
     drawn = []
     html = plotting.frame_player(fig, drawn.append, 4, interval_ms=100)
-    assert sorted(set(drawn)) == [0, 1, 2, 3]
+    assert drawn == [0, 1, 2, 3]  # each frame drawn once, in order
     assert not plt.fignum_exists(fig.number)
     assert "interval" in html and not EXTERNAL_LOAD.search(html)
 
@@ -344,33 +344,20 @@ def test_every_drawing_function_of_plotting_is_checked_for_legibility() -> None:
     assert public - NOT_DRAWING == set(FIGURES), "add each new figure to FIGURES"
 
 
-def _player_figure(monkeypatch: pytest.MonkeyPatch) -> list[plt.Figure]:
-    """Record the figure of each player's first frame (matplotlib's animation drawn)."""
-    figures = []
-    plain = plotting.FuncAnimation
-
-    def recording(fig, draw, *args, **kwargs):
-        draw(0)
-        figures.append(fig)
-        return plain(fig, lambda k: None, *args, **kwargs)
-
-    monkeypatch.setattr(plotting, "FuncAnimation", recording)
-    return figures
-
-
 @pytest.mark.parametrize("name", sorted(FIGURES))
-def test_every_text_is_at_least_9_pt_at_the_width_the_book_shows_it(
-    name: str, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    if FIGURES[name] == "player":
-        figures = _player_figure(monkeypatch)
+def test_every_text_is_at_least_9_pt_at_the_width_the_book_shows_it(name: str) -> None:
+    if FIGURES[name] == "player":  # the figure of its frames (closed, it still draws)
+        figures = []
+
+        def frame(ax, value):
+            figures.append(ax.figure)
+            plotting.selection_bars(*_selections(), ax=ax)
+
         if name == "threshold_player":
-            plotting.threshold_player(
-                lambda ax, v: plotting.selection_bars(*_selections(), ax=ax), [0.3, 0.5]
-            )
+            plotting.threshold_player(frame, [0.3, 0.5])
         else:
             fig, ax = plotting.subplots()
-            plotting.frame_player(fig, lambda k: ax.imshow(IMAGE) and ax.set_title("step 3"), 2)
+            plotting.frame_player(fig, lambda k: frame(ax, k), 2)
         fig, tight = figures[0], False  # a frame is the whole canvas
     else:
         fig, tight = FIGURES[name](), True  # inline: cropped to what is drawn
