@@ -130,6 +130,19 @@ def subplots(nrows: int = 1, ncols: int = 1, *, height: float = 3.4, **kwargs):
     return fig, axes
 
 
+def show(fig: plt.Figure) -> None:
+    """Display ``fig`` as one PNG and close it: what ``plt.show()`` shows inline, drawn
+    once. The inline backend crops a figure (``bbox_inches="tight"``), which draws it
+    twice; a figure of :func:`subplots` fills its canvas, so a slider's redraw skips
+    that (a third of 04's redraw)."""
+    from IPython.display import Image, display
+
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png")
+    plt.close(fig)
+    display(Image(buffer.getvalue()))
+
+
 def _png_width(fig: plt.Figure, tight: bool) -> int:
     """The width in pixels of the PNG the figure saves to (``bbox_inches="tight"`` as
     IPython's inline backend saves it, or the whole canvas as a player's frame)."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import inspect
 import math
 import re
+import struct
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -331,7 +332,7 @@ FIGURES = {
 # plotting's functions that draw nothing themselves
 NOT_DRAWING = {
     "module_file", "log_bins", "shown_font_sizes", "styled", "use_style", "on_static_page",
-    "book_player", "live", "either_side", "selections_side_by_side",
+    "book_player", "live", "either_side", "selections_side_by_side", "show",
 }  # fmt: skip
 
 
@@ -402,3 +403,18 @@ def test_selections_side_by_side_puts_each_features_verdicts_and_reasons_in_one_
     ]  # fmt: skip
     with pytest.raises(ValueError, match="the same features"):
         plotting.selections_side_by_side(theirs, select_from_summary({"f3": 0.6}, {"f3": 4.0}))
+
+
+def test_show_displays_the_whole_canvas_once_and_closes_the_figure(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import IPython.display
+
+    shown = []
+    monkeypatch.setattr(IPython.display, "display", shown.append)
+    fig, _ = plotting.subplots(height=2.0)
+    plotting.show(fig)
+    [image] = shown
+    assert image.format == "png" and not plt.fignum_exists(fig.number)
+    width, height = struct.unpack(">II", image.data[16:24])
+    assert (width, height) == (round(plotting.PAGE_WIDTH_IN * plotting.DPI), 200)  # uncropped
