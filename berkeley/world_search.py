@@ -62,6 +62,8 @@ SPACE: dict[str, tuple] = {
     "memory": ("choice", (0, 20, 30, 40, 50, 60, 80, 100, 150)),  # 0: the whole series
     "after_touch": ("choice", ("respawn", "leave")),
 }
+#: the screened world (``world_search.csv``) the default world is, rounded
+DEFAULT_TRIAL = 174
 #: the library's default world as a point of :data:`SPACE` (:mod:`berkeley.config`,
 #: :mod:`berkeley.experiment`): trial 174 of the claims' screen (``world_search.csv``, the
 #: paper's claims as constraints), chosen from the finalists at the paper's size on seeds
@@ -218,6 +220,27 @@ def width_shortfall(red_x_variance: float) -> float:
     if not red_x_variance > 0:
         return 10.0
     return max(0.0, abs(math.log2(red_x_variance / paper.TABLE2["f1"])) - 1.0)
+
+
+def feasible(row: dict[str, Any]) -> bool:
+    """Whether a row of the screen (``world_search.csv``) meets the paper's claims: the
+    rule selects f3 alone on both screening seeds (:func:`selection_shortfall` 0), the
+    paper's tables at its image size select f3 alone, and the paper's state reached the
+    ball in the screen (:func:`reach_shortfall` 0; a world never screened for reaching,
+    an empty cell, is not feasible).
+
+    >>> feasible({"selection_shortfall": 0.0, "paper_selected": "f3", "reach_shortfall": 0.0})
+    True
+    >>> feasible({"selection_shortfall": 0.0, "paper_selected": "f3", "reach_shortfall": None})
+    False
+    """
+    reached = row.get("reach_shortfall")
+    return (
+        row.get("selection_shortfall") == 0
+        and row.get("paper_selected") == "f3"
+        and reached is not None
+        and reached <= 0
+    )
 
 
 def load_table(name: str = "world_search.csv") -> list[dict[str, Any]]:
