@@ -213,15 +213,20 @@ def test_the_documented_filter_gives_back_the_committed_notebook_from_a_run_one(
 
     readme = (ROOT / "README.md").read_text()
     command = FILTER.search(readme)["command"].split()
-    assert command[0] == ".venv/bin/jupyter", command  # run from the clone, as git does
+    assert command[0] == ".venv/bin/python", command  # run from the clone, as git does
     assert "*.ipynb filter=strip-notebook-output" in (ROOT / ".gitattributes").read_text()
-    committed = (ROOT / "notebooks" / "00_idea.ipynb").read_text()
+    committed = (ROOT / "notebooks" / "01_world.ipynb").read_text()  # it has {eval} roles
     run = json.loads(committed)  # as JupyterLab saves it after Run All
     for k, cell in enumerate(c for c in run["cells"] if c["cell_type"] == "code"):
         cell["execution_count"] = k + 1
         cell["outputs"] = [{"output_type": "stream", "name": "stdout", "text": ["ran\n"]}]
+    for cell in (c for c in run["cells"] if "{eval}" in "".join(c["source"])):
+        # jupyterlab-myst keeps each {eval} role's value in the Markdown cell's metadata
+        cell["metadata"]["user_expressions"] = [{"expression": "words.size", "result": {}}]
+    assert any("user_expressions" in c["metadata"] for c in run["cells"])
     cleaned = subprocess.run(
-        [sys.executable, "-m", "jupyter", *command[1:]],
+        [sys.executable, *command[1:]],
+        cwd=ROOT,  # git runs a filter from the clone's top
         input=json.dumps(run, indent=1),
         capture_output=True,
         text=True,
