@@ -51,15 +51,10 @@ REPO = Path(__file__).resolve().parents[1]
 BOOK = REPO / "book"
 BUILD = BOOK / "_build"
 HTML = BUILD / "html"
-# The pages of the course, as the issue names them (book/_toc.yml must list exactly these).
+# The course's notebooks, as the files on disk give them: book/_toc.yml, the course's one
+# manifest, must list exactly these (and the exercises below), in this order.
 COURSE_NOTEBOOKS = [
-    "notebooks/00_idea",
-    "notebooks/01_world",
-    "notebooks/02_camera",
-    "notebooks/03_selection",
-    "notebooks/04_chimerge",
-    "notebooks/05_qlearning",
-    "notebooks/06_beyond",
+    f"notebooks/{p.stem}" for p in sorted((REPO / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 ]
 # every student version the generator wrote (exercises/NN_name.ipynb), none of the sources
 STUDENT_EXERCISES = [
@@ -103,6 +98,12 @@ PAGES = toc_pages()
 
 
 # --- the table of contents (no browser needed) -------------------------------------------
+
+
+def test_the_readme_names_the_course_as_the_toc_does() -> None:
+    # the README's table of the four parts: "`notebooks/00_idea` ... `06_beyond`"
+    first, last = COURSE_NOTEBOOKS[0], Path(COURSE_NOTEBOOKS[-1]).name
+    assert f"`{first}` ... `{last}`" in (REPO / "README.md").read_text()
 
 
 def test_toc_lists_every_notebook_and_exercise_and_no_solution() -> None:

@@ -34,15 +34,7 @@ from berkeley.grading.generate import (
 ROOT = Path(__file__).resolve().parents[1]
 SOURCES = ROOT / "exercises" / "source"
 NAMES = sorted(p.name for p in SOURCES.glob("[0-9][0-9]_*.ipynb"))
-COURSE = {
-    "00_idea",
-    "01_world",
-    "02_camera",
-    "03_selection",
-    "04_chimerge",
-    "05_qlearning",
-    "06_beyond",
-}
+COURSE = {p.stem for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")}  # the chapters
 
 
 def _code(nb: dict) -> list[str]:
