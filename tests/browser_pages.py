@@ -13,7 +13,7 @@ class PageProblems:
         self.items: list[str] = []
         host = urlsplit(site).netloc
         page.on("console", lambda m: m.type == "error" and self.items.append(f"console: {m.text}"))
-        page.on("pageerror", lambda e: self.items.append(f"uncaught: {e}"))
+        page.on("pageerror", lambda e: self.items.append(f"uncaught: {e} (in {_thrower(e)})"))
         page.on("requestfailed", lambda r: self.items.append(f"failed: {r.url} {r.failure}"))
         page.on(
             "response",
@@ -27,3 +27,12 @@ class PageProblems:
                 and self.items.append(f"another host: {r.url}")
             ),
         )
+
+
+def _thrower(error: object) -> str:
+    """The function an uncaught error was thrown in: its stack's first frame's name."""
+    for line in (getattr(error, "stack", "") or "").splitlines()[1:]:
+        words = line.strip().split()
+        if len(words) >= 2 and words[0] == "at":
+            return words[1]
+    return "?"

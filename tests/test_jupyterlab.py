@@ -284,12 +284,29 @@ def drag_to_left_end(control: object) -> float:
     return started
 
 
+# Known and harmless, JupyterLab's own: its cell toolbar measures whether a rendered
+# Markdown cell overlaps it (_markdownOverlapsToolbar) and throws on the cells that
+# jupyterlab-myst renders (the notebooks' {eval} prose needs it; seen with JupyterLab 4.5
+# and 4.7, jupyterlab-myst 2.7.0). Nothing on the page changes: the toolbar only skips
+# moving itself. Any other uncaught error still fails.
+KNOWN_LAB_ERROR = (
+    "uncaught: Cannot read properties of undefined (reading 'node')",
+    "_markdownOverlapsToolbar)",
+)
+
+
+def known(item: str) -> bool:
+    """The one known error above (its thrower's name, whatever the minifier prefixed)."""
+    return item.startswith(KNOWN_LAB_ERROR[0]) and item.endswith(KNOWN_LAB_ERROR[1])
+
+
 def assert_page_clean(page: object, problems: PageProblems, name: str) -> None:
     text = page.locator("body").text_content()  # off screen too (not drawn, still there)
     assert "run this cell again" in text, f"{name}: no kernel-restart note by the widget"
     shown = [e for e in WIDGET_ERRORS if e in text]
     assert shown == [], f"{name}: the page shows {shown}"
-    assert problems.items == [], f"{name}:\n" + "\n".join(problems.items)
+    unknown = [item for item in problems.items if not known(item)]
+    assert unknown == [], f"{name}:\n" + "\n".join(unknown)
 
 
 def screenshot(page: object, box: object, path: Path) -> None:

@@ -375,6 +375,7 @@ def test_100k_random_actions_keep_the_world_sound() -> None:
         if result.touched_ball:
             touches += 1
             world.respawn_ball()
-    # the walk does reach the ball: the default world gives about 460 touches per
-    # 58,223 actions (with respawns as here), so about 790 per 100,000
-    assert touches > 600
+    # the walk does reach the ball: the default world gives 323-350 touch series per
+    # 58,223 actions on seeds 0-9 (world_finals.csv, with respawns as here), so about
+    # 580 touches per 100,000
+    assert touches > 450
