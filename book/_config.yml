@@ -125,6 +125,8 @@ sphinx:
     # _build/html/_static/, so the pages load every script from the site itself.
     # book/assets/ holds the book's own small scripts.
     html_static_path: [vendor, assets]
+    # a code cell's long lines wrap on the page (book/assets/code.css)
+    html_css_files: [code.css]
     # Copied as they are to the site's top folder: 404.html (GitHub Pages serves it for
     # a missing page; self-contained, so it works at any depth and offline).
     html_extra_path: [extra]

@@ -248,6 +248,12 @@ def check_page(page: object, problems: PageProblems) -> None:
     if notes:  # where a live widget was, one line, and a player that works here
         assert page.locator("input.anim-slider").count() >= 1, "a live note, no player"
         assert "JupyterLab" in page.locator(LIVE_NOTE).first.text_content()
+    cut = page.evaluate(
+        "() => [...document.querySelectorAll('div.cell_input pre, div.cell_output pre')]"
+        ".filter(p => p.scrollWidth > p.clientWidth + 1)"
+        ".map(p => p.textContent.trim().slice(0, 60))"
+    )
+    assert cut == [], f"code boxes whose lines run past the page's edge: {cut}"
     assert problems.items == [], "\n".join(problems.items)
 
 
