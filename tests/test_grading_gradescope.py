@@ -122,18 +122,7 @@ def test_exercises_from_a_non_editable_install(tmp_path: Path) -> None:
     source = tmp_path / "source"
     shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(*COPY_IGNORES))
     target = tmp_path / "site"
-    install = [sys.executable, "-m", "pip", "install", "-q", "--no-deps"]
-    done = subprocess.run(
-        [*install, "--target", str(target), str(source)],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
-    )
-    if done.returncode != 0:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"pip could not build the package: {done.stderr[-2000:]}")
-        pytest.skip(f"pip could not build the package here: {done.stderr[-300:]}")
+    _pip_target(source, target)
     env = {**os.environ, "PYTHONPATH": str(target)}
     code = "import sys; from berkeley.cli import main; sys.exit(main(sys.argv[1:]))"
 
