@@ -1,6 +1,7 @@
 """The ``berkeley`` command.
 
-    berkeley reproduce [--actions N] [--seed S] [--out DIR] [--jobs J] [--no-cache]
+    berkeley reproduce [--actions N] [--seed S] [--scenario NAME] [--out DIR] [--jobs J]
+                       [--no-cache]
     berkeley exercises [--source DIR] [--student DIR] [--solutions DIR]
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
                    [--gradescope results.json] [--canvas FILE] [--jobs N] [--timeout S]
@@ -58,6 +59,16 @@ def _actions(text: str) -> int:
     return _int_at_least(MIN_ACTIONS, f" (the paper's run: {RANDOM_ACTIONS})")(text)
 
 
+def _scenario(text: str) -> str:
+    """``--scenario``: the name of a stored scenario (:mod:`berkeley.scenario`)."""
+    from berkeley.scenario import stored
+
+    names = sorted(stored())
+    if text not in names:
+        raise argparse.ArgumentTypeError(f"must be one of {', '.join(names)}, got {text!r}")
+    return text
+
+
 def _parser() -> argparse.ArgumentParser:
     from berkeley import __version__
 
@@ -70,6 +81,8 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument(
         "--seed", type=_int_at_least(0), default=0, help="the seed of every random draw (0)"
     )
+    rep.add_argument("--scenario", type=_scenario, default=None,
+                     help="a stored world and its rules (default: the library's)")  # fmt: skip
     rep.add_argument("--out", type=Path, default=Path("results"), help="output folder (results)")
     rep.add_argument("--jobs", type=_positive_int, default=None, help="worker processes (cores)")
     rep.add_argument("--no-cache", action="store_true", help="recompute the dataset")
@@ -216,10 +229,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         matplotlib.use("Agg")  # figures go to files; no window, whatever the display
         from berkeley.paper import RANDOM_ACTIONS
         from berkeley.reproduce import reproduce
+        from berkeley.scenario import DEFAULT
 
         reproduce(
             actions=args.actions or RANDOM_ACTIONS,
             seed=args.seed,
+            scenario=args.scenario or DEFAULT,
             out=args.out,
             n_jobs=args.jobs,
             use_cache=not args.no_cache,

@@ -15,11 +15,11 @@ since the last event; it ends
   is dropped: it ended in a stimulus that says "heavy, does not give way" (Table 1),
   not "ball".
 
-The robot remembers only its last ``memory`` frames (default 40): at a touch those get
-their stimulus and older steps are forgotten (:func:`remember`). The paper's Table 4
-holds 39 % of class-1 rows (t >= 22), so its series reached well past 22 steps; with a
-memory of 40 frames and series that go on past walls, our class shares come within a
-TVD of 0.06-0.08 of the paper's. These defaults are the world search's choice
+The robot remembers only its last ``memory`` frames: at a touch those get their
+stimulus and older steps are forgotten (:func:`remember`). The paper's Table 4 holds
+39 % of class-1 rows (t >= 22), so its series reached well past 22 steps: the memory
+must reach at least that far. The defaults of these series rules are the default
+scenario's (:data:`berkeley.scenario.DEFAULT`), chosen by the world search
 (:mod:`berkeley.world_search`, notebook 06).
 
 Row j of the dataset is the frame seen *before* action j of a touch-ended series, so the
@@ -64,17 +64,15 @@ from berkeley._validate import (
 from berkeley.cameras import camera_type
 from berkeley.config import ACTIONS, WorldConfig
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
+from berkeley.scenario import AFTER_TOUCH_CHOICES, DEFAULT, WALL_POLICIES
 from berkeley.stimulus import GAMMA, N_CLASSES, discounted_stimulus, stimulus_classes
 from berkeley.task import ReachTask
 
 LIVES = 8  # independent worlds the actions are split across (fixed: results never depend on n_jobs)
-WALL_POLICIES = ("discard", "keep")
-AFTER_TOUCH_CHOICES = ("respawn", "leave")
-# The default series rules (the paper leaves them open; chosen by the world search,
-# scripts/world_search.py, shown in notebook 06):
-WALL_POLICY = "keep"
-MEMORY: int | None = 100
-AFTER_TOUCH = "respawn"
+# The default series rules: the default scenario's (the paper leaves them open)
+WALL_POLICY: str = DEFAULT.rules.wall_policy
+MEMORY: int | None = DEFAULT.rules.memory
+AFTER_TOUCH: str = DEFAULT.rules.after_touch
 # The modules whose code shapes a dataset: their source is part of the cache key. Every
 # berkeley module this one imports, directly or through another, is here (a test walks the
 # imports), except `cache`, which only stores the result. A compiled kernel's source is
@@ -98,6 +96,7 @@ SIMULATION_MODULES = (
     "features",
     "paper",
     "robot",
+    "scenario",
     "stimulus",
     "task",
     "world",

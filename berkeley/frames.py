@@ -16,19 +16,20 @@ of its frames, so under ``"all"`` the first interval would hold half the sample;
 that sees all round (:class:`berkeley.config.PanoramaConfig` with ``hfov_deg=360``)
 sees the ball in nearly every frame, where the two readings barely differ.
 
-The library's default is ``"ball"`` (:data:`FRAMES`), with a forward pinhole; notebook
-06 shows what ``"all"`` does to the same world. The rule shapes only the tables: the
-robot still lives through every frame, and its states (:func:`berkeley.states.state_spaces`)
-give "no ball in view" a state of its own when the intervals start above 0.
+The library's default is the default scenario's, ``"ball"`` (:data:`FRAMES`,
+:data:`berkeley.scenario.DEFAULT`), with a forward pinhole; notebook 06 shows what
+``"all"`` does to the same world. The rule shapes only the tables: the robot still
+lives through every frame, and its states (:func:`berkeley.states.state_spaces`) give
+"no ball in view" a state of its own when the intervals start above 0.
 """
 
 from __future__ import annotations
 
 from berkeley._validate import check_choice, check_instance
 from berkeley.experiment import Dataset
+from berkeley.scenario import DEFAULT, FRAME_RULES
 
-FRAME_RULES: tuple[str, ...] = ("all", "ball")
-FRAMES = "ball"  # the library's reading (module docstring)
+FRAMES: str = DEFAULT.frames  # the library's reading (module docstring)
 
 
 def table_frames(dataset: Dataset, frames: str = FRAMES) -> Dataset:

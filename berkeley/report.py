@@ -19,7 +19,6 @@ import numpy as np
 from berkeley import _build_info, paper, plotting
 from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
-from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.fidelity import Fidelity
 from berkeley.reaching import (
@@ -77,15 +76,17 @@ def write(results: Results, out: Path | str) -> str:
 def summary(results: Results) -> dict:
     """The content of ``results.json``: plain numbers, lists and strings."""
     data, selection, table4, fit = results.data, results.selection, results.table4, results.fit
+    rules = results.scenario.rules
     return {
-        "series_rules": {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH},
+        "scenario": results.scenario.name,
+        "series_rules": rules.as_kwargs(),
         "actions": data.n_actions,
         "touch_series": data.n_series,
         # every wall touch ends a series under "discard"; under "keep" none is dropped
-        "wall_series_discarded": data.n_wall_series if WALL_POLICY == "discard" else 0,
+        "wall_series_discarded": data.n_wall_series if rules.wall_policy == "discard" else 0,
         "wall_touches": data.n_wall_series,
         "steps": len(data),
-        "frames": results.frames,
+        "frames": results.scenario.frames,
         "table_frames": len(results.tables),
         "table2": dict(
             zip(FEATURE_IDS, map(_round, feature_variances(results.tables.features)), strict=True)
@@ -205,7 +206,7 @@ def mechanism(target: str) -> str:
 def selection_verdict(results: Results) -> Verdict:
     """What the rule selects on our data and on the paper's Tables 2-3 read at the run's
     image size (:func:`berkeley.selection.verdict`)."""
-    camera = results.config.camera
+    camera = results.scenario.world.camera
     return verdict(results.selection, (camera.width_px, camera.height_px))
 
 
@@ -272,7 +273,7 @@ def figures(results: Results, out: Path) -> None:
         for n, rs in results.runs.items()
     }
     _save(plotting.learning_curves(curves), out / "learning_curves.png")
-    fig = figure5(results.config, results.episode, _figure5_title(results))
+    fig = figure5(results.scenario.world, results.episode, _figure5_title(results))
     _save(fig, out / "figure5_reaching.png")
 
 
@@ -341,9 +342,10 @@ def scorecard_markdown(rows: list[dict]) -> str:
 
 def _opening(facts: dict) -> str:
     return (
-        f"{facts['actions']} random actions gave {facts['touch_series']} touch-ended series "
+        f"In scenario `{facts['scenario']}`, {facts['actions']} random actions gave "
+        f"{facts['touch_series']} touch-ended series "
         f"(paper: {paper.RANDOM_ACTIONS} gave {paper.TOUCH_SERIES}); "
-        f"Series rules: {_rules_text(facts['series_rules'])}; "
+        f"series rules: {_rules_text(facts['series_rules'])}; "
         f"{facts['wall_touches']} wall touches. Frames in the tables: "
         f"{_FRAMES_TEXT[facts['frames']]} ({facts['table_frames']} of {facts['steps']} steps)."
     )

@@ -13,12 +13,13 @@
 it, and :func:`reproduce` does both. The same seed gives the same ``results.json``
 (apart from ``elapsed_s``).
 
-Which frames enter Tables 2-4 is the frame rule (:mod:`berkeley.frames`; the default,
-only the frames with the ball in view). How the Table 4 sample is drawn (the paper does
-not say): 2,381 rows uniformly at random, without replacement, from those frames
-(:func:`table4_sample`); the further Table-4-sized samples that count ChiMerge's
-intervals (:func:`table4_samples`) take seeds derived from the run's seed by
-:class:`numpy.random.SeedSequence`, as the experiment's lives do.
+The world, the experiment's series rules and the frame rule, which frames enter
+Tables 2-4 (:mod:`berkeley.frames`), are one scenario (:mod:`berkeley.scenario`; the
+default's rule: only the frames with the ball in view). How the Table 4 sample is
+drawn (the paper does not say): 2,381 rows uniformly at random, without replacement,
+from those frames (:func:`table4_sample`); the further Table-4-sized samples that
+count ChiMerge's intervals (:func:`table4_samples`) take seeds derived from the run's
+seed by :class:`numpy.random.SeedSequence`, as the experiment's lives do.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from berkeley.config import WorldConfig
 from berkeley.experiment import Dataset, run_experiment
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.fidelity import INTERVAL_DRAWS, fidelity
-from berkeley.frames import FRAMES, table_frames
+from berkeley.frames import table_frames
 from berkeley.reaching import (
     ReachSettings,
     compare_state_spaces,
@@ -45,6 +46,8 @@ from berkeley.reaching import (
     random_baseline,
 )
 from berkeley.results import Analysis, Behaviour, Results
+from berkeley.scenario import DEFAULT, Scenario
+from berkeley.scenario import scenario as stored_scenario
 from berkeley.selection import PAPER_FEATURE, SelectionResult, blob_scales, select_features
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
@@ -75,8 +78,8 @@ def reproduce(
     progress: bool = True,
     **options: Any,
 ) -> Results:
-    """Run the whole paper (:func:`run`, which ``options`` go to: ``seed``, ``config``,
-    ``n_jobs``, ``use_cache``, ``settings``, ``q_seeds``, ``frames``); write figures,
+    """Run the whole paper (:func:`run`, which ``options`` go to: ``seed``,
+    ``scenario``, ``n_jobs``, ``use_cache``, ``settings``, ``q_seeds``); write figures,
     ``report.md`` and ``results.json`` to ``out`` (:func:`berkeley.report.write`)."""
     results = run(actions, progress=progress, **options)
     text = report.write(results, out)
@@ -89,31 +92,40 @@ def run(
     actions: int = paper.RANDOM_ACTIONS,
     *,
     seed: int = 0,
-    config: WorldConfig | None = None,
+    scenario: Scenario | str = DEFAULT,
     n_jobs: int | None = None,
     use_cache: bool = True,
     progress: bool = True,
     settings: ReachSettings | None = None,
     q_seeds: tuple[int, ...] = Q_SEEDS,
-    frames: str = FRAMES,
 ) -> Results:
     """The pipeline: experiment, selection (eq. 1), ChiMerge (eq. 2), Q-learning (eq. 3).
 
-    ``config`` is the world every stage sees (the default world when ``None``);
-    ``n_jobs`` the workers of the experiment and of the Q-learning runs; ``frames`` the
-    frame rule, which frames enter Tables 2-4 (:mod:`berkeley.frames`).
+    ``scenario`` is the world every stage sees, the experiment's series rules and the
+    frame rule, which frames enter Tables 2-4 (:mod:`berkeley.scenario`; a stored one by
+    name, the library's default when not given); ``n_jobs`` the workers of the
+    experiment and of the Q-learning runs.
     """
     actions = check_int("actions", actions, minimum=MIN_ACTIONS)
     seed = check_seed("seed", seed)
     started = time.perf_counter()
-    config = WorldConfig() if config is None else check_instance("config", config, WorldConfig)
+    if isinstance(scenario, str):
+        scenario = stored_scenario(scenario)
+    scenario = check_instance("scenario", scenario, Scenario)
+    config, frames = scenario.world, scenario.frames
     settings = (
         ReachSettings() if settings is None else check_instance("settings", settings, ReachSettings)
     )
 
-    _say(progress, f"1/4 experiment: {actions} random actions (seed {seed})")
+    _say(progress, f"1/4 experiment: {actions} random actions (seed {seed}, {scenario.name})")
     data = run_experiment(
-        actions, seed=seed, config=config, n_jobs=n_jobs, use_cache=use_cache, progress=progress
+        actions,
+        seed=seed,
+        config=config,
+        n_jobs=n_jobs,
+        use_cache=use_cache,
+        progress=progress,
+        **scenario.rules.as_kwargs(),
     )
     _say(progress, f"    {data.n_series} touch-ended series, {len(data)} steps")
     if len(data) == 0 or np.ptp(data.stimulus) == 0:
@@ -127,11 +139,10 @@ def run(
     _say(progress, "4/4 Q-learning (eq. 3) on the constructed states")
     behaviour = _behave(config, analysis.state_feature, analysis.table4, settings, q_seeds, n_jobs)
     return Results(
-        config=config,
+        scenario=scenario,
         settings=settings,
         seed=seed,
         data=data,
-        frames=frames,
         tables=tables,
         selection=analysis.selection,
         fit=analysis.fit,

@@ -12,11 +12,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from berkeley.chimerge import ChiMergeResult
-from berkeley.config import WorldConfig
 from berkeley.experiment import Dataset
 from berkeley.fidelity import Fidelity
 from berkeley.qlearning import Evaluation
 from berkeley.reaching import Episode, ReachResult, ReachSettings
+from berkeley.scenario import Scenario
 from berkeley.selection import SelectionResult
 from berkeley.states import StateSpace
 
@@ -75,11 +75,13 @@ class Results:
 
     Attributes
     ----------
-    config, settings, seed : the world, the Q-learning settings and the run's seed.
+    scenario : Scenario
+        The world, its series rules and its frame rule (:mod:`berkeley.scenario`).
+    settings, seed : the Q-learning settings and the run's seed.
     data : Dataset
         The touch-ended series of the experiment: every step the robot lived.
-    frames, tables : str, Dataset
-        The frame rule (:mod:`berkeley.frames`) and the rows of ``data`` it lets into
+    tables : Dataset
+        The rows of ``data`` the scenario's frame rule (:mod:`berkeley.frames`) lets into
         Tables 2-4, on which the selection, ChiMerge and the fingerprints are measured.
     selection : SelectionResult
         Tables 2 and 3 and the rule's verdict (eq. 1).
@@ -101,11 +103,10 @@ class Results:
         Wall-clock seconds of the run.
     """
 
-    config: WorldConfig
+    scenario: Scenario
     settings: ReachSettings
     seed: int
     data: Dataset
-    frames: str
     tables: Dataset
     selection: SelectionResult
     fit: Fidelity

@@ -8,9 +8,9 @@ This module holds the parts the script, the tests and notebook 06 share:
 
 - :data:`SPACE`, every parameter and its range (a forward pinhole camera; the frame
   rule :data:`FRAMES`);
-- :func:`world_from_params`, a point of the space as a ``WorldConfig`` plus the
-  experiment's series rules, and :func:`world_of`, the same except that
-  :data:`DEFAULT_POINT` is the library's default world exactly;
+- :func:`world_from_params`, a point of the space as a scenario (a ``WorldConfig``, the
+  experiment's series rules and the frame rule, :mod:`berkeley.scenario`), and
+  :func:`point_of`, a scenario as a point (the default world's place in the space);
 - :func:`load_table` and :func:`pareto_front`, the search's tables as package data
   (``berkeley/data/world_search.csv``, ``berkeley/data/world_finals.csv``; the earlier
   search of the panorama, ``panorama_search.csv`` and ``panorama_finals.csv``).
@@ -33,8 +33,8 @@ from typing import Any
 
 from berkeley import paper
 from berkeley.config import BallConfig, FieldConfig, PinholeConfig, RobotConfig, WorldConfig
-from berkeley.experiment import AFTER_TOUCH, MEMORY, WALL_POLICY
 from berkeley.reaching import MAX_ACTIONS_SHARE, MIN_SUCCESS
+from berkeley.scenario import Scenario, SeriesRules
 from berkeley.selection import (
     MIN_VARIATION,
     SelectionResult,
@@ -62,37 +62,19 @@ SPACE: dict[str, tuple] = {
     "memory": ("choice", (0, 20, 30, 40, 50, 60, 80, 100, 150)),  # 0: the whole series
     "after_touch": ("choice", ("respawn", "leave")),
 }
-#: the screened world (``world_search.csv``) the default world is, rounded
-DEFAULT_TRIAL = 174
-#: the library's default world as a point of :data:`SPACE` (:mod:`berkeley.config`,
-#: :mod:`berkeley.experiment`): trial 174 of the claims' screen (``world_search.csv``, the
-#: paper's claims as constraints), chosen from the finalists at the paper's size on seeds
-#: 0-4 (``world_finals.csv``) for the selection that holds with the widest margins (f2's
-#: variation half the minimum) and reaching from every start; then measured on seeds 0-9
-#: from ``WorldConfig()`` itself (``final --default``, trial -1)
-DEFAULT_POINT: dict[str, Any] = {
-    "wall_height": 0.56, "camera_share": 0.3, "hfov_deg": 119.61, "tilt_deg": 9.3,
-    "forward": 0.12, "res": "48x36", "field_length": 4.43, "field_aspect": 0.89,
-    "ball_wall_margin": 0.98, "clearance_share": 0.24, "wall_policy": "keep", "memory": 100,
-    "after_touch": "respawn",
-}  # fmt: skip
-#: the experiment's default series rules, as :func:`world_from_params` gives a point's
-DEFAULT_RULES = {"wall_policy": WALL_POLICY, "memory": MEMORY, "after_touch": AFTER_TOUCH}
 #: the frame rule of this search (:mod:`berkeley.frames`): a forward camera sees the ball
 #: in about half its frames, so only "ball" can give Table 4's small first interval
 FRAMES = "ball"
 GOAL_HEIGHT = 0.25  # m, the default goal, lowered to 60 % of a lower wall
 
 
-def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
-    """The world and the experiment's series rules for one point of :data:`SPACE`.
-
-    Returns ``(config, rules)``, where ``rules`` are the keyword arguments
-    ``wall_policy``, ``memory`` and ``after_touch`` of
-    :func:`berkeley.experiment.run_experiment`. Raises ``ValueError`` for a point
-    that is no valid world.
+def world_from_params(p: dict[str, Any], name: str = "point") -> Scenario:
+    """The scenario one point of :data:`SPACE` names: its world, its series rules
+    (``wall_policy``, ``memory``, ``after_touch``; ``memory`` 0 is the whole series)
+    and the search's frame rule :data:`FRAMES`. Raises ``ValueError`` for a point that
+    is no valid world.
     """
-    missing = [name for name in SPACE if name not in p]
+    missing = [key for key in SPACE if key not in p]
     if missing:
         raise ValueError(f"p must give every parameter of the search space, missing {missing}")
     length, wall = float(p["field_length"]), float(p["wall_height"])
@@ -115,29 +97,49 @@ def world_from_params(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
     low, high = _clearance_range(field, margin)
     clearance = low + float(p["clearance_share"]) * (high - low)
     ball = BallConfig(wall_margin=margin, robot_clearance=clearance)
-    config = WorldConfig(field=field, ball=ball, camera=camera)
-    rules = {
-        "wall_policy": str(p["wall_policy"]),
-        "memory": int(p["memory"]) or None,
-        "after_touch": str(p["after_touch"]),
-    }
-    return config, rules
+    rules = SeriesRules(
+        wall_policy=str(p["wall_policy"]),
+        memory=int(p["memory"]) or None,
+        after_touch=str(p["after_touch"]),
+    )
+    world = WorldConfig(field=field, ball=ball, camera=camera)
+    return Scenario(name=name, world=world, rules=rules, frames=FRAMES)
 
 
-def world_of(p: dict[str, Any]) -> tuple[WorldConfig, dict[str, Any]]:
-    """The world a row of the search names: :func:`world_from_params`, except that a
-    point that is the default world (:func:`is_default`, e.g. :data:`DEFAULT_POINT`) is
-    ``WorldConfig()`` with the experiment's default series rules.
+def point_of(scenario: Scenario, digits: int = 4) -> dict[str, Any]:
+    """Where a scenario sits in :data:`SPACE`: the inverse of :func:`world_from_params`,
+    its shares rounded to ``digits`` decimals (so ``world_from_params(point_of(s))`` is
+    ``s`` to within about 1e-4 of each length).
 
-    The point holds the default world to two decimals of its shares (its field width is
-    ``3.57 * 0.94 = 3.3557999999999995`` m, its ball clearance 0.55501 m), while
-    :mod:`berkeley.config` writes the numbers down (3.3558 m, 0.555 m). The two differ
-    by less than a millimetre, but a different clearance places every new ball
-    differently, so the default world's finals are run on the library's own numbers.
+    Raises ``ValueError`` for a scenario outside the space (a camera that is no pinhole).
+
+    >>> from berkeley.scenario import DEFAULT
+    >>> point = point_of(DEFAULT)
+    >>> point["res"], point["camera_share"], point["field_aspect"], point["memory"]
+    ('48x36', 0.3, 0.89, 100)
     """
-    if is_default(p):
-        return WorldConfig(), dict(DEFAULT_RULES)
-    return world_from_params(p)
+    world, rules = scenario.world, scenario.rules
+    camera, field, ball = world.camera, world.field, world.ball
+    if not isinstance(camera, PinholeConfig):
+        raise ValueError(f"scenario must have a pinhole camera, got {type(camera).__name__}")
+    low, high = _clearance_range(field, ball.wall_margin)
+    share = (ball.robot_clearance - low) / (high - low) if high > low else 0.0
+    point = {
+        "wall_height": field.wall_height,
+        "camera_share": camera.height / field.wall_height,
+        "hfov_deg": camera.hfov_deg,
+        "tilt_deg": camera.tilt_deg,
+        "forward": camera.forward,
+        "res": f"{camera.width_px}x{camera.height_px}",
+        "field_length": field.length,
+        "field_aspect": field.width / field.length,
+        "ball_wall_margin": ball.wall_margin,
+        "clearance_share": share,
+        "wall_policy": rules.wall_policy,
+        "memory": rules.memory or 0,
+        "after_touch": rules.after_touch,
+    }
+    return {k: round(v, digits) if isinstance(v, float) else v for k, v in point.items()}
 
 
 def _resolution(text: str) -> tuple[int, int]:
@@ -276,21 +278,6 @@ def chosen_trial(finals: list[dict[str, Any]]) -> int:
     for row in finals:
         by_trial.setdefault(int(row["trial"]), []).append(int(row["targets_met"]))
     return min(by_trial, key=lambda t: (-min(by_trial[t]), -sum(by_trial[t]) / len(by_trial[t]), t))
-
-
-def is_default(p: dict[str, Any]) -> bool:
-    """Whether the point ``p`` is the library's default world and series rules, to the
-    four decimals the defaults are written with in :mod:`berkeley.config`."""
-    config, rules = world_from_params(p)
-    return rules == DEFAULT_RULES and _close(config.to_dict(), WorldConfig().to_dict())
-
-
-def _close(a: Any, b: Any) -> bool:
-    if isinstance(a, dict):
-        return a.keys() == b.keys() and all(_close(a[k], b[k]) for k in a)
-    if isinstance(a, float) or isinstance(b, float):
-        return math.isclose(a, b, rel_tol=0, abs_tol=5e-5)
-    return a == b
 
 
 def _number(text: str) -> Any:

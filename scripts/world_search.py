@@ -60,19 +60,18 @@ from berkeley.fidelity import NEAR_ZERO, STRONG, fidelity
 from berkeley.frames import table_frames
 from berkeley.reaching import ReachSettings, learn_to_reach, mean_actions, random_baseline
 from berkeley.reproduce import table4_samples
+from berkeley.scenario import DEFAULT, Scenario
 from berkeley.selection import blob_scales, select_features
 from berkeley.states import state_spaces
 from berkeley.stimulus import N_CLASSES
 from berkeley.world_search import (
-    DEFAULT_POINT,
-    FRAMES,
     SPACE,
-    is_default,
     paper_selection,
+    point_of,
     reach_shortfall,
     selection_shortfall,
     width_shortfall,
-    world_of,
+    world_from_params,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -99,24 +98,29 @@ def propose(trial: Any) -> dict[str, Any]:
     return p
 
 
-def tables_of(p: dict[str, Any], actions: int, seed: int) -> Dataset:
-    """The frames of one world's run that enter the tables (the search's frame rule)."""
-    config, options = world_of(p)
-    data = run_experiment(actions, seed=seed, config=config, n_jobs=1, use_cache=False, **options)
-    tables = table_frames(data, FRAMES)
+def tables_of(world: Scenario, actions: int, seed: int) -> Dataset:
+    """The frames of one world's run that enter the tables (its frame rule)."""
+    data = run_experiment(
+        actions,
+        seed=seed,
+        config=world.world,
+        n_jobs=1,
+        use_cache=False,
+        **world.rules.as_kwargs(),
+    )
+    tables = table_frames(data, world.frames)
     if len(tables) < paper.TABLE4_EXAMPLES:  # too few to draw Table 4 from
         raise ValueError(f"only {len(tables)} frames in the tables (Table 4 has 2,381)")
     return tables
 
 
-def measure(p: dict[str, Any], actions: int, seed: int) -> tuple[dict[str, Any], Dataset]:
+def measure(world: Scenario, actions: int, seed: int) -> tuple[dict[str, Any], Dataset]:
     """Run one world on one seed: every figure (plain data) and the frames in the tables."""
     start = time.perf_counter()
-    tables = tables_of(p, actions, seed)
-    fit = fidelity(tables, table4_samples(tables, seed=0), frames=FRAMES)
+    tables = tables_of(world, actions, seed)
+    fit = fidelity(tables, table4_samples(tables, seed=0), frames=world.frames)
     short = fit.shortfalls()
-    config, _ = world_of(p)
-    size = (config.camera.width_px, config.camera.height_px)
+    size = (world.world.camera.width_px, world.world.camera.height_px)
     selection = select_features(
         tables.features, tables.stimulus, tables.series, ids=FEATURE_IDS,
         scale=blob_scales(tables.features, size),
@@ -150,11 +154,11 @@ def measure(p: dict[str, Any], actions: int, seed: int) -> tuple[dict[str, Any],
 
 
 def reach(
-    p: dict[str, Any], tables: Dataset, seeds: tuple[int, ...], settings: ReachSettings
+    world: Scenario, tables: Dataset, seeds: tuple[int, ...], settings: ReachSettings
 ) -> dict[str, Any]:
     """The paper's state (f3's intervals on Table 4's sample) learned on ``seeds``: greedy
     success per seed, mean actions, the random policy's, and the shortfall."""
-    config, _ = world_of(p)
+    config = world.world
     sample = table4_samples(tables, seed=0, n=1)[0]
     table4 = chimerge(
         sample.feature("f3"),
@@ -223,9 +227,9 @@ def objective(actions: int):
     reaching, the selection on our data, the selection on the paper's tables."""
 
     def run(trial: Any) -> tuple[float, float]:
-        p = propose(trial)
         try:
-            measured = [measure(p, actions, seed) for seed in SCREEN_SEEDS]
+            world = world_from_params(propose(trial), name=f"trial {trial.number}")
+            measured = [measure(world, actions, seed) for seed in SCREEN_SEEDS]
         except ValueError as error:  # an impossible world (invalid geometry, too few rows)
             trial.set_user_attr("error", f"{type(error).__name__}: {error}")
             for key in CONSTRAINTS:
@@ -241,7 +245,7 @@ def objective(actions: int):
         trial.set_constraint("paper_selection", measured[0][0]["paper_selection_shortfall"])
         shortfall = 1.0  # not screened for reaching: infeasible
         if selection <= 0:  # the claims come before the fingerprints: every such world
-            reached = reach(p, measured[0][1], (0,), SCREEN_REACH)
+            reached = reach(world, measured[0][1], (0,), SCREEN_REACH)
             trial.set_user_attr("reach", reached)
             shortfall = reached["reach_shortfall"]
         trial.set_constraint("reach", shortfall)
@@ -268,11 +272,14 @@ def _finished(s: Any) -> int:
     return sum(t.state == optuna.trial.TrialState.COMPLETE for t in s.get_trials(deepcopy=False))
 
 
-# Where the screen starts (enqueued as its first trials): the library's default world and
-# the earlier screen's (world-search-pinhole) three worlds with the highest r(f3) that
-# reached, each moved to the smallest image the paper's selection allows (48 x 36).
+# Where the screen started (enqueued as its first trials): the library's default world of
+# the time and the earlier screen's (world-search-pinhole) three worlds with the highest
+# r(f3) that reached, each moved to the smallest image the paper's selection allows (48 x 36).
 KNOWN = [
-    DEFAULT_POINT | {"res": "48x36"},
+    {"wall_height": 0.52, "camera_share": 0.33, "hfov_deg": 140.14, "tilt_deg": 4.45,
+     "forward": 0.13, "res": "48x36", "field_length": 3.57, "field_aspect": 0.94,
+     "ball_wall_margin": 0.9, "clearance_share": 0.26, "wall_policy": "keep", "memory": 50,
+     "after_touch": "respawn"},
     {"wall_height": 0.69, "camera_share": 0.44, "hfov_deg": 141.72, "tilt_deg": -5.3,
      "forward": 0.14, "res": "48x36", "field_length": 3.35, "field_aspect": 0.87,
      "ball_wall_margin": 0.98, "clearance_share": 0.1, "wall_policy": "keep", "memory": 20,
@@ -367,26 +374,24 @@ def final(
     full size (appended, resumable: a (trial, seed) already in the file is not run again);
     ``trials`` names the screened worlds instead of the ``top`` (e.g. to run several
     ``final`` processes side by side, each on its own worlds); with ``default``, the
-    library's default world instead: ``WorldConfig()`` and the
-    experiment's default rules (:func:`berkeley.world_search.world_of` of ``DEFAULT_POINT``,
-    which must describe them), as trial ``-1``."""
+    library's default scenario instead (:data:`berkeley.scenario.DEFAULT`, run as stored,
+    recorded with its point, :func:`berkeley.world_search.point_of`), as trial ``-1``."""
     have = set()
     if FINALS.exists():
         have = {(r["trial"], r["seed"]) for r in map(json.loads, FINALS.read_text().splitlines())}
     if default:
-        if not is_default(DEFAULT_POINT):
-            raise SystemExit("DEFAULT_POINT no longer describes WorldConfig(): mend one of them")
-        worlds = [(-1, DEFAULT_POINT)]
+        worlds = [(-1, point_of(DEFAULT), DEFAULT)]
     else:
         chosen = ranked(study(url, name, seed=0))
         chosen = [t for t in chosen if t.number in trials] if trials else chosen[:top]
-        worlds = [(t.number, rounded(t.params)) for t in chosen]
-    for number, params in worlds:
+        points = [(t.number, rounded(t.params)) for t in chosen]
+        worlds = [(n, p, world_from_params(p, name=f"trial {n}")) for n, p in points]
+    for number, params, world in worlds:
         for seed in seeds:
             if (number, seed) in have:
                 continue
-            figures, tables = measure(params, paper.RANDOM_ACTIONS, seed)
-            figures |= reach(params, tables, FINAL_REACH_SEEDS, ReachSettings())
+            figures, tables = measure(world, paper.RANDOM_ACTIONS, seed)
+            figures |= reach(world, tables, FINAL_REACH_SEEDS, ReachSettings())
             WORK.mkdir(exist_ok=True)
             with FINALS.open("a") as out:
                 out.write(json.dumps({"trial": number, "params": params, **figures}) + "\n")
@@ -493,7 +498,7 @@ def main(argv: list[str] | None = None) -> int:
     commands["final"].add_argument("--trials", type=int, nargs="+", default=None)
     commands["final"].add_argument("--seeds", type=int, nargs="+", default=list(range(10)))
     commands["final"].add_argument(
-        "--default", action="store_true", help="the library's default world (DEFAULT_POINT)"
+        "--default", action="store_true", help="the library's default scenario (as trial -1)"
     )
     args = parser.parse_args(argv)
     if args.command == "screen":

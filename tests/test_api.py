@@ -210,7 +210,12 @@ BAD: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ),
     ("reproduce actions", lambda: reproduce(8, progress=False), ValueError, "actions must be"),
     ("reproduce seed", lambda: reproduce(1000, seed=-1, progress=False), ValueError, "seed"),
-    ("reproduce config", lambda: reproduce(1000, config={}, progress=False), TypeError, "config"),
+    (
+        "reproduce scenario",
+        lambda: reproduce(1000, scenario={}, progress=False),
+        TypeError,
+        "scenario",
+    ),
     # plotting
     (
         "stimulus_histogram lengths",

@@ -143,7 +143,8 @@ CONFIGS = (PinholeConfig, PanoramaConfig)
 
 
 def test_the_default_camera_is_the_searchs_forward_pinhole() -> None:
-    # berkeley.world_search.DEFAULT_POINT: 48 x 36 px, 119.61 deg wide, 0.3 of a 0.56 m wall
+    # the default scenario (berkeley.scenario.DEFAULT, trial 174 of the world search):
+    # 48 x 36 px, 119.61 deg wide, 0.3 of a 0.56 m wall
     camera = WorldConfig().camera
     assert isinstance(camera, PinholeConfig)
     assert (camera.width_px, camera.height_px, camera.hfov_deg) == (48, 36, 119.61)

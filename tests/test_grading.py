@@ -20,10 +20,11 @@ from scipy import stats
 import berkeley
 from berkeley.cameras import make_camera
 from berkeley.chimerge import chimerge as library_chimerge
-from berkeley.config import GREEN, RED, WHITE, WorldConfig
+from berkeley.config import GREEN, RED, WHITE
 from berkeley.grading import EXERCISES, Report, check, grade
 from berkeley.grading.generate import solution_functions
 from berkeley.grading.registry.chimerge_cases import chi2_model, chimerge_model
+from berkeley.scenario import scenario
 
 IDS = (
     "blob_features",
@@ -481,16 +482,16 @@ def test_a_typical_mistake_fails_with_its_hint(exercise_id, func, hint) -> None:
     assert "input:" in text and "expected:" in text
 
 
-def test_blob_cases_include_frames_of_the_default_camera() -> None:
-    """Visible and hidden cases hold the default camera's 48 x 36 frames (as its render
+def test_blob_cases_include_frames_of_the_course_camera() -> None:
+    """Visible and hidden cases hold the course world's 48 x 36 frames (as its camera
     draws them), with the ball seen and not; on every case the expected f1..f9 equal an
     independent exact-colour count (``_blobs``), so the colour cube reads them exactly."""
     ex = EXERCISES["blob_features"]
-    config = WorldConfig()
+    config = scenario("claims-174").world  # the course world, by its stored name
     assert (config.camera.width_px, config.camera.height_px) == (48, 36)
     camera = make_camera(config)
     for cases, at_least in ((ex.cases, 5), (ex.hidden_cases, 4)):
-        frames = [c for c in cases if c.label.startswith("the default camera")]
+        frames = [c for c in cases if c.label.startswith("the course camera")]
         assert len(frames) >= at_least, [c.label for c in cases]
         assert {c.args[0].shape for c in frames} == {(36, 48, 3)}
         areas = [ex.reference(*c.args)[2] for c in frames]
@@ -498,7 +499,7 @@ def test_blob_cases_include_frames_of_the_default_camera() -> None:
     for case in ex.cases + ex.hidden_cases:
         expected, counted = ex.reference(*case.args), _blobs(case.args[0])
         np.testing.assert_allclose(expected, counted, atol=1e-9, err_msg=case.label)
-    behind = next(c for c in ex.cases if c.label == "the default camera: the ball behind")
+    behind = next(c for c in ex.cases if c.label == "the course camera: the ball behind")
     np.testing.assert_array_equal(behind.args[0], camera.render((1.2, 1.68, 0.0), (0.6, 1.68)))
     assert ex.reference(*behind.args)[:3].tolist() == [23.5, 17.5, 0.0]  # absent: the centre
 

@@ -49,7 +49,7 @@ ALL_KEYS = KEYS | {
 }
 # added with the frame rule (berkeley.frames) and the wall touches' own name; every key
 # above keeps its meaning (wall_series_discarded: 0 when series go on past walls)
-NEW_KEYS = {"frames", "table_frames", "wall_touches", "kernels"}
+NEW_KEYS = {"frames", "table_frames", "wall_touches", "kernels", "scenario"}
 FIGURES = [
     "figure4_histogram.png",
     "figure5_reaching.png",

@@ -8,13 +8,14 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from berkeley.config import WorldConfig
+from berkeley.scenario import DEFAULT, SeriesRules
 from berkeley.world_search import (
-    DEFAULT_POINT,
+    FRAMES,
     SPACE,
     pareto_front,
+    point_of,
     reach_shortfall,
     world_from_params,
-    world_of,
 )
 
 POINT = {
@@ -26,36 +27,47 @@ POINT = {
 
 
 def test_a_point_becomes_the_world_it_names() -> None:
-    config, rules = world_from_params(POINT)
-    camera = config.camera
+    world = world_from_params(POINT, name="here")
+    config, camera = world.world, world.world.camera
+    assert world.name == "here" and world.frames == FRAMES == "ball"
     assert camera.model == "pinhole" and camera.height == pytest.approx(0.13)
     assert (camera.width_px, camera.height_px, camera.forward) == (32, 24, 0.13)
     assert (config.field.length, config.field.width) == pytest.approx((4.0, 3.2))
     # clearance_share 0: the smallest clearance that keeps the ball off the robot
     assert config.ball.robot_clearance == pytest.approx((0.3**2 + 0.36**2) ** 0.5 / 2 + 0.11)
-    assert rules == {"wall_policy": "keep", "memory": 40, "after_touch": "respawn"}
-    _, whole = world_from_params({**POINT, "memory": 0})
-    assert whole["memory"] is None
+    assert world.rules == SeriesRules(wall_policy="keep", memory=40, after_touch="respawn")
+    assert world_from_params({**POINT, "memory": 0}).rules.memory is None
 
 
-def test_the_default_point_is_the_library_default_world() -> None:
-    # the point names the default world to within its rounding (a millimetre) ...
-    near, rules = world_from_params(DEFAULT_POINT)
-    default = WorldConfig()
-    assert near.camera == default.camera
-    assert near.field.width == pytest.approx(default.field.width, abs=1e-3)
-    assert near.ball.robot_clearance == pytest.approx(default.ball.robot_clearance, abs=1e-3)
-    assert near != default  # 3.57 * 0.94 is not 3.3558 in floats, 0.55501 is not 0.555
-    # ... and the finals of the default run the library's own numbers and rules
-    assert world_of(DEFAULT_POINT) == (default, rules)
-    assert world_of(POINT) == world_from_params(POINT)
+def test_the_default_scenario_is_a_point_of_the_space() -> None:
+    # point_of inverts world_from_params: the default world comes back to within the
+    # rounding of its shares (4 decimals), with its rules and frame rule exactly
+    point = point_of(DEFAULT)
+    assert point["res"] == "48x36" and point["memory"] == 100
+    near = world_from_params(point)
+    assert near.rules == DEFAULT.rules and near.frames == DEFAULT.frames
+    assert near.world.camera == DEFAULT.world.camera == WorldConfig().camera
+    assert near.world.field.width == pytest.approx(DEFAULT.world.field.width, abs=1e-4)
+    ball, default_ball = near.world.ball, DEFAULT.world.ball
+    assert ball.robot_clearance == pytest.approx(default_ball.robot_clearance, abs=1e-4)
+    # a point of a trial comes back exactly: its shares have fewer digits than point_of's
+    assert point_of(world_from_params(POINT)) == POINT
+
+
+def test_only_a_pinhole_world_is_a_point() -> None:
+    from berkeley.config import PanoramaConfig
+
+    panorama = DEFAULT.replace(world=DEFAULT.world.replace(camera=PanoramaConfig()))
+    with pytest.raises(ValueError, match="scenario must have a pinhole camera"):
+        point_of(panorama)
 
 
 def test_the_default_point_lies_in_the_space() -> None:
-    # a new study starts from it (scripts/world_search.py), so Optuna must accept it
-    assert set(DEFAULT_POINT) == set(SPACE)
+    # a new study may start from it (scripts/world_search.py), so Optuna must accept it
+    point = point_of(DEFAULT)
+    assert set(point) == set(SPACE)
     for name, spec in SPACE.items():
-        value = DEFAULT_POINT[name]
+        value = point[name]
         if spec[0] == "float":
             assert spec[1] <= value <= spec[2], name
         else:
@@ -66,7 +78,7 @@ def test_every_corner_of_the_space_is_a_valid_world() -> None:
     lows = {k: (v[1] if v[0] == "float" else v[1][0]) for k, v in SPACE.items()}
     highs = {k: (v[2] if v[0] == "float" else v[1][-1]) for k, v in SPACE.items()}
     for corner in (lows, highs):
-        config, _ = world_from_params(corner)
+        config = world_from_params(corner).world
         assert config.camera.model == "pinhole"
         assert config.camera.height < config.field.wall_height
 

@@ -1,8 +1,9 @@
 """Exercise on the blob features f1..f9 of a camera image (section 4.1), with OpenCV.
 
 Two kinds of image: camera-like scenes drawn here (:func:`scene`, any size), and frames
-of the library's default camera (:func:`camera_frame`, ``WorldConfig()``'s 32 x 24
-pinhole, as the robot sees the field). Both are drawn without antialiasing, so every
+of the course world's camera (:func:`camera_frame`, the pinhole of
+:data:`berkeley.scenario.COURSE`, as the robot sees the field; a stored scenario, so a
+new default world does not change the cases). Both are drawn without antialiasing, so every
 pixel has exactly one of the scene's colours (:mod:`berkeley.config`): an exact colour
 match and the library's colour cube agree on them.
 """
@@ -12,8 +13,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE, WorldConfig
+from berkeley.config import BACKGROUND, BLUE, GREEN, RED, WHITE
 from berkeley.features import COLOUR_BGR
+from berkeley.scenario import COURSE
 
 from .spec import Case, Exercise, Hint, Outcome, all_close, as_vector, random_cases
 
@@ -54,42 +56,42 @@ def scene(
 
 
 def camera_frame(pose: tuple[float, float, float], ball_xy: tuple[float, float]) -> np.ndarray:
-    """The default camera's BGR frame (``WorldConfig()``, its 32 x 24 pinhole) at ``pose``.
+    """The course world's camera's BGR frame (:data:`berkeley.scenario.COURSE`) at ``pose``.
 
     ``pose`` is the robot's (x, y, theta) in m and rad, ``ball_xy`` the ball's centre (m).
     """
     from berkeley.cameras import make_camera
 
-    return make_camera(WorldConfig()).render(pose, ball_xy)
+    return make_camera(COURSE.world).render(pose, ball_xy)
 
 
 def _ahead(pose: tuple[float, float, float], gap: float, side: float = 0.0) -> np.ndarray:
-    """The default camera's frame of a ball ``gap`` m ahead of the bumper, ``side`` m left."""
+    """The course camera's frame of a ball ``gap`` m ahead of the bumper, ``side`` m left."""
     from berkeley.world import ball_ahead
 
-    return camera_frame(pose, ball_ahead(WorldConfig(), pose, gap, side))
+    return camera_frame(pose, ball_ahead(COURSE.world, pose, gap, side))
 
 
 MIDFIELD = (1.2, 1.68, 0.0)  # the robot mid-field, facing +x (the far, yellow goal's wall)
 
 
 def _camera_cases() -> list[Case]:
-    """Frames of the default camera: the ball ahead, touching, aside, behind; a goal."""
+    """Frames of the course camera: the ball ahead, touching, aside, behind; a goal."""
     facing_blue = (0.9, 1.68, np.pi)  # facing the blue goal's wall at x = 0
     return [
-        Case((_ahead(MIDFIELD, 0.3),), "the default camera: the ball 0.3 m ahead"),
-        Case((_ahead(MIDFIELD, 0.0),), "the default camera: the ball at the bumper"),
-        Case((_ahead(MIDFIELD, 0.6, 0.5),), "the default camera: the ball ahead, to the left"),
-        Case((camera_frame(MIDFIELD, (0.6, 1.68)),), "the default camera: the ball behind"),
-        Case((_ahead(facing_blue, 0.4, -0.2),), "the default camera: the ball and a goal"),
+        Case((_ahead(MIDFIELD, 0.3),), "the course camera: the ball 0.3 m ahead"),
+        Case((_ahead(MIDFIELD, 0.0),), "the course camera: the ball at the bumper"),
+        Case((_ahead(MIDFIELD, 0.6, 0.5),), "the course camera: the ball ahead, to the left"),
+        Case((camera_frame(MIDFIELD, (0.6, 1.68)),), "the course camera: the ball behind"),
+        Case((_ahead(facing_blue, 0.4, -0.2),), "the course camera: the ball and a goal"),
     ]
 
 
 def _random_frames(seed: int, n: int) -> list[Case]:
-    """Frames of the default camera from random poses; the ball mostly ahead, else anywhere."""
+    """Frames of the course camera from random poses; the ball mostly ahead, else anywhere."""
     from berkeley.world import ball_ahead
 
-    config = WorldConfig()
+    config = COURSE.world
     length, width, r = config.field.length, config.field.width, config.ball.radius
 
     def frame(rng: np.random.Generator, _: int) -> Case | None:
@@ -104,7 +106,7 @@ def _random_frames(seed: int, n: int) -> list[Case]:
             ball = (rng.uniform(r, length - r), rng.uniform(r, width - r))
         if not (r <= ball[0] <= length - r and r <= ball[1] <= width - r):  # off the field
             return None
-        return Case((camera_frame(pose, ball),), "the default camera: a random frame")
+        return Case((camera_frame(pose, ball),), "the course camera: a random frame")
 
     return random_cases(seed, n, frame, until_n=True)
 
@@ -156,12 +158,12 @@ def _hidden() -> list[Case]:
         Case((scene(10, 8, horizon=None, wall=0, ball=(0, 7, 3)),), "a ball cut by the corner", 2),
         Case(
             (camera_frame((3.3, 1.0, 0.0), (2.0, 2.0)),),
-            "the default camera facing a wall, up close (no ball, a goal)",
+            "the course camera facing a wall, up close (no ball, a goal)",
             2,
         ),
         Case(
             (_ahead(MIDFIELD, -0.05, 0.12),),
-            "the default camera: the ball at the bumper, cut by the edge",
+            "the course camera: the ball at the bumper, cut by the edge",
             2,
         ),
         Case((scene(12, 9, horizon=8, wall=9, ball=None),), "a wall filling the view", 2),

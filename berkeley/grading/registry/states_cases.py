@@ -17,9 +17,10 @@ F3 = FEATURE_IDS.index("f3")  # f3, the red area, in the feature vector f1..f9
 
 @cache
 def _world() -> Any:
-    from berkeley.config import WorldConfig
+    """The course world (a stored scenario: a new default world leaves the cases)."""
+    from berkeley.scenario import COURSE
 
-    return WorldConfig()
+    return COURSE.world
 
 
 def _reference(value: float, bounds: list[float]) -> int:
