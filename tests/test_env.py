@@ -27,6 +27,7 @@ from berkeley.config import WorldConfig
 from berkeley.env import ENV_ID, BallReachEnv, _Window
 from berkeley.experiment import run_life
 from berkeley.features import blob_features
+from berkeley.scenario import COURSE
 from berkeley.topdown import ROBOT, render_topdown
 from berkeley.world import StepResult, World
 
@@ -116,7 +117,7 @@ def _pixel(frame: np.ndarray, xy: tuple[float, float]) -> tuple[int, ...]:
 
 
 def test_rgb_array_frames_show_the_robot_and_the_ball_where_they_are() -> None:
-    env = BallReachEnv(render_mode="rgb_array")
+    env = BallReachEnv(config=COURSE.world, render_mode="rgb_array")  # a stored world
     _, start = env.reset(seed=0)
     frames = [env.render()]
     for action in (A3, A3, A1, A3):  # no touch, no reflex for this seed
@@ -323,10 +324,10 @@ def test_the_experiment_looking_only_at_kept_series_sees_what_looking_always_see
 
 def test_an_episode_observes_the_features_the_experiment_records() -> None:
     # the same generator drives both: the env's reset draws the start as run_life's does
-    seed = 7  # its first series ends within 300 actions (seed 4 did in the 3.57 m field)
-    life = run_life(300, seed, WorldConfig(), wall_policy="keep", memory=None)
+    seed = 7  # its first series ends within 300 actions in the course world
+    life = run_life(300, seed, COURSE.world, wall_policy="keep", memory=None)
     first = life["series"][0]  # with "keep", the walk from the start to the first touch
-    env = BallReachEnv()
+    env = BallReachEnv(config=COURSE.world)
     env.np_random = np.random.default_rng(seed)
     obs, _ = env.reset()
     actions = env.np_random.integers(5, size=300)  # drawn after the start, as run_life does
