@@ -14,6 +14,10 @@ from __future__ import annotations
 
 import math
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from berkeley.scenario import Scenario
 
 __all__ = [
     "MODULES",
@@ -49,28 +53,28 @@ def said(**values: object) -> SimpleNamespace:
     return SimpleNamespace(**{k: Text(v) for k, v in values.items()})
 
 
-def world_words(config: object = None, memory: int | None = None) -> SimpleNamespace:
-    """The default world's numbers as the prose writes them: ``size`` ("48 x 36"),
-    ``hfov`` (degrees, whole), ``memory`` (the frames a touch credits) and
-    ``wall_margin`` (m), from ``config`` (``WorldConfig()``) and ``memory``
-    (:data:`berkeley.experiment.MEMORY`).
+def world_words(scenario: Scenario | None = None) -> SimpleNamespace:
+    """A scenario's numbers as the prose writes them: ``size`` ("48 x 36"), ``hfov``
+    (degrees, whole), ``memory`` (the frames a touch credits, or "every") and
+    ``wall_margin`` (m); the library's default scenario when ``scenario`` is None.
 
     >>> from berkeley.config import PinholeConfig, WorldConfig
-    >>> words = world_words(WorldConfig(camera=PinholeConfig(width_px=64, height_px=48)), 50)
+    >>> from berkeley.scenario import DEFAULT, SeriesRules
+    >>> world = WorldConfig(camera=PinholeConfig(width_px=64, height_px=48))
+    >>> rules = SeriesRules(wall_policy="keep", memory=50, after_touch="respawn")
+    >>> words = world_words(DEFAULT.replace(world=world, rules=rules))
     >>> words.size, words.memory
     (64 x 48, 50)
     """
-    from berkeley.config import WorldConfig
-    from berkeley.experiment import MEMORY
+    from berkeley.scenario import DEFAULT
 
-    config = WorldConfig() if config is None else config
-    camera = config.camera
-    memory = MEMORY if memory is None else memory
+    scenario = DEFAULT if scenario is None else scenario
+    camera, memory = scenario.world.camera, scenario.rules.memory
     return said(
         size=f"{camera.width_px} x {camera.height_px}",
-        hfov=f"{camera.hfov_deg:.0f}",
+        hfov=f"{camera.hfov_deg:.0f}",  # both models have one
         memory="every" if memory is None else memory,
-        wall_margin=f"{config.ball.wall_margin:g}",
+        wall_margin=f"{scenario.world.ball.wall_margin:g}",
     )
 
 
