@@ -142,13 +142,13 @@ def test_each_camera_model_has_its_own_fields_and_to_dict_names_it() -> None:
 CONFIGS = (PinholeConfig, PanoramaConfig)
 
 
-def test_the_default_camera_is_the_searchs_forward_pinhole() -> None:
-    # the default scenario (berkeley.scenario.DEFAULT, trial 174 of the world search):
-    # 48 x 36 px, 119.61 deg wide, 0.3 of a 0.56 m wall
-    camera = WorldConfig().camera
+def test_the_default_camera_is_a_forward_pinhole_of_the_search() -> None:
+    # the default scenario's (berkeley.scenario.DEFAULT; its numbers are pinned where
+    # they are stored, tests/test_scenario.py): a pinhole below the walls' top
+    config = WorldConfig()
+    camera = config.camera
     assert isinstance(camera, PinholeConfig)
-    assert (camera.width_px, camera.height_px, camera.hfov_deg) == (48, 36, 119.61)
-    assert (camera.height, camera.tilt_deg, camera.forward) == (0.168, 9.3, 0.12)
+    assert camera.height < config.field.wall_height
     # 35 rows or more: the paper's f2 fails the variation rule, sqrt(2.9) / 35 < 0.05
     assert math.sqrt(2.9) / camera.height_px < 0.05
     # the panorama of the first search (berkeley/data/panorama_finals.csv, trial 189)

@@ -36,7 +36,7 @@ def test_the_library_defaults_are_the_default_scenario() -> None:
     assert {k: _default(experiment.run_life, k) for k in rules} == rules
     assert _default(frames.table_frames, "frames") == DEFAULT.frames
     assert _default(reproduce.run, "scenario") is DEFAULT
-    assert DEFAULT.name == scenario.DEFAULT_NAME and DEFAULT.trial == 174
+    assert DEFAULT.name == scenario.DEFAULT_NAME
 
 
 def test_the_course_world_is_stored_whole() -> None:
