@@ -57,7 +57,9 @@ def dependency_versions() -> dict[str, str]:
         required = importlib.metadata.requires("berkeley") or []
     except importlib.metadata.PackageNotFoundError:
         return {}
-    names = [re.match(r"[A-Za-z0-9._-]+", r)[0] for r in required if "extra ==" not in r]
+    names = [
+        re.split(r"[^A-Za-z0-9._-]", r, maxsplit=1)[0] for r in required if "extra ==" not in r
+    ]
     return {name: _version(name) for name in names}
 
 

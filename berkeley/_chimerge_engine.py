@@ -37,7 +37,7 @@ from __future__ import annotations
 import heapq
 import math
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from fractions import Fraction
 from typing import Any
 
@@ -154,9 +154,12 @@ def _skip_chi2_vectorised(
 
 def pair_keys(A: np.ndarray, B: np.ndarray, empty: str) -> tuple[list[int], list[int]]:
     """Exact chi2 ``P[i] / Q[i]`` of the pairs of rows ``A[i]``, ``B[i]``."""
+    P: list[int]
+    Q: list[int]
+    todo: Iterable[int]
     if empty == "skip":
-        P, Q, done = _skip_chi2_vectorised(A, B)
-        P, Q = P.tolist(), Q.tolist()
+        P_vec, Q_vec, done = _skip_chi2_vectorised(A, B)
+        P, Q = P_vec.tolist(), Q_vec.tolist()
         todo = np.flatnonzero(~done).tolist()
     else:
         P, Q = [0] * len(A), [1] * len(A)
@@ -307,9 +310,10 @@ def _run_kernel(
     min_intervals: int,
     max_intervals: float,
 ) -> Merges | None:
-    """:func:`_run` in C (``berkeley/_chimerge_kernel.c``); None if a number is too large."""
+    """:func:`_run` in C (``berkeley/_chimerge_kernel.c``); None if it is not built or a
+    number is too large."""
     tn, td = float(threshold).as_integer_ratio()
-    if tn >= 2**63 or td >= 2**63:
+    if kernel is None or tn >= 2**63 or td >= 2**63:
         return None
     k = len(counts)
     try:
@@ -416,7 +420,7 @@ def _run(
     unbounded = max_intervals >= k  # then merging stops at the threshold
     nxt, prv = list(range(1, k + 1)), list(range(-1, k - 1))
     nxt[-1] = -1
-    pq = list(zip(P, Q, strict=True)) + [None]
+    pq = list(zip(P, Q, strict=True))  # of the pairs: the last interval has none
     item: list[Any] = keys.bulk(P, Q) + [None]
     heap = [item[i] for i in range(k - 1) if not unbounded or P[i] * td < tn * Q[i]]
     heapq.heapify(heap)

@@ -19,7 +19,11 @@ from __future__ import annotations
 import heapq
 from collections.abc import Sequence
 from fractions import Fraction
-from typing import Any, NamedTuple
+from itertools import pairwise
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+if TYPE_CHECKING:
+    from numpy.typing import NDArray
 
 KERBER_EXPECTED = Fraction(1, 10)  # Kerber's E_ij for a class empty in the pair
 FLOOR_EXPECTED = Fraction(1, 2)  # the "floor" option's smallest E_ij
@@ -49,7 +53,9 @@ def chi2_exact(counts_a: Sequence[int], counts_b: Sequence[int], empty: str = "s
 
 
 def count_rows(
-    values: Sequence[float], labels: Sequence[Any], classes: Sequence[Any] | None = None
+    values: Sequence[float] | NDArray[Any],
+    labels: Sequence[Any] | NDArray[Any],
+    classes: Sequence[Any] | None = None,
 ) -> tuple[list[float], list[list[int]], list[Any]]:
     """One interval per distinct value: ``(distinct values, counts per class, classes)``.
 
@@ -65,7 +71,7 @@ def count_rows(
     return distinct, counts, classes
 
 
-def _as_list(x: Sequence[Any]) -> list[Any]:
+def _as_list(x: Sequence[Any] | NDArray[Any]) -> list[Any]:
     """A list of plain Python numbers (``tolist`` of a NumPy array, which is quicker)."""
     return x.tolist() if hasattr(x, "tolist") else list(x)
 
@@ -89,8 +95,8 @@ class ReferenceResult(NamedTuple):
 
 
 def reference_chimerge(
-    values: Sequence[float],
-    labels: Sequence[Any],
+    values: Sequence[float] | NDArray[Any],
+    labels: Sequence[Any] | NDArray[Any],
     threshold: float,
     *,
     classes: Sequence[Any] | None = None,
@@ -105,18 +111,17 @@ def reference_chimerge(
     """
     distinct, counts, _ = count_rows(values, labels, classes)
     alive = [True] * len(counts)
-    nxt = list(range(1, len(counts))) + [None]  # next interval still alive
-    prv = [None, *range(len(counts) - 1)]  # previous one
-    chi2: list[Fraction | None] = [None] * len(counts)  # chi2 of interval i with nxt[i]
-    version = [0] * len(counts)  # bumped when chi2[i] changes: older heap items are stale
+    nxt: list[int | None] = [*range(1, len(counts)), None]  # next interval still alive
+    prv: list[int | None] = [None, *range(len(counts) - 1)]  # previous one
+    version = [0] * len(counts)  # bumped when i's chi2 changes: older heap items are stale
     heap: list[tuple[Fraction, int, int]] = []
 
     def update(i: int | None) -> None:
-        if i is None or nxt[i] is None:
+        j = None if i is None else nxt[i]
+        if i is None or j is None:
             return
-        chi2[i] = chi2_exact(counts[i], counts[nxt[i]], empty)
         version[i] += 1
-        heapq.heappush(heap, (chi2[i], i, version[i]))
+        heapq.heappush(heap, (chi2_exact(counts[i], counts[j], empty), i, version[i]))
 
     for i in range(len(counts) - 1):
         update(i)
@@ -124,16 +129,17 @@ def reference_chimerge(
     n, merges = len(counts), []
     while heap and n > min_intervals:
         c, i, v = heapq.heappop(heap)
-        if not alive[i] or nxt[i] is None or v != version[i]:
+        j = nxt[i]
+        if not alive[i] or j is None or v != version[i]:
             continue  # stale
         too_many = max_intervals is not None and n > max_intervals
         if c >= limit and not too_many:
             break
-        j = nxt[i]
         counts[i] = [x + y for x, y in zip(counts[i], counts[j], strict=True)]
-        alive[j], nxt[i] = False, nxt[j]
-        if nxt[j] is not None:
-            prv[nxt[j]] = i
+        after = nxt[j]
+        alive[j], nxt[i] = False, after
+        if after is not None:
+            prv[after] = i
         merges.append(ReferenceMerge(distinct[i], distinct[j], c))
         n -= 1
         update(prv[i])
@@ -142,6 +148,6 @@ def reference_chimerge(
     return ReferenceResult(
         bounds=[distinct[i] for i in left],
         counts=[counts[i] for i in left],
-        chi2=[chi2[i] for i in left[:-1]],
+        chi2=[chi2_exact(counts[i], counts[j], empty) for i, j in pairwise(left)],
         merges=merges,
     )

@@ -17,6 +17,8 @@ dependencies are installed); :func:`berkeley._kernels.source_digest` is the same
 from __future__ import annotations
 
 import hashlib
+import os
+from collections.abc import Iterable
 from pathlib import Path
 
 from setuptools import Extension
@@ -25,7 +27,7 @@ from setuptools.command.build_ext import build_ext
 MACRO = "BERKELEY_SOURCE_SHA256"
 
 
-def sources_digest(sources: list[str]) -> str:
+def sources_digest(sources: Iterable[str | os.PathLike[str]]) -> str:
     """The hex SHA-256 of the files ``sources``, read as bytes, one after another."""
     digest = hashlib.sha256()
     for source in sources:
@@ -42,7 +44,7 @@ class HashedBuildExt(build_ext):
     """``build_ext`` that embeds each extension's source digest and rebuilds by content."""
 
     def build_extension(self, ext: Extension) -> None:
-        digest = sources_digest(list(ext.sources))
+        digest = sources_digest(ext.sources)
         ext.define_macros = [
             *(m for m in ext.define_macros if m[0] != MACRO),
             (MACRO, f'"{digest}"'),

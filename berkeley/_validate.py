@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from numbers import Integral, Real
-from typing import Any, NoReturn, TypeVar
+from typing import Any, Literal, NoReturn, TypeVar, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -112,6 +112,24 @@ def check_unit_interval(name: str, x: Any, *, open_: bool = False) -> float:
     return check_range(name, x, 0.0, 1.0, low_open=open_, high_open=open_)
 
 
+@overload
+def check_int(
+    name: str,
+    x: Any,
+    *,
+    minimum: int | None = ...,
+    maximum: int | None = ...,
+    allow_none: Literal[False] = ...,
+) -> int: ...
+@overload
+def check_int(
+    name: str,
+    x: Any,
+    *,
+    minimum: int | None = ...,
+    maximum: int | None = ...,
+    allow_none: bool,
+) -> int | None: ...
 def check_int(
     name: str,
     x: Any,
@@ -155,6 +173,18 @@ def check_instance(name: str, x: Any, kind: type[T]) -> T:
     return x
 
 
+@overload
+def check_seed(
+    name: str, seed: Any, *, generator: Literal[False] = ..., allow_none: Literal[False] = ...
+) -> int: ...
+@overload
+def check_seed(
+    name: str, seed: Any, *, generator: bool, allow_none: Literal[False] = ...
+) -> int | np.random.Generator | np.random.SeedSequence: ...
+@overload
+def check_seed(
+    name: str, seed: Any, *, generator: bool = ..., allow_none: bool
+) -> int | np.random.Generator | np.random.SeedSequence | None: ...
 def check_seed(
     name: str, seed: Any, *, generator: bool = False, allow_none: bool = False
 ) -> int | np.random.Generator | np.random.SeedSequence | None:

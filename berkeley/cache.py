@@ -128,7 +128,7 @@ def _write_atomically(path: Path, arrays: dict[str, np.ndarray]) -> None:
     fd = os.open(tmp, flags, 0o666)
     try:
         with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
+            np.savez(handle, allow_pickle=False, **arrays)  # as it is read back
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

@@ -77,9 +77,10 @@ def check_action(action: object) -> int:
             f"action must be an int in 0..{len(ACTIONS) - 1}, got {action!r} "
             f"of type {type(action).__name__}"
         )
-    if not 0 <= action < len(ACTIONS):
+    index = int(action)
+    if not 0 <= index < len(ACTIONS):
         raise ValueError(f"action must be an int in 0..{len(ACTIONS) - 1}, got {action!r}")
-    return int(action)
+    return index
 
 
 def wheel_motion(left: float, right: float, robot: RobotConfig, duration: float) -> Motion:

@@ -32,9 +32,9 @@ from berkeley.config import REGION_COLOURS
 PALETTE = np.array(REGION_COLOURS, dtype=np.uint8)  # row k: the BGR colour of code k
 PALETTE.flags.writeable = False
 # each colour as one little-endian 32-bit BGRA word, so a pixel is coloured by one lookup
-_WORDS = np.zeros((len(PALETTE), 4), np.uint8)
-_WORDS[:, :3] = PALETTE
-_WORDS = _WORDS.view("<u4").ravel()
+_BGRA = np.zeros((len(PALETTE), 4), np.uint8)
+_BGRA[:, :3] = PALETTE
+_WORDS = _BGRA.view("<u4").ravel()
 
 
 def paint(labels: np.ndarray) -> np.ndarray:

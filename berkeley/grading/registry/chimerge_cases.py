@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 from importlib import resources
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -196,6 +196,30 @@ PAIR_CHI2 = Exercise(
 # --- ChiMerge -------------------------------------------------------------------------
 
 
+@overload
+def chimerge_model(
+    values: Any,
+    labels: Any,
+    threshold: float,
+    *,
+    at_equality: bool = ...,
+    batch: str = ...,
+    tie: str = ...,
+    empty: str = ...,
+    vet: Literal[False] = ...,
+) -> list[list[float]]: ...
+@overload
+def chimerge_model(
+    values: Any,
+    labels: Any,
+    threshold: float,
+    *,
+    at_equality: bool = ...,
+    batch: str = ...,
+    tie: str = ...,
+    empty: str = ...,
+    vet: bool,
+) -> list[list[float]] | None: ...
 def chimerge_model(
     values: Any,
     labels: Any,
@@ -222,12 +246,12 @@ def chimerge_model(
     groups = [[v] for v in distinct]
     limit = Fraction(threshold)
 
-    def below(x: float) -> bool:
+    def below(x: Fraction) -> bool:
         return x <= limit if at_equality else x < limit
 
     while len(groups) > 1:
         chi = [chi2_exact(counts[i], counts[i + 1], empty) for i in range(len(groups) - 1)]
-        low = [i for i, x in enumerate(chi) if not math.isnan(x) and below(Fraction(x))]
+        low = [i for i, x in enumerate(chi) if below(x)]
         if not low:
             break
         best = min(chi[i] for i in low)
@@ -244,7 +268,7 @@ def chimerge_model(
     return groups
 
 
-def _near_tie(chi: list[float], counts: list[list[int]], best: float) -> bool:
+def _near_tie(chi: list[Fraction], counts: list[list[int]], best: Fraction) -> bool:
     """Two pairs with different count tables within 1e-9 of the lowest chi2.
 
     A tie is harmless when every pair in it is computed exactly in floating point

@@ -226,8 +226,11 @@ def _redirect_output(out: str | int, limits: Limits) -> None:
     os.dup2(target, 2)
     if target not in (1, 2):
         os.close(target)
-    sys.stdout = sys.__stdout__ = _CappedWriter(1, limits.kept_bytes)  # type: ignore[misc]
-    sys.stderr = sys.__stderr__ = _CappedWriter(2, limits.kept_bytes)  # type: ignore[misc]
+    sys.stdout = _CappedWriter(1, limits.kept_bytes)
+    sys.stderr = _CappedWriter(2, limits.kept_bytes)
+    # typeshed declares these Final; the learner's writes to them are capped too
+    sys.__stdout__ = sys.stdout  # type: ignore[misc, assignment]
+    sys.__stderr__ = sys.stderr  # type: ignore[misc, assignment]
 
 
 def _flush_quietly() -> None:
@@ -274,7 +277,7 @@ def _where(exc: BaseException, func: Any) -> str:
         if not mine:
             return ""
         frame = mine[-1]
-        line = frame.line or linecache.getline(frame.filename, frame.lineno).strip()
+        line = frame.line or linecache.getline(frame.filename, frame.lineno or 0).strip()
         return f"line {frame.lineno} of {frame.name}: {line}" if line else f"line {frame.lineno}"
     except Exception:
         return ""

@@ -44,12 +44,15 @@ import tempfile
 import time
 import warnings
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .blocking import resolve
 from .channel import MAX_FRAME, ChannelError, decode, frame_size
 from .child import child_main
 from .protocol import Job, Limits, Outcome, Raised
+
+if TYPE_CHECKING:  # ForkContext does not exist on Windows
+    from multiprocessing.context import ForkContext, SpawnContext
 
 # fork where it is safe (Linux: ~10-50 ms, the learner's function needs no pickling);
 # spawn elsewhere (macOS' fork is unsafe), with the function sent by value (cloudpickle).
@@ -184,14 +187,14 @@ class _Child:
         self.out_fd = os.open(out_path, os.O_RDONLY)
         if jail is not None:
             os.unlink(out_path)
-            reader, writer = os.pipe()
+            read_fd, write_fd = os.pipe()
             try:
-                self.process = jail.run(job, limits, first, writer, handle)
+                self.process = jail.run(job, limits, first, write_fd, handle)
             finally:
-                os.close(writer)
+                os.close(write_fd)
                 os.close(handle)
-            self.reader: Any = _FdReader(reader)
-            self.fd, self.buffer, self.dead = reader, bytearray(), False
+            self.reader: Any = _FdReader(read_fd)
+            self.fd, self.buffer, self.dead = read_fd, bytearray(), False
             return
         if START_METHOD == "fork":  # import them here once, not in every child
             for name in job.blocked:
@@ -199,7 +202,11 @@ class _Child:
                     resolve(name)
                 except (ImportError, AttributeError):
                     pass
-        context = multiprocessing.get_context(START_METHOD)
+        context: ForkContext | SpawnContext  # (a BaseContext has no Process)
+        if START_METHOD == "fork":
+            context = multiprocessing.get_context("fork")
+        else:
+            context = multiprocessing.get_context("spawn")
         self.reader, writer = context.Pipe(duplex=False)
         out: str | int = handle if START_METHOD == "fork" else out_path
         self.process = context.Process(
@@ -341,9 +348,10 @@ class _Child:
         self.reader.close()
         printed = _read_output(self.out_fd, self.limits.output_bytes)
         os.close(self.out_fd)
-        if getattr(self, "out_path", None):
+        out_path = getattr(self, "out_path", None)  # unset in a jail
+        if out_path:
             with contextlib.suppress(OSError):
-                os.unlink(self.out_path)
+                os.unlink(out_path)
         return printed
 
 

@@ -10,6 +10,7 @@ the child), and reads what arrives with the channel's bounds.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -27,7 +28,11 @@ class UnreadableError(Exception):
 
 
 _EXACT = (type(None), bool, int, float, complex, str)
-_BASE_VALUE = {int: int.__int__, float: float.__float__, str: str.__str__}
+_BASE_VALUE: dict[type, Callable[[Any], Any]] = {
+    int: int.__int__,
+    float: float.__float__,
+    str: str.__str__,
+}
 
 
 def to_plain(value: Any, depth: int = 0) -> Any:
