@@ -492,7 +492,7 @@ def _keys_after_merging(
 
 def merge(
     counts: np.ndarray, threshold: float, min_intervals: int, max_intervals: float, empty: str
-) -> tuple[tuple[np.ndarray, ...], np.ndarray, np.ndarray]:
+) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray], np.ndarray, np.ndarray]:
     """Run the merges; returns ``((left, right, chi2, n_intervals), starts, final chi2)``.
 
     ``left``, ``right`` index the rows of ``counts`` (the initial intervals); ``starts``

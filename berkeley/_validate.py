@@ -216,6 +216,12 @@ def check_n_jobs(name: str, n_jobs: Any) -> int | None:
 # --- sequences and arrays -------------------------------------------------------------
 
 
+@overload
+def as_floats(name: str, values: Any, n: Literal[2]) -> tuple[float, float]: ...
+@overload
+def as_floats(name: str, values: Any, n: Literal[3]) -> tuple[float, float, float]: ...
+@overload
+def as_floats(name: str, values: Any, n: int) -> tuple[float, ...]: ...
 def as_floats(name: str, values: Any, n: int) -> tuple[float, ...]:
     """``values`` as a tuple of ``n`` finite floats: a pose ``(x, y, theta)`` or a point.
 

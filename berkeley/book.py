@@ -167,8 +167,9 @@ def wake_after_send() -> None:
         plain_send(self, msg)
         self.socket.get(zmq.EVENTS)  # the asyncio socket's get: wakes a waiting poll
 
+    # a patch of a class's method, on purpose; its send is typed as the base class's
     send.wakes_after_send = True  # type: ignore[attr-defined]
-    AsyncZMQSocketChannel.send = send  # type: ignore[method-assign]
+    AsyncZMQSocketChannel.send = send  # type: ignore[method-assign, assignment]
 
 
 def setup(app: object) -> dict[str, bool]:
@@ -233,14 +234,14 @@ def make_server(
     Call ``serve_forever()`` on it (``shutdown()`` from another thread stops it).
     A missing page answers with the site's ``404.html``.
     """
-    html = _site(html)
+    site = _site(html)
     base = _QuietHandler if quiet else http.server.SimpleHTTPRequestHandler
 
     class Handler(base):  # type: ignore[misc, valid-type]
         def send_error(
             self, code: int, message: str | None = None, explain: str | None = None
         ) -> None:
-            page = html / "404.html"
+            page = site / "404.html"
             if code != 404 or not page.is_file():
                 super().send_error(code, message, explain)
                 return
@@ -252,7 +253,7 @@ def make_server(
             if self.command != "HEAD":
                 self.wfile.write(body)
 
-    handler = functools.partial(Handler, directory=str(html))
+    handler = functools.partial(Handler, directory=str(site))
     return http.server.ThreadingHTTPServer((host, port), handler)
 
 

@@ -47,7 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, overload
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -174,6 +174,10 @@ class MergeHistory:
     def __len__(self) -> int:
         return len(self.left)
 
+    @overload
+    def __getitem__(self, s: int) -> Merge: ...
+    @overload
+    def __getitem__(self, s: slice) -> list[Merge]: ...
     def __getitem__(self, s: int | slice) -> Merge | list[Merge]:
         if isinstance(s, slice):
             return [self[i] for i in range(len(self))[s]]
@@ -354,7 +358,7 @@ def _resolve_threshold(
     return float(scipy.stats.chi2.ppf(significance, df=n_classes - 1))
 
 
-def _interval_limits(min_intervals: int | None, max_intervals: int | None) -> tuple[int, int]:
+def _interval_limits(min_intervals: int | None, max_intervals: int | None) -> tuple[int, float]:
     low = 1 if min_intervals is None else check_int("min_intervals", min_intervals, minimum=1)
     high = (
         math.inf if max_intervals is None else check_int("max_intervals", max_intervals, minimum=1)
@@ -421,13 +425,21 @@ def chimerge(
     class_values, codes = _encode_labels(y, classes)
     n_classes = len(class_values)
     threshold = _resolve_threshold(threshold, significance, n_classes)
-    min_intervals, max_intervals = _interval_limits(min_intervals, max_intervals)
+    low, high = _interval_limits(min_intervals, max_intervals)
     distinct, counts = engine.count_table(x, codes, n_classes)
-    history, bounds_index, chi2 = engine.merge(
-        counts, threshold, min_intervals, max_intervals, empty
+    (left, right, merged_chi2, n_after), bounds_index, chi2 = engine.merge(
+        counts, threshold, low, high, empty
     )
     final_counts = np.add.reduceat(counts, bounds_index, axis=0)
-    merges = MergeHistory(distinct, counts, *history, empty=empty)
+    merges = MergeHistory(
+        initial_bounds=distinct,
+        initial_counts=counts,
+        left=left,
+        right=right,
+        chi2=merged_chi2,
+        n_intervals=n_after,
+        empty=empty,
+    )
     return ChiMergeResult(
         bounds=distinct[bounds_index],
         counts=final_counts,
@@ -506,9 +518,9 @@ class ChiMerge(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
                 "the class of each example"
             )
         finite = "allow-nan" if self.nan == "drop" else True
-        X = validate_data(self, X, dtype=np.float64, ensure_all_finite=finite)
+        data = validate_data(self, X, dtype=np.float64, ensure_all_finite=finite)
         params = self.get_params()
-        self.results_ = [chimerge(column, y, **params) for column in X.T]
+        self.results_ = [chimerge(column, y, **params) for column in data.T]
         self.bounds_ = [result.bounds for result in self.results_]
         self.n_intervals_ = np.array([result.n_intervals for result in self.results_])
         return self
@@ -516,8 +528,8 @@ class ChiMerge(OneToOneFeatureMixin, TransformerMixin, BaseEstimator):
     def transform(self, X: ArrayLike) -> np.ndarray:
         """Interval index of each value in its column: ints, ``(n, d)``."""
         check_is_fitted(self)
-        X = validate_data(self, X, dtype=np.float64, reset=False)
-        index = np.empty(X.shape, dtype=np.intp)
+        data = validate_data(self, X, dtype=np.float64, reset=False)
+        index = np.empty(data.shape, dtype=np.intp)
         for j, bounds in enumerate(self.bounds_):
-            index[:, j] = _interval_index(bounds, X[:, j])
+            index[:, j] = _interval_index(bounds, data[:, j])
         return index

@@ -44,7 +44,7 @@ __all__ = ["ENV_ID", "MAX_EPISODE_STEPS", "OBSERVATIONS", "BallReachEnv"]
 OBSERVATIONS = ("features", "image")
 
 
-class BallReachEnv(gymnasium.Env[np.ndarray, int]):
+class BallReachEnv(gymnasium.Env[np.ndarray, int | np.integer]):
     """Drive the robot until its bumper touches the ball.
 
     ## Action space
@@ -125,6 +125,7 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
         self.observation = observation
         self.render_mode = render_mode
         self.task = ReachTask(config, max_steps)  # the step every loop shares
+        assert self.task.camera is not None  # a ReachTask sees unless told not to
         self.world, self.camera = self.task.world, self.task.camera
         self.action_space = spaces.Discrete(len(ACTIONS))
         self.observation_space = _observation_space(config, observation)
@@ -148,7 +149,9 @@ class BallReachEnv(gymnasium.Env[np.ndarray, int]):
             self.render()
         return observation, {"pose": pose, "ball_xy": ball_xy}
 
-    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+    def step(
+        self, action: int | np.integer
+    ) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if not self._started:
             raise RuntimeError("call reset() before step()")
         if self._terminated and not self._warned_terminated:
@@ -257,7 +260,8 @@ def _interactive_backends() -> list[str]:
     except ImportError:  # matplotlib < 3.9 has no registry yet
         from matplotlib import rcsetup
 
-        return [name.lower() for name in rcsetup.interactive_bk]
+        # (matplotlib >= 3.9, whose stubs are checked, has no interactive_bk)
+        return [name.lower() for name in rcsetup.interactive_bk]  # type: ignore[attr-defined]
     return backend_registry.list_builtin(BackendFilter.INTERACTIVE)
 
 

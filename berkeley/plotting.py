@@ -39,6 +39,7 @@ import struct
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
@@ -53,6 +54,10 @@ from berkeley._validate import as_finite_1d, check_int, check_same_length
 from berkeley.stimulus import N_CLASSES
 from berkeley.tables import html_table
 from berkeley.topdown import robot_outline
+
+if TYPE_CHECKING:  # matplotlib >= 3.8
+    from matplotlib.axes._base import _AxesBase  # an Axes, or its child_axes
+    from matplotlib.typing import RcKeyType
 
 CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
 
@@ -69,7 +74,7 @@ PAGE_WIDTH_IN = PAGE_WIDTH_PX / DPI - 2 * PAD_IN
 #: the smallest text on a page (points, at the size the page shows the figure)
 MIN_FONT_PT = 9.0
 #: the rcParams of every figure: with a base of 11 pt, "small" (ticks, legends) is 9.2 pt
-STYLE: dict[str, object] = {
+STYLE: dict[RcKeyType, Any] = {
     "figure.dpi": DPI,
     "savefig.dpi": DPI,
     "savefig.pad_inches": PAD_IN,
@@ -91,7 +96,7 @@ def _points(size: str | float) -> float:
     return FontProperties(size=size).get_size_in_points()
 
 
-def _keep_tick_size(axes: Sequence[plt.Axes]) -> None:
+def _keep_tick_size(axes: Sequence[_AxesBase]) -> None:
     """Fix the tick labels' size on ``axes`` (ticks made later take it, not the
     rcParams of the moment they are drawn)."""
     for ax in axes:
@@ -164,7 +169,7 @@ def shown_font_sizes(
     shrink = min(1.0, page_px / _png_width(fig, tight))
     fig.canvas.draw()
     texts = [t for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
-    return [(t.get_text(), t.get_fontsize() * shrink) for t in texts]
+    return [(t.get_text(), t.get_fontproperties().get_size_in_points() * shrink) for t in texts]
 
 
 @styled
@@ -219,7 +224,9 @@ def stacked_bars(
     corners = np.stack(
         [np.column_stack(c) for c in ((x0, low), (x1, low), (x1, high), (x0, high))], 1
     )
-    ax.add_collection(PolyCollection(corners, facecolors=CLASS_COLOURS[j], edgecolors="none"))
+    # an (n, 4, 2) array, which matplotlib takes as it is (its stubs say a sequence)
+    polygons = PolyCollection(corners, facecolors=CLASS_COLOURS[j], edgecolors="none")  # type: ignore[arg-type]
+    ax.add_collection(polygons)
     ax.autoscale_view()
     return tops[:, -1] if len(tops) else np.zeros(0)
 
@@ -460,7 +467,10 @@ def frame_player(
         player = _FONT_AWESOME_LINK.sub("", _drawn_frames(fig, draw, n_frames, interval_ms))
     finally:
         plt.close(fig)
-    key = _PLAYER_ID.search(player)[1]
+    found = _PLAYER_ID.search(player)
+    if found is None:
+        raise RuntimeError("matplotlib's HTMLWriter made a player without an id")
+    key = found[1]
     texts = [
         f'<div class="{FRAME_TEXT_CLASS}"{"" if k == start else " hidden"}>{fragment}</div>'
         for k, fragment in enumerate(below or [])
@@ -476,7 +486,10 @@ def _drawn_frames(
     frames ``draw`` makes, each drawn once. ``FuncAnimation`` drew each frame three
     times (its own draw, an idle redraw, the frame's PNG); the layout (constrained) is
     computed on the first frame and kept for the others, whose axes are redrawn in place."""
-    writer = HTMLWriter(fps=1000 / interval_ms, embed_frames=True, default_mode="once")
+    # a rate in frames per second, not only a whole one: HTMLWriter shows each frame
+    # for 1000 / fps ms, interval_ms exactly
+    rate = 1000 / interval_ms
+    writer = HTMLWriter(fps=rate, embed_frames=True, default_mode="once")  # type: ignore[arg-type]
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / "player.html"
         with writer.saving(fig, path, dpi=fig.dpi):
@@ -618,7 +631,10 @@ def module_file(path: str) -> str:
     module, even when ``path`` goes through a module that only imports the object)."""
     module_name, _, attribute = path.rpartition(".")
     obj = getattr(importlib.import_module(module_name), attribute)
-    defining = inspect.getmodule(obj).__name__.removeprefix("berkeley.")
+    module = inspect.getmodule(obj)
+    if module is None:
+        raise ValueError(f"path must name an object defined in a module, got {path!r}")
+    defining = module.__name__.removeprefix("berkeley.")
     return defining.replace(".", "/") + ".py"
 
 
@@ -643,8 +659,8 @@ def figure1_modules(ax: plt.Axes | None = None) -> plt.Figure:
             level = abs(end[1] - start[1]) < 1e-9
             middle = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2)
             at = (middle[0], middle[1] + 0.04) if level else (middle[0] + 0.08, middle[1])
-            align = {"ha": "center", "va": "bottom"} if level else {"ha": "left", "va": "top"}
-            ax.text(*at, label, color="C3", style="italic", **align)
+            ha, va = ("center", "bottom") if level else ("left", "top")
+            ax.text(*at, label, color="C3", style="italic", ha=ha, va=va)
     walk = module_file("berkeley.experiment.run_experiment")
     ax.text(
         (_COLUMNS[1] + _COLUMNS[3]) / 2,
@@ -725,9 +741,11 @@ def _box_text(ax: plt.Axes, x: float, y: float, label: str, module: str, gap: fl
 
 
 def _axes(ax: plt.Axes | None, height: float) -> tuple[plt.Figure, plt.Axes]:
-    """``ax`` and its figure, or a new page-wide figure ``height`` inches high."""
+    """``ax`` and its figure (the whole one, where ``ax`` is on a subfigure), or a new
+    page-wide figure ``height`` inches high."""
     if ax is not None:
-        return ax.figure, ax
+        fig = ax.figure
+        return (fig if isinstance(fig, plt.Figure) else fig.figure), ax
     fig, ax = plt.subplots(figsize=(PAGE_WIDTH_IN, height), layout="constrained")
     return fig, ax
 
@@ -768,12 +786,12 @@ def steps_profiles(
 
 @styled
 def pareto_plot(
-    rows: Sequence[Mapping[str, object]],
-    front: Sequence[Mapping[str, object]],
+    rows: Sequence[Mapping[str, Any]],
+    front: Sequence[Mapping[str, Any]],
     keys: tuple[str, str],
     *,
     group: str = "model",
-    chosen: Mapping[str, object] | None = None,
+    chosen: Mapping[str, Any] | None = None,
     ax: plt.Axes | None = None,
 ) -> plt.Figure:
     """Every screened world by its two shortfalls (0 = every target met), coloured by
@@ -885,14 +903,14 @@ def intervals_vs_examples(
     """ChiMerge's interval count against the number of examples it sees: per size the
     mean over its samples, with bars from the fewest to the most; the paper's Table 4 as
     a star (``paper_point = (examples, intervals)``)."""
-    sizes = as_finite_1d("sizes", sizes)
-    if len(counts) != len(sizes) or any(len(c) == 0 for c in counts):
+    examples = as_finite_1d("sizes", sizes)
+    if len(counts) != len(examples) or any(len(c) == 0 for c in counts):
         raise ValueError(f"counts must hold one non-empty list per size, got {counts!r}"[:300])
     mean = np.array([np.mean(c) for c in counts])
     low, high = np.array([min(c) for c in counts]), np.array([max(c) for c in counts])
     fig, ax = _axes(ax, height=3.6)
     label = "ours: mean, min and max over samples" if max(map(len, counts)) > 1 else "ours"
-    ax.errorbar(sizes, mean, yerr=[mean - low, high - mean], fmt="o-", capsize=3, label=label)
+    ax.errorbar(examples, mean, yerr=[mean - low, high - mean], fmt="o-", capsize=3, label=label)
     if paper_point is not None:
         ax.plot(*paper_point, "*", ms=14, color="C3", label="the paper (Table 4)")
     ax.set_xscale("log")
@@ -1036,8 +1054,8 @@ def bumper_touch(ax: plt.Axes, config, bumper, touch) -> None:
     for j in range(bumper.n_sensors):
         ends = np.array(bumper.span(touch.pose, j, j))
         hit = touch.first <= j <= touch.last
-        style = {"color": "red", "lw": 5} if hit else {"color": "orange", "lw": 3}
-        ax.plot(ends[:, 0], ends[:, 1], solid_capstyle="butt", **style)
+        colour, width = ("red", 5) if hit else ("orange", 3)
+        ax.plot(ends[:, 0], ends[:, 1], color=colour, lw=width, solid_capstyle="butt")
     ax.add_patch(plt.Circle(touch.ball_xy, config.ball.radius, fc="red", alpha=0.5))
     x, y = np.mean(bumper.span(touch.pose, 0, bumper.n_sensors - 1), axis=0)  # mid front
     ax.set(xlim=(x - 0.25, x + 0.3), ylim=(y - 0.27, y + 0.27), aspect="equal")

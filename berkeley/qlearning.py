@@ -493,9 +493,9 @@ def _as_policy(policy: Policy | np.ndarray, n_states: int) -> Policy:
 
 
 def _run_episode(env: gymnasium.Env, policy: Policy, start: int, max_steps: int) -> EpisodeRecord:
-    n_actions = int(env.action_space.n)
+    n_actions = _discrete_size(env.action_space, "env.action_space")
     s, _ = env.reset(seed=start)
-    states, actions, total = [int(s)], [], 0.0
+    states, actions, total = [int(s)], list[int](), 0.0
     terminated = truncated = False
     while not (terminated or truncated) and len(actions) < max_steps:
         a = policy(s)
@@ -545,7 +545,7 @@ def evaluate(
     n_states = _discrete_size(env.observation_space, "env.observation_space")
     _discrete_size(env.action_space, "env.action_space")
     max_steps = check_int("max_steps", max_steps, minimum=1)
-    if isinstance(starts, (int, np.integer)) and not isinstance(starts, bool):
+    if isinstance(starts, (int, np.integer)):  # a bool too, which check_int refuses
         starts = range(check_int("starts", starts, minimum=1))
     seeds = [check_seed(f"starts[{i}]", start) for i, start in enumerate(starts)]
     if not seeds:

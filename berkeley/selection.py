@@ -198,9 +198,8 @@ def blob_scales(features: ArrayLike, image_size: tuple[int, int]) -> np.ndarray:
     values = as_finite_2d("features", features)
     if values.shape[1] != len(FEATURE_IDS):
         raise ValueError(f"features must have the 9 columns f1..f9, got {values.shape[1]}")
-    size = tuple(check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
     means = values[:, [FEATURE_IDS.index(f) for f in AREAS]].mean(axis=0)
-    return scales(size, dict(zip(AREAS, means.tolist(), strict=True)))
+    return scales(_image_size(image_size), dict(zip(AREAS, means.tolist(), strict=True)))
 
 
 def paper_scales(image_size: tuple[int, int]) -> dict[str, float]:
@@ -213,13 +212,18 @@ def paper_scales(image_size: tuple[int, int]) -> dict[str, float]:
     """
     from berkeley import paper
 
-    width, height = (check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
     bounds = paper.TABLE4.bounds
     middles = np.append((bounds[:-1] + bounds[1:]) / 2, bounds[-1])
     counts = paper.TABLE4.counts.sum(axis=1)
     mean_f3 = float((middles * counts).sum() / counts.sum())
     areas = {"f3": mean_f3, "f6": math.nan, "f9": math.nan}
-    return dict(zip(FEATURE_IDS, scales((width, height), areas).tolist(), strict=True))
+    return dict(zip(FEATURE_IDS, scales(_image_size(image_size), areas).tolist(), strict=True))
+
+
+def _image_size(image_size: Sequence[int]) -> tuple[int, int]:
+    """``image_size`` checked: ``(width_px, height_px)``, ints >= 1."""
+    width, height = (check_int(f"image_size[{k}]", v, minimum=1) for k, v in enumerate(image_size))
+    return width, height
 
 
 def _scale(scale: ArrayLike | None, k: int) -> np.ndarray:
@@ -682,7 +686,7 @@ def verdict(ours: SelectionResult, image_size: tuple[int, int]) -> Verdict:
         mode=ours.mode,
         min_variation=ours.min_variation,
     )
-    return Verdict(check_instance("ours", ours, SelectionResult), theirs, tuple(image_size))
+    return Verdict(check_instance("ours", ours, SelectionResult), theirs, _image_size(image_size))
 
 
 def blob_verdict(
@@ -690,11 +694,14 @@ def blob_verdict(
     stimulus: ArrayLike,
     series: ArrayLike,
     image_size: tuple[int, int],
-    **rule: object,
+    *,
+    r_threshold: float = R_THRESHOLD,
+    mode: str = "signed",
+    min_variation: float = MIN_VARIATION,
 ) -> Verdict:
-    """:func:`verdict` of the rule (``rule``: ``r_threshold``, ``mode``,
-    ``min_variation``) on f1..f9 of every table frame, their variation measured against
-    :func:`blob_scales` of ``image_size``."""
+    """:func:`verdict` of the rule (``r_threshold``, ``mode``, ``min_variation``, as in
+    :func:`select_features`) on f1..f9 of every table frame, their variation measured
+    against :func:`blob_scales` of ``image_size``."""
     from berkeley import paper
 
     ours = select_features(
@@ -704,6 +711,8 @@ def blob_verdict(
         names=paper.FEATURE_NAMES,
         ids=paper.FEATURE_IDS,
         scale=blob_scales(features, image_size),
-        **rule,
+        r_threshold=r_threshold,
+        mode=mode,
+        min_variation=min_variation,
     )
     return verdict(ours, image_size)

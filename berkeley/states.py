@@ -43,6 +43,7 @@ from typing import Any
 
 import gymnasium
 import numpy as np
+from numpy.typing import ArrayLike
 
 from berkeley._validate import check_instance, check_int
 from berkeley.chimerge import ChiMergeResult
@@ -243,7 +244,7 @@ class _StateCode:
     3
     """
 
-    def __init__(self, features: Sequence[int], bounds: Sequence[Sequence[float]]) -> None:
+    def __init__(self, features: Sequence[int], bounds: Sequence[ArrayLike]) -> None:
         lists = [np.asarray(b, dtype=float).tolist() for b in bounds]
         dims = [len(b) for b in lists]
         strides = [math.prod(dims[k + 1 :]) for k in range(len(dims))]
@@ -259,7 +260,7 @@ class _StateCode:
 
 
 def state_spaces(
-    chosen: str, table4: ChiMergeResult, config: WorldConfig
+    chosen: str, table4: ChiMergeResult | Sequence[float] | np.ndarray, config: WorldConfig
 ) -> dict[str, dict[str, list[float]]]:
     """The two state spaces ``berkeley reproduce`` compares, by name.
 
@@ -278,8 +279,8 @@ def state_spaces(
     ----------
     chosen : str
         The selected feature's id, e.g. ``"f3"``.
-    table4 : ChiMergeResult
-        ChiMerge's intervals of ``chosen`` (eq. 2, Table 4).
+    table4 : ChiMergeResult or sequence of float
+        ChiMerge's intervals of ``chosen`` (eq. 2, Table 4), or their lower bounds.
     config : WorldConfig
         The world; its image width places the thirds.
 
@@ -309,7 +310,7 @@ def _space_code(space: StateSpace) -> tuple[_StateCode, int]:
     return _StateCode([index for index, _ in parsed], bounds), math.prod(b.size for b in bounds)
 
 
-class IntervalTask(gymnasium.Env[int, int]):
+class IntervalTask(gymnasium.Env[int | np.integer, int | np.integer]):
     """The reaching task's core (:class:`berkeley.task.ReachTask`) seen through the
     intervals of ``space``: the learner's discrete task, without the round trip.
 
@@ -341,7 +342,7 @@ class IntervalTask(gymnasium.Env[int, int]):
         self.core.reset(self.np_random)
         return self._state(), {}
 
-    def step(self, action: int) -> tuple[int, float, bool, bool, dict[str, Any]]:
+    def step(self, action: int | np.integer) -> tuple[int, float, bool, bool, dict[str, Any]]:
         _, reward, terminated, truncated = self.core.step(action)  # checks the action
         return self._state(), reward, terminated, truncated, {}
 

@@ -60,7 +60,7 @@ class ReachTask:
         self.world.reset(rng)
         self.steps = 0
 
-    def step(self, action: int) -> Transition:
+    def step(self, action: int | np.integer) -> Transition:
         """One action (:meth:`World.step`, which checks it) and what it gave."""
         result = self.world.step(action)
         self.steps += 1

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from berkeley._validate import as_floats, check_instance, check_range
 from berkeley.cameras import Camera, make_camera
@@ -41,7 +42,7 @@ class _Canvas:
         self.width = int(round((config.field.length + 2 * MARGIN_M) * scale))
         self.height = int(round((config.field.width + 2 * MARGIN_M) * scale))
 
-    def px(self, xy: np.ndarray) -> np.ndarray:
+    def px(self, xy: ArrayLike) -> np.ndarray:
         """Fixed-point pixel coordinates of world points, shape (n, 2) int32."""
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         u = (xy[:, 0] + MARGIN_M) * self.scale

@@ -330,7 +330,7 @@ class World:
             raise ValueError(f"ball must not overlap the robot, got {xy} ({-gap:.4f} m deep)")
 
     # ----------------------------------------------------------------- stepping
-    def step(self, action: int) -> StepResult:
+    def step(self, action: int | np.integer) -> StepResult:
         """Take action ``action`` (0..4 for a1..a5) for ``robot.action_duration`` seconds.
 
         If the bumper touched a wall, the wall reflex runs too (module docstring).
@@ -341,7 +341,7 @@ class World:
             If ``action`` is not an int in 0..4.
         """
         action = check_action(action)
-        self._touches = touches = []
+        self._touches = touches = list[Touch]()
         ball_before = self._ball_body.position
         self._run(self._motions[action])
         reflex = any(touch.kind == "wall" for touch in touches)

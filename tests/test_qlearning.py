@@ -359,5 +359,7 @@ def test_train_and_evaluate_bad_input():
         evaluate(env, lambda s: 2, starts=1)
     with pytest.raises(ValueError, match="starts"):
         evaluate(env, lambda s: 1, starts=[])
+    with pytest.raises(TypeError, match="starts must be an int >= 1, got True"):
+        evaluate(env, lambda s: 1, starts=True)  # not the seeds 0 .. 0, nor "not iterable"
     with pytest.raises(ValueError, match="max_steps"):
         evaluate(env, lambda s: 1, starts=1, max_steps=0)

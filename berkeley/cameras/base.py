@@ -80,11 +80,7 @@ class Camera(ABC):
         return None
 
 
-def look(
-    camera: Camera,
-    pose: tuple[float, float, float],
-    ball_xy: tuple[float, float],
-) -> np.ndarray:
+def look(camera: Camera, pose: Sequence[float], ball_xy: Sequence[float]) -> np.ndarray:
     """What the robot sees: the nine blob features f1..f9 of its camera image.
 
     The one way from the world's state to an observation, shared by

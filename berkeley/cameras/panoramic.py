@@ -91,7 +91,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import NamedTuple, cast
 
 import numpy as np
 
@@ -160,7 +160,9 @@ class PanoramicCamera(Camera):
 
     def __init__(self, config: WorldConfig) -> None:
         super().__init__(config)
-        cam, field = config.camera, config.field
+        # Camera.__init__ checked that config.camera is a config_type: typed as one here
+        self.camera_config = cam = cast(PanoramaConfig, config.camera)
+        field = config.field
         w, h = cam.width_px, cam.height_px
         self.columns = np.arange(w, dtype=float)
         self.rows = np.arange(h, dtype=float)
@@ -198,7 +200,7 @@ class PanoramicCamera(Camera):
 
     def _kernel_tables(self) -> dict[str, object]:
         """What the compiled features are made with: the numbers the Python path uses."""
-        cam, field = self.config.camera, self.config.field
+        cam, field = self.camera_config, self.config.field
         return dict(
             cs=self._cs,  # held: refilled by _column_headings before each frame
             neg_tan=self._neg_tan,
@@ -265,7 +267,7 @@ class PanoramicCamera(Camera):
         phi = (
             np.remainder(np.arctan2(rel[:, 1], rel[:, 0]) - theta + math.pi, 2 * math.pi) - math.pi
         )
-        cam = self.config.camera
+        cam = self.camera_config
         w, h = self.width_px, self.height_px
         u = (w - 1) / 2 - phi * w / self.span
         if cam.hfov_deg == 360:
@@ -381,8 +383,8 @@ class PanoramicCamera(Camera):
         miss2 = (vx * vx + vy * vy + vz * vz) - along * along
         hit = miss2 < r**2
         hit &= along > 0
-        v, u = np.nonzero(hit)
-        return (v + rows.start).tolist(), ids[u].tolist()
+        hit_v, hit_u = np.nonzero(hit)
+        return (hit_v + rows.start).tolist(), ids[hit_u].tolist()
 
     def _box_rows(self, elevation: float, half: float) -> slice:
         """The rows whose elevation is within ``half`` of ``elevation`` (rad).
@@ -390,7 +392,7 @@ class PanoramicCamera(Camera):
         Widened by :data:`_BOX_MARGIN` of a row: far more than the rounding of the
         per-ray test, so no ray it finds on the ball lies outside.
         """
-        h, tilt = self.height_px, math.radians(self.config.camera.tilt_deg)
+        h, tilt = self.height_px, math.radians(self.camera_config.tilt_deg)
         middle = (h - 1) / 2
         first = math.ceil(middle - (elevation + half + tilt) / self._per_row - _BOX_MARGIN)
         last = math.floor(middle - (elevation - half + tilt) / self._per_row + _BOX_MARGIN)
@@ -400,7 +402,7 @@ class PanoramicCamera(Camera):
         """The columns whose azimuth is within ``half`` of ``phi`` (rad), widened alike."""
         w, per_rad = self.width_px, self._per_rad
         middle = (w - 1) / 2
-        if self.config.camera.hfov_deg == 360:  # the columns wrap round at the seam
+        if self.camera_config.hfov_deg == 360:  # the columns wrap round at the seam
             first = math.ceil(middle - (phi + half) * per_rad - _BOX_MARGIN)
             last = math.floor(middle - (phi - half) * per_rad + _BOX_MARGIN)
             if last - first + 1 >= w:
@@ -460,15 +462,15 @@ class PanoramicCamera(Camera):
                     sum_x[band] -= u
                     sum_y[band] -= v
             return len(rows), sum(columns), sum(rows)
-        v, u = np.array(rows), np.array(columns)
-        last_sky, goal_top, first_floor = scene.edges[:, u]
+        vs, us = np.array(rows), np.array(columns)
+        last_sky, goal_top, first_floor = scene.edges[:, us]
         # the band under each of the ball's pixels: 1 floor, 2 wall, 0 sky or goal panel
-        band = (v >= first_floor).view(np.int8) + 2 * ((v >= last_sky) & (v < goal_top))
+        band = (vs >= first_floor).view(np.int8) + 2 * ((vs >= last_sky) & (vs < goal_top))
         for k, (n, x, y) in enumerate(
             zip(
                 np.bincount(band, minlength=3).tolist(),
-                np.bincount(band, u, minlength=3).tolist(),
-                np.bincount(band, v, minlength=3).tolist(),
+                np.bincount(band, us, minlength=3).tolist(),
+                np.bincount(band, vs, minlength=3).tolist(),
                 strict=True,
             )
         ):

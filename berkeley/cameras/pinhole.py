@@ -82,7 +82,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import cv2
 import numpy as np
@@ -195,7 +195,7 @@ class PinholeCamera(Camera):
 
     def __init__(self, config: WorldConfig) -> None:
         super().__init__(config)
-        cam = config.camera
+        cam = cast(PinholeConfig, config.camera)  # Camera.__init__ checked its type
         self.focal_px = cam.focal_px
         self.principal_point = ((cam.width_px - 1) / 2, (cam.height_px - 1) / 2)
         tilt = math.radians(cam.tilt_deg)
@@ -479,7 +479,7 @@ class PinholeCamera(Camera):
         return self._draw(pose, ball_xy, _LABELS)
 
     def _draw(
-        self, pose: Sequence[float], ball_xy: Sequence[float], inks: Sequence[Any]
+        self, pose: Sequence[float], ball_xy: Sequence[float], inks: tuple[Any, ...]
     ) -> np.ndarray:
         """Draw the frame with ``inks[code]`` for each region: codes, or BGR colours."""
         bx, by = as_floats("ball_xy", ball_xy, 2)

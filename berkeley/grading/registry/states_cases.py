@@ -68,10 +68,10 @@ def _random_cases(seed: int, n_cases: int) -> list[Case]:
 
 def _random_case(rng: np.random.Generator, k: int) -> Case:
     n = int(rng.integers(1, 12))
-    bounds = np.cumsum(rng.uniform(0.5, 30, n)).round(1)
+    drawn = np.cumsum(rng.uniform(0.5, 30, n)).round(1)
     if k % 3 == 0:
-        bounds = np.concatenate([[0.0], bounds[:-1]])  # from 0: no ball shares interval 0
-    bounds = [float(b) for b in np.unique(bounds)]
+        drawn = np.concatenate([[0.0], drawn[:-1]])  # from 0: no ball shares interval 0
+    bounds = [float(b) for b in np.unique(drawn)]
     pick = int(rng.integers(0, 3))
     value = (
         0.0

@@ -43,7 +43,7 @@ import sys
 import tempfile
 import time
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Generator, Iterator
 from typing import TYPE_CHECKING, Any
 
 from .blocking import resolve
@@ -104,7 +104,7 @@ class Sandbox:
         self.printed = ""
         self.printed_bytes = 0
 
-    def outcomes(self, *, keep_going: bool = False) -> Iterator[tuple[int, Outcome]]:
+    def outcomes(self, *, keep_going: bool = False) -> Generator[tuple[int, Outcome], None, None]:
         """``(index, outcome)`` of each case, in order (index 0-based).
 
         Without ``keep_going`` the run ends at the first case that stops its process
