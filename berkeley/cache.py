@@ -30,7 +30,7 @@ import warnings
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, overload
 
 import numpy as np
 
@@ -57,6 +57,18 @@ def cache_key(params: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
+@overload
+def load(
+    kind: str, params: dict[str, Any], folder: Path | None = None, *, parse: None = None
+) -> dict[str, np.ndarray] | None: ...
+@overload
+def load(
+    kind: str,
+    params: dict[str, Any],
+    folder: Path | None = None,
+    *,
+    parse: Callable[[dict[str, np.ndarray]], T],
+) -> T | None: ...
 def load(
     kind: str,
     params: dict[str, Any],

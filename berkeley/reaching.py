@@ -273,7 +273,7 @@ def random_baseline(
     return Evaluation(tuple(dataclasses.replace(r, states=()) for r in walk.records))
 
 
-def mean_actions(lengths: Sequence[int]) -> float:
+def mean_actions(lengths: Sequence[int] | np.ndarray) -> float:
     """The mean number of actions to the ball over the starts; a start that never
     reached it counts its full ``max_steps``, so this is a lower bound of the mean
     time to the ball, the same way for every policy compared on the same starts."""
