@@ -233,7 +233,7 @@ def test_the_build_step_imports_only_what_the_build_requires() -> None:
 def test_the_test_tools_are_in_the_test_extra_only() -> None:
     extras = PROJECT["optional-dependencies"]
     runtime = {_name(r) for r in PROJECT["dependencies"]}
-    for tool in ("pytest", "nbmake", "playwright"):
+    for tool in ("pytest", "nbmake", "playwright", "ruff", "mypy"):
         assert tool in {_name(r) for r in extras["test"]}, tool
         assert tool not in runtime and tool not in {_name(r) for r in extras["book"]}, tool
 
