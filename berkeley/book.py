@@ -221,11 +221,6 @@ def _site(html: Path | str) -> Path:
     return html
 
 
-class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format: str, *args: object) -> None:
-        """No line per request."""
-
-
 def make_server(
     html: Path | str, port: int = 8000, host: str = "127.0.0.1", quiet: bool = False
 ) -> http.server.ThreadingHTTPServer:
@@ -235,9 +230,12 @@ def make_server(
     A missing page answers with the site's ``404.html``.
     """
     site = _site(html)
-    base = _QuietHandler if quiet else http.server.SimpleHTTPRequestHandler
 
-    class Handler(base):  # type: ignore[misc, valid-type]
+    class Handler(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, format: str, *args: object) -> None:
+            if not quiet:  # else no line per request
+                super().log_message(format, *args)
+
         def send_error(
             self, code: int, message: str | None = None, explain: str | None = None
         ) -> None:
