@@ -39,7 +39,7 @@ import struct
 import tempfile
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ParamSpec, TypeVar
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
@@ -55,9 +55,19 @@ from berkeley.stimulus import N_CLASSES
 from berkeley.tables import html_table
 from berkeley.topdown import robot_outline
 
-if TYPE_CHECKING:  # matplotlib >= 3.8
+if TYPE_CHECKING:  # only the annotations use these
+    import ipywidgets
+    from IPython.display import HTML
     from matplotlib.axes._base import _AxesBase  # an Axes, or its child_axes
-    from matplotlib.typing import RcKeyType
+    from matplotlib.typing import RcKeyType  # matplotlib >= 3.8
+
+    from berkeley.bumper import Bumper, Touch
+    from berkeley.chimerge import MergeHistory, Snapshot
+    from berkeley.config import WorldConfig
+    from berkeley.selection import SelectionResult
+
+P = ParamSpec("P")
+R = TypeVar("R")
 
 CLASS_COLOURS = plt.get_cmap("viridis")(np.linspace(0, 1, N_CLASSES))
 
@@ -103,13 +113,13 @@ def _keep_tick_size(axes: Sequence[_AxesBase]) -> None:
         ax.tick_params(labelsize=_points(STYLE["xtick.labelsize"]))
 
 
-def styled(draw: Callable) -> Callable:
+def styled(draw: Callable[P, R]) -> Callable[P, R]:
     """Decorate a drawing function: it runs in :data:`STYLE`, and the tick labels of
     the axes it drew on (the figure it returns, or the ``Axes`` it was given) keep the
     style's size."""
 
     @functools.wraps(draw)
-    def in_style(*args, **kwargs):
+    def in_style(*args: P.args, **kwargs: P.kwargs) -> R:
         with mpl.rc_context(STYLE):
             result = draw(*args, **kwargs)
             drawn = result[0] if isinstance(result, tuple) else result
@@ -126,7 +136,9 @@ def use_style() -> None:
 
 
 @styled
-def subplots(nrows: int = 1, ncols: int = 1, *, height: float = 3.4, **kwargs):
+def subplots(
+    nrows: int = 1, ncols: int = 1, *, height: float = 3.4, **kwargs: Any
+) -> tuple[plt.Figure, Any]:
     """``plt.subplots`` in :data:`STYLE`: :data:`PAGE_WIDTH_IN` wide, ``height`` inches
     high, constrained layout; other keywords go to ``plt.subplots``."""
     fig, axes = plt.subplots(
@@ -176,7 +188,7 @@ def shown_font_sizes(
 def stimulus_histogram(
     values: np.ndarray,
     classes: np.ndarray,
-    bounds: Sequence[float] | None = None,
+    bounds: Sequence[float] | np.ndarray | None = None,
     *,
     feature_name: str = "f3 (red area, px)",
     bins: int | np.ndarray = 60,
@@ -389,7 +401,9 @@ def either_side(grid: Sequence[float], points: Sequence[float], step: float = 0.
 SIDE_BY_SIDE_HEADER = ("feature", "paper: r", "paper: verdict", "ours: r", "ours: verdict")
 
 
-def selections_side_by_side(theirs, ours) -> tuple[tuple[str, ...], list[list[str]]]:
+def selections_side_by_side(
+    theirs: SelectionResult, ours: SelectionResult
+) -> tuple[tuple[str, ...], list[list[str]]]:
     """``(header, rows)`` of two selections (:class:`berkeley.selection.SelectionResult`
     of the same features), one row per feature: its r and verdict with the reason
     (``FeatureRow.reason``) on the paper's numbers, then on ours."""
@@ -516,7 +530,7 @@ def on_static_page() -> bool:
     return os.environ.get(STATIC_PAGE_ENV) == "1"
 
 
-def book_player(make: Callable[[], str]):
+def book_player(make: Callable[[], str]) -> HTML:
     """``IPython.display.HTML`` of the player ``make()`` builds, on a static page
     (:func:`on_static_page`); elsewhere one line (:data:`IN_THE_BOOK`), and ``make``
     is never called: in JupyterLab the live slider does the player's work."""
@@ -533,7 +547,7 @@ RESTART_NOTE = (
 )
 
 
-def live(function: Callable[..., None], /, **controls):
+def live(function: Callable[..., None], /, **controls: Any) -> ipywidgets.VBox:
     """``ipywidgets.interactive(function, **controls)`` with :data:`RESTART_NOTE` under
     it, as one widget to display."""
     import ipywidgets as widgets
@@ -836,7 +850,7 @@ def log_bins(values: np.ndarray, n: int = 50) -> np.ndarray:
 def figure4(
     values: np.ndarray,
     classes: np.ndarray,
-    bounds: Sequence[float] | None = None,
+    bounds: Sequence[float] | np.ndarray | None = None,
     *,
     title: str = "Figure 4 on our data, significance 0.95",
     feature_name: str = "f3, red area",
@@ -854,7 +868,7 @@ def figure4(
 
 
 @styled
-def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
+def merge_step(ax: plt.Axes, history: MergeHistory, step: int, threshold: float) -> None:
     """One state of ChiMerge's merging (eq. 2): the class counts of every interval as
     stacked bars, the pair merged next ringed, each adjacent pair's chi2 above it.
 
@@ -883,7 +897,7 @@ def merge_step(ax: plt.Axes, history, step: int, threshold: float) -> None:
     ax.set_title(f"after {step} of {len(history)} merges: {k} intervals\n{verdict}")
 
 
-def _label_pairs(ax: plt.Axes, state, top: float, threshold: float) -> None:
+def _label_pairs(ax: plt.Axes, state: Snapshot, top: float, threshold: float) -> None:
     """Each adjacent pair's chi2 between its bars (red below the threshold), bounds below."""
     for i, value in enumerate(state.chi2):
         colour = "C3" if value < threshold else "k"
@@ -963,8 +977,8 @@ STATUS_COLOURS = {"selected": "C2", "low variation": "C1", "r too low": "0.8"}
 
 @styled
 def selection_bars(
-    theirs,
-    ours,
+    theirs: SelectionResult,
+    ours: SelectionResult,
     *,
     names: Sequence[str] | None = None,
     ax: plt.Axes | None = None,
@@ -1011,7 +1025,7 @@ def selection_bars(
 
 @styled
 def camera_side_view(
-    config,
+    config: WorldConfig,
     vfov_deg: float,
     balls: Mapping[str, float],
     *,
@@ -1043,7 +1057,7 @@ def camera_side_view(
 
 
 @styled
-def bumper_touch(ax: plt.Axes, config, bumper, touch) -> None:
+def bumper_touch(ax: plt.Axes, config: WorldConfig, bumper: Bumper, touch: Touch) -> None:
     """One contact from above (Figure 3): the robot at the moment of the touch, every
     sensor of its bumper (the fired ones red and thicker) and the ball.
 

@@ -351,7 +351,9 @@ def _rule(r_threshold: float, mode: str, min_variation: float) -> tuple[float, s
     return r_threshold, mode, min_variation
 
 
-def _ids_and_names(k: int, ids: Sequence[str] | None, names: Sequence[str] | None):
+def _ids_and_names(
+    k: int, ids: Sequence[str] | None, names: Sequence[str] | None
+) -> tuple[list[str], list[str]]:
     ids = [f"f{i + 1}" for i in range(k)] if ids is None else [str(i) for i in ids]
     names = list(ids) if names is None else [str(n) for n in names]
     for label, given in (("ids", ids), ("names", names)):

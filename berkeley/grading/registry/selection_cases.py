@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .spec import Case, Exercise, Hint, as_number, close, matches_model, random_cases
+from .spec import Case, Detect, Exercise, Hint, as_number, close, matches_model, random_cases
 
 REL, ABS = 1e-7, 1e-9
 
@@ -80,7 +80,7 @@ def _wrong_models(x: np.ndarray, y: np.ndarray) -> dict[str, list[float]]:
     }
 
 
-def _detect(name: str):
+def _detect(name: str) -> Detect:
     return matches_model(_wrong_models, name, REL, ABS)
 
 
@@ -231,7 +231,7 @@ def _variation_models(feature: np.ndarray, series: np.ndarray, scale: float) -> 
     }
 
 
-def _variation_detect(name: str):
+def _variation_detect(name: str) -> Detect:
     return matches_model(_variation_models, name, V_REL, V_ABS)
 
 

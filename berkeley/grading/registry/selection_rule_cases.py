@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -103,7 +104,7 @@ def _models(r: dict, variation: dict, t: float, m: float) -> dict[str, list]:
     def moves(f: str) -> bool:
         return math.isnan(variation[f]) or variation[f] >= m
 
-    def keep(test) -> list:
+    def keep(test: Callable[[str], bool]) -> list:
         return [f for f in r if test(f)]
 
     ok = {f: not math.isnan(r[f]) for f in r}

@@ -47,14 +47,17 @@ class Case:
     points: float = 1.0
 
 
+# detect(case, expected, outcome) -> True when the outcome shows this mistake
+Detect = Callable[[Case, Any, Outcome], bool]
+
+
 @dataclass(frozen=True)
 class Hint:
     """A typical mistake: how to recognise it on a failing case, and what to say."""
 
     id: str
     message: str
-    # detect(case, expected, outcome) -> True when the outcome shows this mistake
-    detect: Callable[[Case, Any, Outcome], bool]
+    detect: Detect
 
 
 def plain_call(func: Callable[..., Any], args: tuple[Any, ...]) -> Any:
@@ -319,7 +322,7 @@ def matches_model(
     name: str,
     rel: float | None = None,
     abs_: float = 0.0,
-) -> Callable[[Case, Any, Outcome], bool]:
+) -> Detect:
     """A :class:`Hint`'s test: the learner answered one of mistake model ``name``'s
     values for the case's arguments (``models(*case.args)[name]``), within ``rel`` and
     ``abs_`` (:func:`close`), or exactly when ``rel`` is None."""

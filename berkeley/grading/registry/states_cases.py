@@ -10,7 +10,17 @@ import numpy as np
 
 from berkeley.features import FEATURE_IDS
 
-from .spec import Case, Exercise, Hint, MalformedError, as_number, matches_model, random_cases, show
+from .spec import (
+    Case,
+    Detect,
+    Exercise,
+    Hint,
+    MalformedError,
+    as_number,
+    matches_model,
+    random_cases,
+    show,
+)
 
 F3 = FEATURE_IDS.index("f3")  # f3, the red area, in the feature vector f1..f9
 
@@ -106,7 +116,7 @@ def _models(value: float, bounds: list[float]) -> dict[str, list[int]]:
     }
 
 
-def _detect(name: str):
+def _detect(name: str) -> Detect:
     return matches_model(_models, name)  # states are whole numbers: exact
 
 
