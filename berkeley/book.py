@@ -34,6 +34,7 @@ import sys
 import sysconfig
 import zipfile
 from pathlib import Path
+from typing import Any
 
 # The archive's default name, and its top folder (what a student's unzip creates).
 ZIP_NAME = "berkeley-book.zip"
@@ -163,7 +164,7 @@ def wake_after_send() -> None:
         return
 
     @functools.wraps(plain_send)
-    def send(self: AsyncZMQSocketChannel, msg: dict) -> None:
+    def send(self: AsyncZMQSocketChannel, msg: dict[str, Any]) -> None:
         plain_send(self, msg)
         self.socket.get(zmq.EVENTS)  # the asyncio socket's get: wakes a waiting poll
 

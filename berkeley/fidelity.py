@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -144,7 +145,7 @@ class Fidelity:
         out["intervals"] = float(np.mean([_outside(n, lo, hi) for n in self.interval_draws]))
         return out
 
-    def targets(self) -> list[dict]:
+    def targets(self) -> list[dict[str, Any]]:
         """Every target: its description, our figure and whether it is met."""
         rows = []
         for f, r_paper in STRONG.items():
@@ -234,7 +235,7 @@ class Fidelity:
         off = abs(math.log(share / PAPER_FIRST_SHARE))
         return max(0.0, off - math.log(FIRST_FACTOR)) / math.log(FIRST_FACTOR)
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """The fingerprints as plain data (``results.json``'s ``fingerprints``)."""
         return {
             "frames": self.frames,

@@ -39,6 +39,7 @@ import dataclasses
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -334,6 +335,6 @@ def compare_state_spaces(
     return out
 
 
-def settings_dict(settings: ReachSettings) -> dict:
+def settings_dict(settings: ReachSettings) -> dict[str, Any]:
     """The settings as JSON-ready data (for results.json)."""
     return asdict(settings)

@@ -116,7 +116,9 @@ def _draw_wedge(image: np.ndarray, canvas: _Canvas, footprint: np.ndarray) -> No
     cv2.addWeighted(overlay, 0.35, image, 0.65, 0, dst=image)
 
 
-def _draw_robot(image: np.ndarray, canvas: _Canvas, config: WorldConfig, pose: tuple) -> None:
+def _draw_robot(
+    image: np.ndarray, canvas: _Canvas, config: WorldConfig, pose: tuple[float, float, float]
+) -> None:
     outline = robot_outline(config, pose)
     cv2.fillConvexPoly(image, canvas.px(outline), ROBOT, cv2.LINE_AA, _SHIFT)
     # the bumper: n sensors evenly spread along the front edge (corner 0 to corner 1)

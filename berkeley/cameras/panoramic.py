@@ -450,7 +450,9 @@ class PanoramicCamera(Camera):
         return out
 
     @staticmethod
-    def _ball_sums(scene: _Scene, area: list, sum_x: list, sum_y: list) -> tuple[int, int, int]:
+    def _ball_sums(
+        scene: _Scene, area: list[int], sum_x: list[int], sum_y: list[int]
+    ) -> tuple[int, int, int]:
         """The ball's area and sums of x and y; takes its pixels off the floor's and wall's."""
         rows, columns = scene.ball_rows, scene.ball_columns
         if len(rows) <= _SMALL_BOX:

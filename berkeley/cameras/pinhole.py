@@ -340,7 +340,11 @@ class PinholeCamera(Camera):
     # ------------------------------------------------------------------ drawing
 
     def _project_clipped(
-        self, polygon: Polygon, code: int, fixed: list[tuple[int, int]], spans: list
+        self,
+        polygon: Polygon,
+        code: int,
+        fixed: list[tuple[int, int]],
+        spans: list[tuple[int, int, int]],
     ) -> None:
         """Clip a convex polygon (camera frame) to the frustum, project it to fixed point,
         and append its vertices to ``fixed`` and its rows and ``code`` to ``spans``."""
@@ -426,7 +430,10 @@ class PinholeCamera(Camera):
         return cx + k * x, cy + k * y, major, minor, ex, ey
 
     def _ball_polygon(
-        self, centre: Sequence[float], fixed: list[tuple[int, int]], spans: list
+        self,
+        centre: Sequence[float],
+        fixed: list[tuple[int, int]],
+        spans: list[tuple[int, int, int]],
     ) -> int:
         """Append the ball's polygon (centre in the camera frame) to ``fixed`` and
         ``spans``; return the code the image starts as: BALL if the camera is inside the

@@ -155,7 +155,9 @@ def write_feedback(grades: Iterable[Grade], folder: Path | str) -> list[Path]:
     return written
 
 
-def gradescope_results(grades: Sequence[Grade], execution_time: float | None = None) -> dict:
+def gradescope_results(
+    grades: Sequence[Grade], execution_time: float | None = None
+) -> dict[str, Any]:
     """Gradescope's ``results.json`` for one student's grades.
 
     Two tests per exercise: its visible cases (shown to the student at once) and its

@@ -33,8 +33,8 @@ def scene(
     *,
     horizon: int | None,
     wall: int,
-    ball: tuple | None,
-    goal: tuple | None = None,
+    ball: tuple[int, int, int] | None,
+    goal: tuple[int, int, int, int] | None = None,
 ) -> np.ndarray:
     """A camera-like image: background, a white wall band, green ground, ball, goal.
 

@@ -211,7 +211,9 @@ def _by_series(feature: np.ndarray, series: np.ndarray) -> list[np.ndarray]:
     return [feature[series == k] for k in np.unique(series)]
 
 
-def _variation_models(feature: np.ndarray, series: np.ndarray, scale: float) -> dict:
+def _variation_models(
+    feature: np.ndarray, series: np.ndarray, scale: float
+) -> dict[str, list[float]]:
     f, n = np.asarray(feature, float), feature.size
     parts = _by_series(f, np.asarray(series))
     within = float(sum(np.sum((p - p.mean()) ** 2) for p in parts))

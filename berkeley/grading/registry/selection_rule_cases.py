@@ -11,7 +11,9 @@ import numpy as np
 from .spec import Case, Exercise, Hint, MalformedError, show
 
 
-def _reference(r: dict, variation: dict, r_threshold: float, min_variation: float) -> list:
+def _reference(
+    r: dict[str, float], variation: dict[str, float], r_threshold: float, min_variation: float
+) -> list[str]:
     """The library's rule (:func:`berkeley.selection.select_from_summary`), signed, on
     these r and variations: each variation given as the square root of a variance
     (exact), an unknown one (NaN) as an unknown scale."""
@@ -29,7 +31,7 @@ def _reference(r: dict, variation: dict, r_threshold: float, min_variation: floa
     return chosen.selected
 
 
-def _normalise(raw: Any, case: Case) -> list:
+def _normalise(raw: Any, case: Case) -> list[str]:
     if isinstance(raw, str) or not isinstance(raw, (list, tuple)):
         raise MalformedError(f"returned {show(raw)}; expected a list of feature ids")
     if not all(isinstance(f, str) for f in raw):
@@ -37,7 +39,7 @@ def _normalise(raw: Any, case: Case) -> list:
     return list(raw)
 
 
-def _table(width: int, height: int) -> tuple[dict, dict]:
+def _table(width: int, height: int) -> tuple[dict[str, float], dict[str, float]]:
     """The paper's Table 3 (r) and Table 2 read as variations at an image of this size."""
     from berkeley import paper
     from berkeley.selection import paper_scales
@@ -100,11 +102,13 @@ def _hidden() -> list[Case]:
     return edges + _random_cases(20011102, 8)
 
 
-def _models(r: dict, variation: dict, t: float, m: float) -> dict[str, list]:
+def _models(
+    r: dict[str, float], variation: dict[str, float], t: float, m: float
+) -> dict[str, list[list[str]]]:
     def moves(f: str) -> bool:
         return math.isnan(variation[f]) or variation[f] >= m
 
-    def keep(test: Callable[[str], bool]) -> list:
+    def keep(test: Callable[[str], bool]) -> list[str]:
         return [f for f in r if test(f)]
 
     ok = {f: not math.isnan(r[f]) for f in r}
