@@ -42,6 +42,6 @@ def test_ruff_format_would_change_nothing() -> None:
 
 def test_mypy_finds_nothing_in_the_library() -> None:
     # what it checks and how: pyproject.toml's [tool.mypy]; its cache is .mypy_cache/
-    # (git-ignored): ~17 s cold, under 1 s warm
+    # (git-ignored): about 20 s cold, under 1 s warm
     done = _tool("mypy", timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
