@@ -34,6 +34,7 @@ import sys
 import sysconfig
 import zipfile
 from pathlib import Path
+from typing import Any
 
 # The archive's default name, and its top folder (what a student's unzip creates).
 ZIP_NAME = "berkeley-book.zip"
@@ -163,12 +164,13 @@ def wake_after_send() -> None:
         return
 
     @functools.wraps(plain_send)
-    def send(self: AsyncZMQSocketChannel, msg: dict) -> None:
+    def send(self: AsyncZMQSocketChannel, msg: dict[str, Any]) -> None:
         plain_send(self, msg)
         self.socket.get(zmq.EVENTS)  # the asyncio socket's get: wakes a waiting poll
 
+    # a patch of a class's method, on purpose; its send is typed as the base class's
     send.wakes_after_send = True  # type: ignore[attr-defined]
-    AsyncZMQSocketChannel.send = send  # type: ignore[method-assign]
+    AsyncZMQSocketChannel.send = send  # type: ignore[method-assign, assignment]
 
 
 def setup(app: object) -> dict[str, bool]:
@@ -220,11 +222,6 @@ def _site(html: Path | str) -> Path:
     return html
 
 
-class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format: str, *args: object) -> None:
-        """No line per request."""
-
-
 def make_server(
     html: Path | str, port: int = 8000, host: str = "127.0.0.1", quiet: bool = False
 ) -> http.server.ThreadingHTTPServer:
@@ -233,14 +230,17 @@ def make_server(
     Call ``serve_forever()`` on it (``shutdown()`` from another thread stops it).
     A missing page answers with the site's ``404.html``.
     """
-    html = _site(html)
-    base = _QuietHandler if quiet else http.server.SimpleHTTPRequestHandler
+    site = _site(html)
 
-    class Handler(base):  # type: ignore[misc, valid-type]
+    class Handler(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, format: str, *args: object) -> None:
+            if not quiet:  # else no line per request
+                super().log_message(format, *args)
+
         def send_error(
             self, code: int, message: str | None = None, explain: str | None = None
         ) -> None:
-            page = html / "404.html"
+            page = site / "404.html"
             if code != 404 or not page.is_file():
                 super().send_error(code, message, explain)
                 return
@@ -252,7 +252,7 @@ def make_server(
             if self.command != "HEAD":
                 self.wfile.write(body)
 
-    handler = functools.partial(Handler, directory=str(html))
+    handler = functools.partial(Handler, directory=str(site))
     return http.server.ThreadingHTTPServer((host, port), handler)
 
 

@@ -30,7 +30,7 @@ import warnings
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, TypeVar, overload
 
 import numpy as np
 
@@ -57,6 +57,18 @@ def cache_key(params: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
+@overload
+def load(
+    kind: str, params: dict[str, Any], folder: Path | None = None, *, parse: None = None
+) -> dict[str, np.ndarray] | None: ...
+@overload
+def load(
+    kind: str,
+    params: dict[str, Any],
+    folder: Path | None = None,
+    *,
+    parse: Callable[[dict[str, np.ndarray]], T],
+) -> T | None: ...
 def load(
     kind: str,
     params: dict[str, Any],
@@ -128,7 +140,7 @@ def _write_atomically(path: Path, arrays: dict[str, np.ndarray]) -> None:
     fd = os.open(tmp, flags, 0o666)
     try:
         with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
+            np.savez(handle, allow_pickle=False, **arrays)  # as it is read back
         os.replace(tmp, path)
     except BaseException:
         tmp.unlink(missing_ok=True)

@@ -39,6 +39,7 @@ import dataclasses
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -273,7 +274,7 @@ def random_baseline(
     return Evaluation(tuple(dataclasses.replace(r, states=()) for r in walk.records))
 
 
-def mean_actions(lengths: Sequence[int]) -> float:
+def mean_actions(lengths: Sequence[int] | np.ndarray) -> float:
     """The mean number of actions to the ball over the starts; a start that never
     reached it counts its full ``max_steps``, so this is a lower bound of the mean
     time to the ball, the same way for every policy compared on the same starts."""
@@ -334,6 +335,6 @@ def compare_state_spaces(
     return out
 
 
-def settings_dict(settings: ReachSettings) -> dict:
+def settings_dict(settings: ReachSettings) -> dict[str, Any]:
     """The settings as JSON-ready data (for results.json)."""
     return asdict(settings)

@@ -10,7 +10,17 @@ import numpy as np
 
 from berkeley.features import FEATURE_IDS
 
-from .spec import Case, Exercise, Hint, MalformedError, as_number, matches_model, random_cases, show
+from .spec import (
+    Case,
+    Detect,
+    Exercise,
+    Hint,
+    MalformedError,
+    as_number,
+    matches_model,
+    random_cases,
+    show,
+)
 
 F3 = FEATURE_IDS.index("f3")  # f3, the red area, in the feature vector f1..f9
 
@@ -69,10 +79,10 @@ def _random_cases(seed: int, n_cases: int) -> list[Case]:
 
 def _random_case(rng: np.random.Generator, k: int) -> Case:
     n = int(rng.integers(1, 12))
-    bounds = np.cumsum(rng.uniform(0.5, 30, n)).round(1)
+    drawn = np.cumsum(rng.uniform(0.5, 30, n)).round(1)
     if k % 3 == 0:
-        bounds = np.concatenate([[0.0], bounds[:-1]])  # from 0: no ball shares interval 0
-    bounds = [float(b) for b in np.unique(bounds)]
+        drawn = np.concatenate([[0.0], drawn[:-1]])  # from 0: no ball shares interval 0
+    bounds = [float(b) for b in np.unique(drawn)]
     pick = int(rng.integers(0, 3))
     value = (
         0.0
@@ -107,7 +117,7 @@ def _models(value: float, bounds: list[float]) -> dict[str, list[int]]:
     }
 
 
-def _detect(name: str):
+def _detect(name: str) -> Detect:
     return matches_model(_models, name)  # states are whole numbers: exact
 
 
