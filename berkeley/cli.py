@@ -122,7 +122,7 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _book_parser(commands: argparse._SubParsersAction) -> None:
+def _book_parser(commands: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     bk = commands.add_parser("book", help="build the static book; serve it or zip it")
     bk.add_argument("--book", type=Path, default=Path("book"), metavar="DIR",
                     help="the book's folder, with its _config.yml (book)")  # fmt: skip

@@ -201,7 +201,7 @@ class Dataset:
         its shape and kind; a ``ValueError`` saying what is wrong otherwise."""
         _check_arrays(arrays)
         n_actions, n_wall = (int(v) for v in arrays["counts"])
-        parts = {name: arrays[name] for name in _ROW_ARRAYS | {"touch_sensors"}}
+        parts: dict[str, Any] = {name: arrays[name] for name in _ROW_ARRAYS | {"touch_sensors"}}
         return cls(**parts, n_actions=n_actions, n_wall_series=n_wall)
 
 
@@ -440,7 +440,7 @@ def run_life(
     wall_policy: str = WALL_POLICY,
     after_touch: str = AFTER_TOUCH,
     memory: int | None = MEMORY,
-) -> dict:
+) -> dict[str, Any]:
     """One world's random walk: ``n_actions`` actions, touch-ended series kept.
 
     It steps the world as :class:`berkeley.env.BallReachEnv` does
@@ -523,15 +523,14 @@ def remember(series: dict[str, Any], memory: int | None) -> dict[str, Any]:
     return {k: (v[-memory:] if isinstance(v, list) else v) for k, v in series.items()}
 
 
-def _pool(lives: list[dict], n_actions: int, n_sensors: int) -> Dataset:
+def _pool(lives: list[dict[str, Any]], n_actions: int, n_sensors: int) -> Dataset:
     """Stack the lives' series into one dataset with stimulus and classes (section 3.1)."""
     series = [s for life in lives for s in life["series"]]
     lengths = np.array([len(s["actions"]) for s in series], dtype=int)
     # t counts down to 0 at the touch within each series
-    steps = np.concatenate([np.arange(n - 1, -1, -1) for n in lengths]) if len(series) else []
-    steps = np.asarray(steps, dtype=int)
-    stimulus = np.concatenate([discounted_stimulus(n) for n in lengths]) if len(series) else []
-    stimulus = np.asarray(stimulus, dtype=float)
+    none = np.zeros(0)
+    steps = np.concatenate([np.arange(n - 1, -1, -1) for n in lengths] or [none]).astype(int)
+    stimulus = np.concatenate([discounted_stimulus(n) for n in lengths] or [none])
     return Dataset(
         features=_stack([s["features"] for s in series], (0, len(FEATURE_IDS))),
         series=np.repeat(np.arange(len(series)), lengths),
@@ -549,7 +548,7 @@ def _pool(lives: list[dict], n_actions: int, n_sensors: int) -> Dataset:
     )
 
 
-def _stack(parts: list[list], empty_shape: tuple[int, int]) -> np.ndarray:
+def _stack(parts: list[list[Any]], empty_shape: tuple[int, int]) -> np.ndarray:
     if not parts:
         return np.zeros(empty_shape)
     return np.concatenate([np.asarray(p, dtype=float) for p in parts])

@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -21,6 +22,7 @@ from berkeley.cameras import make_camera
 from berkeley.config import WorldConfig
 from berkeley.features import FEATURE_IDS, FEATURE_NAMES
 from berkeley.fidelity import Fidelity
+from berkeley.qlearning import Evaluation
 from berkeley.reaching import (
     MAX_ACTIONS_SHARE,
     MIN_SUCCESS,
@@ -73,7 +75,7 @@ def write(results: Results, out: Path | str) -> str:
     return text
 
 
-def summary(results: Results) -> dict:
+def summary(results: Results) -> dict[str, Any]:
     """The content of ``results.json``: plain numbers, lists and strings."""
     data, selection, table4, fit = results.data, results.selection, results.table4, results.fit
     rules = results.scenario.rules
@@ -117,13 +119,13 @@ def summary(results: Results) -> dict:
     }
 
 
-def _qlearning(results: Results) -> dict:
+def _qlearning(results: Results) -> dict[str, Any]:
     """Greedy success per seed and mean actions per state space, and the random policy's."""
     return _qlearning_of(results.runs, results.random_run)
 
 
-def _qlearning_of(runs_of: Mapping[str, list[ReachResult]], walk: ReachResult) -> dict:
-    out: dict = {
+def _qlearning_of(runs_of: Mapping[str, list[ReachResult]], walk: Evaluation) -> dict[str, Any]:
+    out: dict[str, Any] = {
         "random": {
             "success": walk.success_rate,
             "mean_actions": round(mean_actions(walk.lengths), 2),
@@ -141,7 +143,7 @@ def _qlearning_of(runs_of: Mapping[str, list[ReachResult]], walk: ReachResult) -
     return out
 
 
-def targets(results: Results) -> list[dict]:
+def targets(results: Results) -> list[dict[str, Any]]:
     """Every target of the paper's pattern with our figure, a verdict and where its
     mechanism is shown (:func:`scorecard` of the run's parts)."""
     return scorecard(selection_verdict(results), results.fit, results.runs, results.random_run)
@@ -151,8 +153,8 @@ def scorecard(
     found: Verdict,
     fit: Fidelity,
     runs: Mapping[str, list[ReachResult]],
-    random_run: ReachResult,
-) -> list[dict]:
+    random_run: Evaluation,
+) -> list[dict[str, Any]]:
     """The one list of targets that the report and notebook 06 print: the paper's own
     state reaching the ball first (its last claim; ``runs`` holds it first, per learning
     seed, and ``random_run`` the random policy from the same starts), then the selection
@@ -210,7 +212,9 @@ def selection_verdict(results: Results) -> Verdict:
     return verdict(results.selection, (camera.width_px, camera.height_px))
 
 
-def reaching_targets(runs: Mapping[str, list[ReachResult]], random_run: ReachResult) -> list[dict]:
+def reaching_targets(
+    runs: Mapping[str, list[ReachResult]], random_run: Evaluation
+) -> list[dict[str, Any]]:
     """The paper's claim of section 4.3 on the paper's own state (the selected feature's
     intervals alone, the first of :func:`berkeley.states.state_spaces`): greedy success
     of at least :data:`MIN_SUCCESS` averaged over the learning seeds and at least
@@ -328,7 +332,7 @@ def markdown(results: Results) -> str:
     return "\n".join(lines)
 
 
-def scorecard_markdown(rows: list[dict]) -> str:
+def scorecard_markdown(rows: list[dict[str, Any]]) -> str:
     """The targets (:func:`targets`) as one table, with the count met: what the report
     and notebook 06 both print."""
     met = sum(row["met"] for row in rows)
@@ -340,7 +344,7 @@ def scorecard_markdown(rows: list[dict]) -> str:
     return f"{met} of {len(rows)} targets met.\n\n{table}"
 
 
-def _opening(facts: dict) -> str:
+def _opening(facts: dict[str, Any]) -> str:
     return (
         f"In scenario `{facts['scenario']}`, {facts['actions']} random actions gave "
         f"{facts['touch_series']} touch-ended series "
@@ -351,7 +355,7 @@ def _opening(facts: dict) -> str:
     )
 
 
-def _tables_2_and_3(facts: dict) -> list[str]:
+def _tables_2_and_3(facts: dict[str, Any]) -> list[str]:
     t2, t3 = facts["table2"], facts["table3"]
     header = ["feature", "name", "variance (ours, px)", "variance (paper)", "r (ours)", "r (paper)"]
     rows = [
@@ -372,7 +376,7 @@ def _tables_2_and_3(facts: dict) -> list[str]:
     ]
 
 
-def _table4(facts: dict, results: Results) -> list[str]:
+def _table4(facts: dict[str, Any], results: Results) -> list[str]:
     table4 = results.table4
     return [
         f"## Table 4: ChiMerge on {facts['state_feature']} "
@@ -388,7 +392,7 @@ def _table4(facts: dict, results: Results) -> list[str]:
     ]
 
 
-def _qlearning_table(facts: dict) -> str:
+def _qlearning_table(facts: dict[str, Any]) -> str:
     q = dict(facts["qlearning"])
     walk = q.pop("random")
     rows = [
@@ -408,7 +412,7 @@ def _qlearning_table(facts: dict) -> str:
 _FRAMES_TEXT = {"all": "every step", "ball": "the steps with the ball in view"}
 
 
-def _rules_text(rules: dict) -> str:
+def _rules_text(rules: dict[str, Any]) -> str:
     wall = {"discard": "a wall touch drops the series", "keep": "series go on past walls"}
     memory = "the whole series" if rules["memory"] is None else f"the last {rules['memory']} frames"
     return f"{wall[rules['wall_policy']]}, a touch credits {memory}, ball {rules['after_touch']}"

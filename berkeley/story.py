@@ -66,13 +66,16 @@ def world_words(scenario: Scenario | None = None) -> SimpleNamespace:
     >>> words.size, words.memory
     (64 x 48, 50)
     """
+    from berkeley.config import PanoramaConfig, PinholeConfig
     from berkeley.scenario import DEFAULT
 
     scenario = DEFAULT if scenario is None else scenario
     camera, memory = scenario.world.camera, scenario.rules.memory
+    if not isinstance(camera, PinholeConfig | PanoramaConfig):
+        raise TypeError(f"scenario's camera has no field of view: {type(camera).__name__}")
     return said(
         size=f"{camera.width_px} x {camera.height_px}",
-        hfov=f"{camera.hfov_deg:.0f}",  # both models have one
+        hfov=f"{camera.hfov_deg:.0f}",
         memory="every" if memory is None else memory,
         wall_margin=f"{scenario.world.ball.wall_margin:g}",
     )
@@ -133,7 +136,10 @@ def module_rows() -> list[list[str]]:
     names += sorted(m for m in public if m not in MODULES and m not in ("cli", "book", "grading"))
     rows = []
     for name in names:
-        origin = importlib.util.find_spec(f"berkeley.{name}").origin
+        spec = importlib.util.find_spec(f"berkeley.{name}")
+        if spec is None or spec.origin is None:  # a listed module that cannot be found
+            raise ModuleNotFoundError(f"berkeley.{name} has no source to read")
+        origin = spec.origin
         docstring = ast.get_docstring(ast.parse(Path(origin).read_text())) or ""
         rows.append([f"`berkeley.{name}`", first_sentence(docstring)])
     return rows

@@ -45,7 +45,7 @@ from berkeley.selection import (
 # name -> ("float", low, high) | ("choice", options). The camera is a forward pinhole:
 # the search of the panorama (berkeley/data/panorama_search.csv) found worlds with every
 # fingerprint but one, on which the paper's state cannot steer (notebook 06).
-SPACE: dict[str, tuple] = {
+SPACE: dict[str, tuple[Any, ...]] = {
     "wall_height": ("float", 0.25, 1.0),  # m
     "camera_share": ("float", 0.15, 0.95),  # camera height as a share of the wall's
     "hfov_deg": ("float", 40.0, 150.0),  # the pinhole's horizontal field of view
