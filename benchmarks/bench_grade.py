@@ -41,17 +41,15 @@ import nbformat  # noqa: E402
 
 from berkeley.grading import EXERCISES, grade  # noqa: E402
 from berkeley.grading.classroom import grade_class, notebook_name, summary_line  # noqa: E402
-from berkeley.grading.generate import (  # noqa: E402
-    SOURCE_DIR,
-    STUDENT_DIR,
-    generate,
-    solution_functions,
-)
+from berkeley.grading.generate import generate, solution_functions  # noqa: E402
 from berkeley.grading.registry.spec import Outcome, fresh  # noqa: E402
 from berkeley.grading.runner import settle  # noqa: E402
 from berkeley.grading.sandbox.plain import to_plain  # noqa: E402
 
 REPEATS = 5
+# the checkout's exercises, found from this script (the package never looks for them)
+STUDENT_DIR = Path(__file__).resolve().parents[1] / "exercises"
+SOURCE_DIR = STUDENT_DIR / "source"
 
 
 def direct(exercise, func) -> bool:
@@ -80,7 +78,7 @@ def load() -> str:
 
 def bench_checks() -> None:
     print(f"== one check, isolated vs in-process (best of {REPEATS}); {load()}")
-    solutions = solution_functions()
+    solutions = solution_functions(SOURCE_DIR)
     overheads = []
     print(f"{'exercise':20s} {'cases':>5s} {'in-process':>11s} {'isolated':>9s} {'overhead':>9s}")
     for exercise_id, exercise in EXERCISES.items():
@@ -106,7 +104,7 @@ matplotlib.use("Agg")
 from berkeley.grading import EXERCISES, grade
 from berkeley.grading.generate import solution_functions
 import bench_grade
-solutions = solution_functions()
+solutions = solution_functions(bench_grade.SOURCE_DIR)
 rows = []
 for exercise_id, exercise in EXERCISES.items():
     f = solutions[exercise_id]

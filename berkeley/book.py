@@ -35,6 +35,8 @@ import sysconfig
 import zipfile
 from pathlib import Path
 
+from berkeley._package import import_root
+
 # The archive's default name, and its top folder (what a student's unzip creates).
 ZIP_NAME = "berkeley-book.zip"
 ZIP_FOLDER = "berkeley-book"
@@ -181,7 +183,7 @@ def _importable_from_here() -> dict[str, str]:
     """``PYTHONPATH`` with the folder this package was imported from in front, so that
     the notebooks' kernels import the same berkeley, whoever started the build (nothing
     is added when that folder is the installation's own site-packages)."""
-    here = str(Path(__file__).resolve().parents[1])
+    here = str(import_root())
     installed = {sysconfig.get_paths()[key] for key in ("purelib", "platlib")}
     paths = [] if here in installed else [here]
     return {"PYTHONPATH": os.pathsep.join(filter(None, [*paths, os.environ.get("PYTHONPATH")]))}

@@ -1,7 +1,7 @@
 """The ``berkeley`` command.
 
     berkeley reproduce [--actions N] [--seed S] [--out DIR] [--jobs J] [--no-cache]
-    berkeley exercises [--source DIR] [--student DIR] [--solutions DIR]
+    berkeley exercises [--source DIR] [--student DIR] [--solutions DIR] [--check]
     berkeley grade SUBMISSION... [--out grades.csv] [--feedback DIR]
                    [--gradescope results.json] [--canvas FILE] [--jobs N] [--timeout S]
                    [--sandbox auto|bwrap|process]
@@ -76,11 +76,14 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quiet", action="store_true", help="no progress bars")
 
     ex = commands.add_parser("exercises", help="write the student (and solution) notebooks")
-    ex.add_argument("--source", type=Path, default=None,
-                    help="the sources (default: the checkout's exercises/source)")  # fmt: skip
-    ex.add_argument("--student", type=Path, default=None,
-                    help="student versions (default: the checkout's exercises/)")  # fmt: skip
-    ex.add_argument("--solutions", type=Path, default=None, help="also write solutions here")
+    ex.add_argument("--source", type=Path, default=Path("exercises/source"), metavar="DIR",
+                    help="the sources NN_name.ipynb (exercises/source)")  # fmt: skip
+    ex.add_argument("--student", type=Path, default=Path("exercises"), metavar="DIR",
+                    help="the student versions go here (exercises)")  # fmt: skip
+    ex.add_argument("--solutions", type=Path, default=None, metavar="DIR",
+                    help="also write the solution versions here (none unless given)")  # fmt: skip
+    ex.add_argument("--check", action="store_true",
+                    help="write nothing; exit 1 if a student version is out of date")  # fmt: skip
 
     gr = commands.add_parser("grade", help="grade a class: one folder of notebooks per student")
     gr.add_argument("submissions", nargs="+", type=Path, metavar="SUBMISSION",
@@ -107,6 +110,37 @@ def _parser() -> argparse.ArgumentParser:
         "info", help="versions, compiled kernels, and whether the grading sandbox runs here"
     )
     return parser
+
+
+def _exercises(args: argparse.Namespace) -> int:
+    """``berkeley exercises``: write the versions, or (``--check``) compare them."""
+    import sys
+
+    from berkeley.grading import generate
+
+    try:
+        generate.sources(args.source)
+    except ValueError:
+        print(
+            f"berkeley exercises: --source {args.source} holds no exercise sources "
+            "NN_name.ipynb (the default is relative to the working folder): run from the "
+            "course's repository, or give --source DIR, its exercises/source",
+            file=sys.stderr,
+        )
+        return 2
+    try:
+        if args.check:
+            names = generate.stale(args.source, args.student)
+            for name in names:
+                print(f"out of date: {args.student / name}", file=sys.stderr)
+            return 1 if names else 0
+        written = generate.generate(args.source, args.student, args.solutions)
+    except (ValueError, OSError) as exc:
+        print(f"berkeley exercises: {exc}", file=sys.stderr)
+        return 2
+    for path in written:
+        print(f"wrote {path}")
+    return 0
 
 
 def _book_parser(commands: argparse._SubParsersAction) -> None:
@@ -226,14 +260,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             progress=not args.quiet,
         )
     elif args.command == "exercises":
-        from berkeley.grading.generate import main as generate
-
-        options = [
-            (f"--{name}", getattr(args, name)) for name in ("source", "student", "solutions")
-        ]
-        return generate(
-            [part for flag, value in options if value is not None for part in (flag, str(value))]
-        )
+        return _exercises(args)
     elif args.command == "grade":
         return _grade(args)
     elif args.command == "book":

@@ -14,6 +14,7 @@ from pathlib import Path
 import nbformat
 import pytest
 from nbclient import NotebookClient
+from paths import ROOT, SOURCE_DIR, STUDENT_DIR
 from scipy import stats
 
 from berkeley import paper
@@ -31,9 +32,7 @@ from berkeley.grading.generate import (
     strip_solutions,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
-SOURCES = ROOT / "exercises" / "source"
-NAMES = sorted(p.name for p in SOURCES.glob("[0-9][0-9]_*.ipynb"))
+NAMES = sorted(p.name for p in SOURCE_DIR.glob("[0-9][0-9]_*.ipynb"))
 COURSE = {p.stem for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")}  # the chapters
 
 
@@ -43,7 +42,7 @@ def _code(nb: dict) -> list[str]:
 
 def _solution_lines(name: str) -> list[str]:
     lines, inside = [], False
-    for source in _code(json.loads((SOURCES / name).read_text())):
+    for source in _code(json.loads((SOURCE_DIR / name).read_text())):
         for line in source.splitlines():
             if line.strip() == BEGIN:
                 inside = True
@@ -58,19 +57,19 @@ def test_at_least_six_exercises_cover_every_id() -> None:
     assert len(NAMES) >= 6
     checked = set()
     for name in NAMES:
-        last = _code(json.loads((SOURCES / name).read_text()))[-1]
+        last = _code(json.loads((SOURCE_DIR / name).read_text()))[-1]
         assert last.startswith("check("), f"{name}: the last cell must be the check"
         checked.add(last.split('"')[1])
     assert checked == set(EXERCISES)
 
 
 def test_committed_student_versions_equal_the_generator_output() -> None:
-    assert stale(SOURCES, ROOT / "exercises") == [], "run: python -m berkeley.grading.generate"
+    assert stale(SOURCE_DIR, STUDENT_DIR) == [], "run: berkeley exercises"
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_no_solution_line_in_the_student_notebook(name: str) -> None:
-    text = (ROOT / "exercises" / name).read_text()
+    text = (STUDENT_DIR / name).read_text()
     student = "\n".join(_code(json.loads(text)))
     lines = _solution_lines(name)
     assert lines, f"{name} marks no solution"
@@ -81,7 +80,7 @@ def test_no_solution_line_in_the_student_notebook(name: str) -> None:
 
 @pytest.mark.parametrize("name", NAMES)
 def test_notebooks_are_clean_and_link_their_course_notebook(name: str) -> None:
-    for path in (SOURCES / name, ROOT / "exercises" / name):
+    for path in (SOURCE_DIR / name, STUDENT_DIR / name):
         nb = json.loads(path.read_text())
         assert nb["metadata"]["kernelspec"]["name"] == "python3"
         for cell in nb["cells"]:
@@ -104,7 +103,7 @@ def test_markers_become_a_stub_at_their_indentation() -> None:
 @pytest.fixture(scope="module")
 def built(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     root = tmp_path_factory.mktemp("exercises")
-    generate(SOURCES, root / "student", root / "solutions")
+    generate(SOURCE_DIR, root / "student", root / "solutions")
     return root / "student", root / "solutions"
 
 
@@ -116,7 +115,7 @@ def _run(path: Path) -> nbformat.NotebookNode:
         nb,
         timeout=300,
         kernel_name="python3",
-        resources={"metadata": {"path": str(ROOT / "exercises")}},
+        resources={"metadata": {"path": str(STUDENT_DIR)}},
     ).execute()
     return nb
 
@@ -145,7 +144,7 @@ def test_the_solution_passes_its_check(built: tuple[Path, Path], name: str) -> N
 
 @pytest.mark.parametrize("name", NAMES)
 def test_the_student_version_runs_and_fails_its_check(built: tuple[Path, Path], name: str) -> None:
-    assert (built[0] / name).read_text() == (ROOT / "exercises" / name).read_text()
+    assert (built[0] / name).read_text() == (STUDENT_DIR / name).read_text()
     results = _execute(built[0] / name)  # raises if any cell errors
     assert results
     for printed, text, html in results:

@@ -15,6 +15,7 @@ import time
 import cv2
 import numpy as np
 import pytest
+from paths import SOURCE_DIR
 from scipy import stats
 
 import berkeley
@@ -41,7 +42,7 @@ IDS = (
 
 # The solutions of exercises/source/ (the library's own functions are switched off
 # while a check runs: each exercise's solution is written without them).
-SOLUTIONS = solution_functions()
+SOLUTIONS = solution_functions(SOURCE_DIR)
 
 
 def test_registry_holds_the_fixed_ids() -> None:

@@ -22,12 +22,13 @@ from pathlib import Path
 import nbformat
 import numpy as np
 import pytest
+from paths import SOURCE_DIR, STUDENT_DIR
 
 import berkeley
 from berkeley import cli
 from berkeley.grading import EXERCISES, Report, grade
 from berkeley.grading.classroom import notebook_name, sandbox_choice
-from berkeley.grading.generate import SOURCE_DIR, STUDENT_DIR, generate
+from berkeley.grading.generate import generate
 from berkeley.grading.registry.spec import show
 from berkeley.grading.sandbox import bwrap, channel, namespaces
 

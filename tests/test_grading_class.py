@@ -15,6 +15,7 @@ from pathlib import Path
 
 import nbformat
 import pytest
+from paths import SOURCE_DIR, STUDENT_DIR
 
 from berkeley import cli
 from berkeley.grading import EXERCISES
@@ -28,7 +29,7 @@ from berkeley.grading.classroom import (
     notebook_name,
     write_csv,
 )
-from berkeley.grading.generate import SOURCE_DIR, STUDENT_DIR, generate
+from berkeley.grading.generate import generate
 
 TWO = ["stimulus_class", "pearson_r"]  # the exercises most students below hand in
 

@@ -17,12 +17,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from paths import ROOT, SOURCE_DIR, STUDENT_DIR
 
 from berkeley.grading import EXERCISES
 from berkeley.grading.classroom import notebook_name
-from berkeley.grading.generate import SOURCE_DIR, STUDENT_DIR, generate
+from berkeley.grading.generate import generate
 
-ROOT = Path(__file__).resolve().parents[1]
 GRADESCOPE = ROOT / "exercises" / "gradescope"
 VISIBILITIES = {"hidden", "after_due_date", "after_published", "visible"}
 FORMATS = {"text", "html", "simple_format", "md", "ansi"}

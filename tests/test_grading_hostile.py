@@ -36,6 +36,7 @@ from pathlib import Path
 import nbformat
 import numpy as np
 import pytest
+from paths import SOURCE_DIR, STUDENT_DIR
 
 import berkeley
 from berkeley import cli
@@ -43,7 +44,7 @@ from berkeley.grading import EXERCISES, grade
 from berkeley.grading.classroom import grade_notebook, gradescope_results, notebook_name
 from berkeley.grading.classroom import grading as classroom_grading
 from berkeley.grading.classroom.outputs import FORMULA_STARTS, csv_text, safe_cell
-from berkeley.grading.generate import SOURCE_DIR, STUDENT_DIR, generate
+from berkeley.grading.generate import generate
 from berkeley.grading.sandbox import bwrap, channel, namespaces
 
 IN_CI = os.environ.get("CI") == "true"

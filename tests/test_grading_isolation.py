@@ -20,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import SOURCE_DIR
 
 import berkeley
 import berkeley.chimerge
@@ -30,7 +31,7 @@ from berkeley.grading.registry.spec import Exercise
 from berkeley.grading.runner import REFERENCE_ERROR
 from berkeley.grading.sandbox import imported_by, parent, resolve
 
-SOLUTIONS = solution_functions()
+SOLUTIONS = solution_functions(SOURCE_DIR)
 ALIAS = berkeley.chimerge.chimerge  # bound before any check, as a notebook's import is
 BUDGET = 3.0  # seconds, for the exercises these tests shorten
 

@@ -12,11 +12,13 @@ import csv
 import shutil
 from pathlib import Path
 
+from paths import SOURCE_DIR
+
 from berkeley import cli
 from berkeley.grading import EXERCISES
 from berkeley.grading.classroom import Grade, notebook_name
 from berkeley.grading.classroom.canvas import CANVAS_COLUMNS, assignment, canvas_text
-from berkeley.grading.generate import SOURCE_DIR, generate
+from berkeley.grading.generate import generate
 
 DOCUMENTED = ["Student", "ID", "SIS User ID", "SIS Login ID", "Section"]
 

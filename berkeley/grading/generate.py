@@ -1,6 +1,6 @@
 """Build the student and solution notebooks from the exercise sources.
 
-Each source ``exercises/source/NN_name.ipynb`` marks its solutions in code cells::
+Each source ``NN_name.ipynb`` marks its solutions in code cells::
 
     def pearson_r(x, y):
         # BEGIN SOLUTION
@@ -11,15 +11,16 @@ The student version replaces every marked region by a stub at the region's inden
 ``raise NotImplementedError("...")``; the solution version keeps the code and drops the
 marker lines. Both lose all outputs and execution counts and carry a python3 kernelspec.
 
-Run from the repository root::
+Every function takes its folders as arguments, as ``berkeley exercises`` does (its
+defaults are relative to the working folder, so that from the repository's root)::
 
-    python -m berkeley.grading.generate                # student versions into exercises/
-    python -m berkeley.grading.generate --check        # exit 1 if they are out of date
-    python -m berkeley.grading.generate --solutions DIR
-    berkeley exercises --source DIR --student DIR --solutions DIR   # the same
+    berkeley exercises                         # exercises/source -> exercises/
+    berkeley exercises --check                 # exit 1 if a student version is out of date
+    berkeley exercises --source DIR --student DIR --solutions DIR
 
-From an installed package (not a checkout) there are no sources next to it: give
-``--source`` (the repository's ``exercises/source/``) and ``--student``.
+The package never looks for a checkout around itself: an installed package has no
+sources next to it, and the course's sources are the repository's ``exercises/source``.
+``python -m berkeley.grading.generate`` is the same command.
 
 :func:`solution_functions` runs the solution versions' code in this process and returns
 their functions (for tests and benchmarks of the checks).
@@ -27,7 +28,6 @@ their functions (for tests and benchmarks of the checks).
 
 from __future__ import annotations
 
-import argparse
 import contextlib
 import copy
 import io
@@ -44,13 +44,7 @@ END = "# END SOLUTION"
 STUB = 'raise NotImplementedError("write your solution here, then run the check below")'
 KERNELSPEC = {"display_name": "Python 3", "language": "python", "name": "python3"}
 
-# The checkout this package is installed from (pip install -e .): the defaults work
-# from any folder, not only from the repository's root. An installed package (pip
-# install .) has no checkout around it: then the folders must be given.
-REPO = Path(__file__).resolve().parents[2]
-SOURCE_DIR = REPO / "exercises" / "source"
-STUDENT_DIR = REPO / "exercises"
-SOLUTION_DIR = REPO / "exercises" / "_build" / "solutions"
+PATTERN = "[0-9][0-9]_*.ipynb"  # a source's name: NN_name.ipynb
 
 
 def _regions(lines: list[str]) -> list[tuple[int, int]]:
@@ -116,10 +110,21 @@ def render(nb: nbformat.NotebookNode) -> str:
     return nbformat.writes(nb) + "\n"
 
 
+def sources(source_dir: Path | str) -> list[Path]:
+    """The sources ``NN_name.ipynb`` in ``source_dir``, in order; ValueError if none."""
+    found = sorted(Path(source_dir).glob(PATTERN))
+    if not found:
+        raise ValueError(
+            "source_dir must be a folder of exercise sources NN_name.ipynb, "
+            f"got {str(source_dir)!r}"
+        )
+    return found
+
+
 def generate(
-    source_dir: Path | str = SOURCE_DIR,
-    student_dir: Path | str | None = STUDENT_DIR,
-    solution_dir: Path | str | None = SOLUTION_DIR,
+    source_dir: Path | str,
+    student_dir: Path | str | None = None,
+    solution_dir: Path | str | None = None,
 ) -> list[Path]:
     """Write the student and solution version of every source; return the paths written.
 
@@ -130,11 +135,8 @@ def generate(
     student_dir, solution_dir : path or None
         Where to write each version (None: skip that version).
     """
-    sources = sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb"))
-    if not sources:
-        raise ValueError(f"source_dir {str(source_dir)!r} holds no NN_name.ipynb sources")
     written = []
-    for path in sources:
+    for path in sources(source_dir):
         nb = nbformat.read(path, as_version=4)
         for target, solutions in ((student_dir, False), (solution_dir, True)):
             if target is None:
@@ -146,10 +148,10 @@ def generate(
     return written
 
 
-def stale(source_dir: Path | str = SOURCE_DIR, student_dir: Path | str = STUDENT_DIR) -> list[str]:
+def stale(source_dir: Path | str, student_dir: Path | str) -> list[str]:
     """Names of the student notebooks that differ from what :func:`generate` writes."""
     names = []
-    for path in sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb")):
+    for path in sources(source_dir):
         wanted = render(version(nbformat.read(path, as_version=4), solutions=False))
         target = Path(student_dir) / path.name
         if not target.exists() or target.read_text(encoding="utf-8") != wanted:
@@ -157,7 +159,7 @@ def stale(source_dir: Path | str = SOURCE_DIR, student_dir: Path | str = STUDENT
     return names
 
 
-def solution_functions(source_dir: Path | str = SOURCE_DIR) -> dict[str, Callable[..., Any]]:
+def solution_functions(source_dir: Path | str) -> dict[str, Callable[..., Any]]:
     """Each exercise's solution function, by exercise id, from the sources' solutions.
 
     The code cells of each solution version (check cells left out) run in a fresh
@@ -167,7 +169,7 @@ def solution_functions(source_dir: Path | str = SOURCE_DIR) -> dict[str, Callabl
     from .registry import EXERCISES
 
     functions = {}
-    for path in sorted(Path(source_dir).glob("[0-9][0-9]_*.ipynb")):
+    for path in sources(source_dir):
         nb = version(nbformat.read(path, as_version=4), solutions=True)
         namespace: dict[str, Any] = {"__name__": "__main__"}
         with contextlib.redirect_stdout(io.StringIO()):  # the demonstration cells print
@@ -179,44 +181,10 @@ def solution_functions(source_dir: Path | str = SOURCE_DIR) -> dict[str, Callabl
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    checkout = SOURCE_DIR.is_dir()
-    parser = argparse.ArgumentParser(
-        prog="python -m berkeley.grading.generate", description=__doc__.split("\n")[0]
-    )
-    parser.add_argument("--source", type=Path, default=SOURCE_DIR if checkout else None,
-                        help="the sources (default: the checkout's exercises/source)")  # fmt: skip
-    parser.add_argument("--student", type=Path, default=STUDENT_DIR if checkout else None,
-                        help="student versions (default: the checkout's exercises/)")  # fmt: skip
-    parser.add_argument("--solutions", type=Path, default=SOLUTION_DIR if checkout else None,
-                        help="solution versions (default: exercises/_build/solutions)")  # fmt: skip
-    parser.add_argument(
-        "--check", action="store_true", help="only check the student versions are up to date"
-    )
-    args = parser.parse_args(argv)
-    if args.source is None:
-        print(
-            "berkeley exercises: this berkeley is an installed package, with no exercise "
-            f"sources next to it (no {SOURCE_DIR}): give --source DIR, the repository's "
-            "exercises/source/, and --student DIR (and --solutions DIR) for the notebooks",
-            file=sys.stderr,
-        )
-        return 2
-    if args.student is None and args.solutions is None:
-        print("berkeley exercises: give --student DIR or --solutions DIR", file=sys.stderr)
-        return 2
-    try:
-        if args.check:
-            names = stale(args.source, args.student)
-            for name in names:
-                print(f"out of date: {args.student / name}", file=sys.stderr)
-            return 1 if names else 0
-        written = generate(args.source, args.student, args.solutions)
-    except (ValueError, OSError) as exc:
-        print(f"berkeley exercises: {exc}", file=sys.stderr)
-        return 2
-    for path in written:
-        print(f"wrote {path}")
-    return 0
+    """``python -m berkeley.grading.generate [options]``: ``berkeley exercises [options]``."""
+    from berkeley.cli import main as cli
+
+    return cli(["exercises", *(sys.argv[1:] if argv is None else argv)])
 
 
 if __name__ == "__main__":

@@ -35,6 +35,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from ..._package import PACKAGE_DIR, import_root
 from .protocol import Job, Limits
 from .zygote import HEADER, RECORD, SCRATCH
 
@@ -43,7 +44,6 @@ MAX_FILE_BYTES = 16 << 20  # a larger file of the student's folder is not copied
 MAX_FOLDER_BYTES = 128 << 20
 FIRST_UID = 1_000_000  # sandboxes started as root run as users from here on
 START_TIMEOUT = 120.0  # seconds for a sandbox to start and import what notebooks import
-PACKAGE_DIR = Path(__file__).resolve().parents[2]  # berkeley/
 
 
 class JailError(RuntimeError):
@@ -110,7 +110,7 @@ def _read_only() -> list[str]:
 def command(fd: int) -> list[str]:
     """The ``bwrap`` command line that starts the zygote, talking on descriptor ``fd``."""
     env = {
-        "PYTHONPATH": str(PACKAGE_DIR.parent),
+        "PYTHONPATH": str(import_root()),
         "HOME": "/tmp",
         "MPLCONFIGDIR": "/tmp/.matplotlib",
         "MPLBACKEND": "Agg",
