@@ -16,8 +16,9 @@ cases, the reference and the comparison stay in the checking process. ``berkeley
 grade`` (:mod:`.classroom`) grades a class's notebooks on the same cases and on hidden
 ones.
 
-The exercise notebooks live in ``exercises/``; ``python -m berkeley.grading.generate``
-builds them from their sources (see :mod:`berkeley.grading.generate`).
+The exercise notebooks live in the repository's ``exercises/``; ``berkeley exercises
+--source DIR --student DIR`` builds them from their sources (see
+:mod:`berkeley.grading.generate`).
 """
 
 from __future__ import annotations
