@@ -35,16 +35,15 @@ artefacts or a little sensor noise do not break it, while every blend of two sce
 colours (an antialiased edge) falls in no class at all. The colours are checked at
 import: each must sit at least :data:`TOLERANCE` levels inside its quarter.
 
-Speed: one ``cv2.cvtColor`` (BGR to BGRA, so a pixel is one 32-bit word) and one
-masked comparison give the three colours' 0/1 masks at once, stacked as (3, H, W). One
-``cv2.reduce`` over that stack counts each colour's pixels in every row (all three
-colours in one pass), and one per colour counts them in every column; the area is the
-total of a colour's counts and the centroid their mean index. Every sum is of integers,
-so the result is exact: the same numbers as ``cv2.moments`` (m00, m10 / m00, m01 / m00)
-of each mask, at about half the cost of three such calls. The comparison replaces
-three ``cv2.inRange`` calls, which cost more on a 3-channel image. Tried and dropped: a
-float matrix product for the sums (its temporaries cost more than they save) and
-stacking many images into one call.
+How the masks are summed: one ``cv2.cvtColor`` (BGR to BGRA, so a pixel is one 32-bit
+word) and one masked comparison give the three colours' 0/1 masks at once, stacked as
+(3, H, W). One ``cv2.reduce`` over that stack counts each colour's pixels in every row
+(all three colours in one pass), and one per colour counts them in every column; the
+area is the total of a colour's counts and the centroid their mean index. Every sum is
+of integers, so the result is exact: the same numbers as ``cv2.moments`` (m00,
+m10 / m00, m01 / m00) of each mask. The stack is there so that the image is walked
+once for the three colours, where ``cv2.inRange`` and ``cv2.moments`` walk it twice per
+colour; ``benchmarks/bench_camera.py`` times this path against them.
 
 From a label image
 ------------------
@@ -53,12 +52,10 @@ The cameras draw a label image before any colour (:mod:`berkeley.cameras.labels`
 (3, H, W) stack of masks that the colour cells give for the BGR picture, and the same
 sums read it, so the two agree to the last bit (``tests/test_features.py``). Where the
 compiled kernel is built (``berkeley/_features_kernel.c``, an optional extension), one
-pass of C over the labels does those integer sums instead (about 2 us
-for 32 x 24 labels, against 20 to 30 us through NumPy); the counts and sums are the same
-integers, divided once, so the features are the same bits either way
-(``tests/test_features.py``, ``tests/test_pinhole_kernel.py``). NumPy's ``bincount``
-with the columns and rows as weights was tried first: exact too, but each call costs
-several microseconds.
+pass of C over the labels does those integer sums instead, without making the masks;
+the counts and sums are the same integers, divided once, so the features are the same
+bits either way (``tests/test_features.py``, ``tests/test_pinhole_kernel.py``;
+``benchmarks/bench_camera.py`` times ``look`` with and without the kernel).
 :func:`berkeley.cameras.look`, the robot's one way of seeing, asks the camera for its
 frame's moments (the pinhole reads its labels so; the panorama sums its bands without
 drawing them) and :func:`from_moments` makes them f1..f9, so no BGR image is made
