@@ -16,7 +16,9 @@ results bit for bit and more slowly (``benchmarks/bench_chimerge.py``,
 
 It rebuilds a kernel whenever its C file's content differs from the one it was built
 from (``berkeley/_kernel_build.py``: the digest each kernel carries), whatever the
-files' modification times say; ``--force`` rebuilds every kernel.
+files' modification times say; ``--force`` rebuilds every kernel. The objects are
+compiled in a temporary folder, removed afterwards: the checkout gets the kernels
+(``berkeley/**/*.so``, git-ignored) and nothing else, no ``build/``.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from __future__ import annotations
 import importlib.util
 import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -68,8 +71,10 @@ def main(argv: list[str] | None = None) -> None:
     command = dist.get_command_obj("build_ext")
     command.inplace = True
     command.force = "--force" in (sys.argv[1:] if argv is None else argv)
-    command.ensure_finalized()
-    command.run()
+    with tempfile.TemporaryDirectory(prefix="berkeley-kernels-") as temporary:
+        command.build_temp = command.build_lib = temporary
+        command.ensure_finalized()
+        command.run()
     print("built", *(command.get_ext_fullpath(ext.name) for ext in dist.ext_modules))
 
 
