@@ -17,18 +17,8 @@ are the functions and classes of the modules named beside them in ``_EXPORTS``.
 
     env = gymnasium.make("berkeley/BallReach-v0")  # berkeley.env is imported only now
 
-References
-----------
-.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
-   tactile and visual information*, a RoboCup robot that selects its visual features
-   by their correlation with a discounted tactile stimulus. (The title is its
-   abstract's words: the copy the course works from has no title page; see
-   ``book/references.md``.)
-.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", in *Proceedings of
-   the Tenth National Conference on Artificial Intelligence (AAAI-92)*, pp. 123-128,
-   AAAI Press, 1992.
-.. [3] C. J. C. H. Watkins and P. Dayan, "Q-learning", *Machine Learning* 8(3-4),
-   pp. 279-292, 1992.
+The paper, Kerber's ChiMerge and Watkins and Dayan's Q-learning are cited in
+:mod:`berkeley.paper`.
 """
 
 from __future__ import annotations

@@ -40,7 +40,8 @@ compare with.
 
 References
 ----------
-Kerber, R. (1992). ChiMerge: Discretization of numeric attributes. *AAAI-92*, 123-128.
+Kerber's ChiMerge (1992) and the paper, eq. (2), Table 4 (both cited in
+:mod:`berkeley.paper`).
 """
 
 from __future__ import annotations

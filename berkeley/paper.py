@@ -12,6 +12,22 @@ notebooks can put our results beside them without retyping:
 - the experiment's size: :data:`RANDOM_ACTIONS` random actions (a count, 58,223; the
   five actions themselves are :data:`berkeley.config.ACTIONS`), :data:`TOUCH_SERIES`
   series.
+
+References
+----------
+The course's sources, cited here and only here (the other modules name them and refer
+to this list):
+
+.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
+   tactile and visual information*, a RoboCup robot that selects its visual features
+   by their correlation with a discounted tactile stimulus. (The title is its
+   abstract's words: the copy the course works from has no title page; see
+   ``book/references.md``.)
+.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", in *Proceedings of
+   the Tenth National Conference on Artificial Intelligence (AAAI-92)*, pp. 123-128,
+   AAAI Press, 1992.
+.. [3] C. J. C. H. Watkins and P. Dayan, "Q-learning", *Machine Learning* 8(3-4),
+   pp. 279-292, 1992.
 """
 
 from __future__ import annotations

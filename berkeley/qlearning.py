@@ -27,13 +27,8 @@ Conventions, decided here because the paper leaves them open:
 
 References
 ----------
-.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
-   tactile and visual information*, a RoboCup robot that selects its visual features
-   by their correlation with a discounted tactile stimulus. (The title is its
-   abstract's words: the copy the course works from has no title page; see
-   ``book/references.md``.) Section 4.2, eq. (3).
-.. [2] C. J. C. H. Watkins and P. Dayan, "Q-learning", *Machine Learning* 8(3-4),
-   pp. 279-292, 1992.
+The paper, section 4.2, eq. (3); Watkins and Dayan's Q-learning (both cited in
+:mod:`berkeley.paper`).
 """
 
 from __future__ import annotations

@@ -49,11 +49,7 @@ that threshold on our data and on the paper's Tables 2-3 read at our image size,
 
 References
 ----------
-.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
-   tactile and visual information*, a RoboCup robot that selects its visual features
-   by their correlation with a discounted tactile stimulus. (The title is its
-   abstract's words: the copy the course works from has no title page; see
-   ``book/references.md``.) Eq. (1), Tables 2 and 3.
+The paper, eq. (1), Tables 2 and 3 (cited in :mod:`berkeley.paper`).
 """
 
 from __future__ import annotations

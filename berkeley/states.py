@@ -24,14 +24,7 @@ Notebook ``05_qlearning`` trains on these states.
 
 References
 ----------
-.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
-   tactile and visual information*, a RoboCup robot that selects its visual features
-   by their correlation with a discounted tactile stimulus. (The title is its
-   abstract's words: the copy the course works from has no title page; see
-   ``book/references.md``.) Sections 4.1 and 4.2.
-.. [2] R. Kerber, "ChiMerge: Discretization of numeric attributes", in *Proceedings of
-   the Tenth National Conference on Artificial Intelligence (AAAI-92)*, pp. 123-128,
-   AAAI Press, 1992.
+The paper, sections 4.1 and 4.2; Kerber's ChiMerge (both cited in :mod:`berkeley.paper`).
 """
 
 from __future__ import annotations

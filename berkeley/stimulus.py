@@ -12,11 +12,7 @@ scale ``10 * s``: ``[0, 1), ..., [9, 10]``). Notebook ``03_selection`` plots bot
 
 References
 ----------
-.. [1] The paper this course rebuilds: *An architecture for a cognitive robot based on
-   tactile and visual information*, a RoboCup robot that selects its visual features
-   by their correlation with a discounted tactile stimulus. (The title is its
-   abstract's words: the copy the course works from has no title page; see
-   ``book/references.md``.) Sections 3.1 and 4.1.
+The paper, sections 3.1 and 4.1 (cited in :mod:`berkeley.paper`).
 """
 
 from __future__ import annotations

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import scipy.stats
@@ -43,3 +45,21 @@ def test_table4_examples_rebuild_the_frequencies():
 
 def test_experiment_size():
     assert paper.RANDOM_ACTIONS == 58223 and paper.TOUCH_SERIES == 459
+
+
+def test_each_source_is_cited_once_in_the_package():
+    """The paper's, Kerber's and Watkins and Dayan's titles stand in berkeley/paper.py
+    only; the other modules refer to it (a pasted citation drifts)."""
+    package = Path(paper.__file__).parent
+    titles = (
+        "An architecture for a cognitive robot based on",
+        "ChiMerge: Discretization of numeric attributes",
+        '"Q-learning", *Machine Learning*',
+    )
+    for title in titles:
+        found = [
+            p.relative_to(package).as_posix()
+            for p in sorted(package.rglob("*.py"))
+            if title in " ".join(p.read_text(encoding="utf-8").split())
+        ]
+        assert found == ["paper.py"], (title, found)
