@@ -24,6 +24,12 @@ load average is printed too):
 Targets: <= 0.3 s at 1e5 continuous with the compiled loop (which ``pip install -e .``
 builds where there is a C compiler), identical merges to the reference.
 
+Why the library merges one pair at a time (``berkeley/_chimerge_engine.py``), from an
+analysis of the continuous case at n = 1e5 (77k merges after the zero pass), not
+repeated by this script: even with perfect foresight, batches of merges that no other
+could precede average 3.1 merges, because a third of all merges take a pair whose chi2
+the merge just before had lowered; the merges' dependency graph has 58 levels.
+
 Run: ``python benchmarks/bench_chimerge.py [--quick]`` (``--quick``: n <= 1e5 and the
 reference only at n = 1e4, where it takes seconds, not minutes).
 """

@@ -19,17 +19,16 @@ the same merges fast. It computes exactly what the reference computes:
 - **The compiled loop** (``_chimerge_kernel.c``, built by ``pip install`` as an optional
   extension declared in ``pyproject.toml``; without a C compiler the install goes on
   without it) is the same heap in C with exact integer fractions; it hands back to the
-  Python loop when a number passes 2**126. About four times quicker on a continuous
-  feature.
+  Python loop when a number passes 2**126 (``benchmarks/bench_chimerge.py`` times the
+  two loops against each other).
 - **Count table.** One sort and one ``bincount`` (for whole numbers in a short range,
   the ``bincount`` alone).
 
-Why the loop takes one merge at a time: the idea of merging several low pairs at once,
-when no chi2 they change could come first, was measured on the benchmark's continuous
-feature (1e5 values, 77k merges after the zero pass). Even with perfect foresight such
-batches average 3.1 merges, because a third of all merges take a pair whose chi2 the
-merge just before had lowered. The merges do form a shallow dependency graph (58
-levels), so a speculative parallel scheme could exist; the compiled loop was simpler.
+Why the loop takes one merge at a time: several low pairs may merge at once only when
+no chi2 they change could come first, and a merge often lowers the chi2 of the pair
+that merges next, so such batches stay small even with perfect foresight. A speculative
+parallel scheme could exist (the merges' dependency graph is shallow); the compiled loop
+is simpler. ``benchmarks/bench_chimerge.py`` keeps the figures.
 """
 
 from __future__ import annotations

@@ -209,8 +209,8 @@ def stacked_bars(
 ) -> np.ndarray:
     """Stacked bars from ``left[i]`` to ``right[i]``, one per row of ``counts`` (its
     columns the stimulus classes, coloured by :data:`CLASS_COLOURS`), drawn as one
-    collection: ChiMerge's first merges show thousands of rectangles, which as one artist
-    each took seconds to draw. Returns each bar's top."""
+    collection: ChiMerge's first merges show thousands of rectangles, too many to draw
+    as one artist each. Returns each bar's top."""
     counts = np.asarray(counts, dtype=float)
     tops = np.cumsum(counts, axis=1)
     i, j = np.nonzero(counts > 0)

@@ -14,8 +14,8 @@ a1 and a5 stop one wheel and pivot about it.
 The wall reflex
 ---------------
 The paper does not say what happens at a wall. Four of the five actions move forward and
-none moves back, so a random walk ends up pressed against a wall for good (a prototype
-without a reflex left 84% of its action series stuck there). Here, when the bumper
+none moves back, so a random walk ends up pressed against a wall for good, and most of
+its action series would end there rather than at the ball. Here, when the bumper
 touches a wall during an action, the robot then runs a reflex, as two more motions:
 
 1. back off straight by ``robot.reflex_backoff`` at full wheel speed;

@@ -110,7 +110,7 @@ def pearson_r(x: ArrayLike, y: ArrayLike) -> float:
     # Scaled by powers of two (exact) before the mean, so that neither the sum behind the
     # mean nor the products can overflow (x near 1.7e308) or underflow; r is unchanged.
     dx, dy = _centred(_unit_scale(xs)), _centred(_unit_scale(ys))
-    # sums, not np.dot: a threaded BLAS dot of 10^4 values took 23 ms on a busy machine
+    # sums, not np.dot: a threaded BLAS dot waits for its threads' cores on a busy machine
     r = float(np.sum(dx * dy) / math.sqrt(np.sum(dx * dx) * np.sum(dy * dy)))
     if not abs(r) <= 1 + 1e-12:  # rounding may overshoot by an ulp; anything else is a bug
         raise ArithmeticError(f"pearson_r computed r = {r}: not a correlation")

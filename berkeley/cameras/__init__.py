@@ -3,8 +3,7 @@
 - :mod:`berkeley.cameras.pinhole`: :class:`PinholeCamera`, a forward pinhole drawn with
   OpenCV polygons (configured by :class:`berkeley.config.PinholeConfig`, the default);
 - :mod:`berkeley.cameras.panoramic`: :class:`PanoramicCamera`, the circle around the
-  robot or a sector of it, unwrapped (:class:`berkeley.config.PanoramaConfig`, the
-  earlier default);
+  robot or a sector of it, unwrapped (:class:`berkeley.config.PanoramaConfig`);
 - :mod:`berkeley.cameras.mount`: where either camera sits on the robot;
 - :mod:`berkeley.cameras.base`: the contract (:class:`Camera`) every model fulfils and
   the registry by config type that :func:`make_camera` builds from.

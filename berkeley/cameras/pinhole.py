@@ -507,10 +507,9 @@ class PinholeCamera(Camera):
 
         The room's faces in painter's order, then the ball. Every product with the
         rotation or the ball's axes is an explicit sum in a fixed order, not a matrix
-        product, so that the camera's arithmetic no longer depends on the BLAS kernel the
+        product, so that the camera's arithmetic does not depend on the BLAS kernel the
         CPU picks (and the kernel can repeat it); squares are products, not ``**`` (C's
-        ``pow``). The frames are those of the earlier matrix products on every golden
-        scene (``tests/test_golden_scenes.py``).
+        ``pow``). The golden scenes (``tests/test_golden_scenes.py``) hold its frames.
         """
         (ox, oy, oz), rotation = self._pose_frame(x, y, theta)
         (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation

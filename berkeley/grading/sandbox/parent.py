@@ -51,7 +51,7 @@ from .channel import MAX_FRAME, ChannelError, decode, frame_size
 from .child import child_main
 from .protocol import Job, Limits, Outcome, Raised
 
-# fork where it is safe (Linux: ~10-50 ms, the learner's function needs no pickling);
+# fork where it is safe (Linux: quick to start, the learner's function needs no pickling);
 # spawn elsewhere (macOS' fork is unsafe), with the function sent by value (cloudpickle).
 START_METHOD = "fork" if sys.platform.startswith("linux") else "spawn"
 MAX_RESTARTS = 2  # child processes started again after one was stopped (keep_going)
