@@ -10,15 +10,13 @@ adds where the ball is horizontally, ``{"f3": ..., "f1": ...}`` (both from
 The paper gives no learning parameters. Ours (:class:`ReachSettings`): reward 1 for a
 ball touch and 0 otherwise, gamma 0.9 (the stimulus's own discount), alpha 0.2, 1,000
 episodes of at most 100 actions, exploration decaying linearly from epsilon 0.3 to 0.01
-over the episodes. Chosen by measurement on the paper's state: in the world search's
-neighbour of the default world (the same but a 0.78 m ball margin), a constant epsilon
-of 0.1 left learning seed 0 on a greedy table that reached the ball from 67.5 % of the
-200 starts (seeds 3 and 1: 99.5 % and 100 %); with the decay, seeds 0-4 there reached
-from 100 %. In the default world itself both settings reach from every start on seeds
-0-4 (notebook 05), so the decay costs nothing where the constant rate already works.
-The episodes: on the default world's seeds 0-4, five learning seeds each, 600 episodes
-left one of the 25 tables at 88 % (world seed 4, learning seed 1; the others 99.5-100 %);
-1,000 episodes left none below 94.5 % (mean 99.7 %, 17.9 actions to the ball).
+over the episodes. Chosen on the paper's state. The decay, because a constant epsilon
+can leave a learning seed on a greedy table that misses the ball from many starts in a
+world a little harder than the default (the world search's neighbour, a smaller ball
+margin), while in the default world the two reach alike: the decay costs nothing where
+the constant rate already works. The 1,000 episodes, because 600 left some tables
+below the targets (:data:`MIN_SUCCESS_EACH`). ``benchmarks/bench_reach_settings.py``
+prints the comparisons, each against these defaults in the same run.
 Success is reaching the ball within 100 actions from each of a fixed set of start
 seeds, under the greedy policy.
 

@@ -11,8 +11,9 @@ The student version replaces every marked region by a stub at the region's inden
 ``raise NotImplementedError("...")``; the solution version keeps the code and drops the
 marker lines. Both lose all outputs and execution counts and carry a python3 kernelspec.
 
-Every function takes its folders as arguments, as ``berkeley exercises`` does (its
-defaults are relative to the working folder, so that from the repository's root)::
+Every function takes its folders as arguments, as ``berkeley exercises`` does; its
+defaults, ``exercises/source`` and ``exercises``, are relative to the working folder (run
+it at the repository's root), and the solutions are written only where asked::
 
     berkeley exercises                         # exercises/source -> exercises/
     berkeley exercises --check                 # exit 1 if a student version is out of date
