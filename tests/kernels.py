@@ -14,13 +14,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from paths import ROOT
 
 try:
     import tomllib
 except ImportError:  # Python 3.10: pytest's own dependency
     import tomli as tomllib
-
-ROOT = Path(__file__).resolve().parents[1]
 
 
 def c_compiler() -> str | None:

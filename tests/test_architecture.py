@@ -12,9 +12,9 @@ from __future__ import annotations
 import ast
 import itertools
 import re
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
+
 PACKAGE = ROOT / "berkeley"
 PACKAGES = ("cameras", "grading")  # drawn as one module each
 

@@ -42,12 +42,13 @@ from pathlib import Path
 import pytest
 import yaml
 from browser_pages import PageProblems
+from paths import ROOT as REPO
+from paths import STUDENT_DIR
 
 from berkeley import book
 
 browser_test = pytest.mark.browser
 
-REPO = Path(__file__).resolve().parents[1]
 BOOK = REPO / "book"
 BUILD = BOOK / "_build"
 HTML = BUILD / "html"
@@ -57,9 +58,7 @@ COURSE_NOTEBOOKS = [
     f"notebooks/{p.stem}" for p in sorted((REPO / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 ]
 # every student version the generator wrote (exercises/NN_name.ipynb), none of the sources
-STUDENT_EXERCISES = [
-    f"exercises/{p.stem}" for p in sorted((REPO / "exercises").glob("[0-9][0-9]_*.ipynb"))
-]
+STUDENT_EXERCISES = [f"exercises/{p.stem}" for p in sorted(STUDENT_DIR.glob("[0-9][0-9]_*.ipynb"))]
 # What a browser would fetch: src= of any element, href= of <link>, CSS url() and @import.
 EXTERNAL_LOAD = re.compile(
     r"""(?:\bsrc\s*=\s*["']?|<link\b[^>]*\bhref\s*=\s*["']?|url\(\s*["']?|@import\s+["'])"""

@@ -23,7 +23,7 @@ from berkeley.grading import EXERCISES
 from berkeley.grading.classroom import notebook_name
 from berkeley.grading.generate import generate
 
-GRADESCOPE = ROOT / "exercises" / "gradescope"
+GRADESCOPE = STUDENT_DIR / "gradescope"
 VISIBILITIES = {"hidden", "after_due_date", "after_published", "visible"}
 FORMATS = {"text", "html", "simple_format", "md", "ansi"}
 

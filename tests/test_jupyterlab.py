@@ -49,6 +49,7 @@ from pathlib import Path
 import pytest
 import scipy.stats
 from browser_pages import PageProblems
+from paths import ROOT as REPO
 
 from berkeley import paper
 from berkeley.config import WorldConfig
@@ -56,7 +57,6 @@ from berkeley.selection import TABLE_HEADER, paper_scales, select_from_summary
 
 pytestmark = pytest.mark.browser
 
-REPO = Path(__file__).resolve().parents[1]
 IMAGE_SIZE = (WorldConfig().camera.width_px, WorldConfig().camera.height_px)
 NOTEBOOKS = ("03_selection.ipynb", "04_chimerge.ipynb")
 SERVER_START_S = 60

@@ -12,10 +12,10 @@ import re
 from pathlib import Path
 
 import pytest
+from paths import ROOT, STUDENT_DIR
 
-ROOT = Path(__file__).resolve().parents[1]
 COURSE = sorted((ROOT / "notebooks").glob("*.ipynb"))
-COMMITTED = COURSE + sorted((ROOT / "exercises").glob("**/*.ipynb"))
+COMMITTED = COURSE + sorted(STUDENT_DIR.glob("**/*.ipynb"))
 COMMITTED = [
     p for p in COMMITTED if "_build" not in p.parts and ".ipynb_checkpoints" not in p.parts
 ]

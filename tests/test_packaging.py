@@ -21,6 +21,7 @@ import zipfile
 from pathlib import Path
 
 import pytest
+from paths import ROOT
 
 import berkeley
 from berkeley import _build_info
@@ -31,7 +32,6 @@ try:
 except ImportError:  # Python 3.10: pytest's own dependency
     import tomli as tomllib
 
-ROOT = Path(__file__).resolve().parents[1]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text("utf-8"))
 PROJECT = PYPROJECT["project"]
 # Declared, not imported by the library: the course's notebooks run in JupyterLab on

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from paths import ROOT, SOURCE_DIR
 
 from berkeley import experiment, fidelity, paper
 from berkeley.chimerge import pair_chi2
@@ -43,9 +44,8 @@ from berkeley.reaching import ReachSettings
 from berkeley.selection import MIN_VARIATION, R_THRESHOLD, table3_band
 from berkeley.stimulus import GAMMA, N_CLASSES
 
-ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
-EXERCISES = sorted((ROOT / "exercises" / "source").glob("*.ipynb"))
+EXERCISES = sorted(SOURCE_DIR.glob("*.ipynb"))
 PAGES = [ROOT / p for p in ("book/intro.md", "book/instructors.md", "book/references.md")]
 PAGES += [ROOT / "exercises" / "README.md"]
 # The README's own sections about the course; its install, test, build and benchmark

@@ -12,9 +12,9 @@ import signal
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
+from paths import ROOT
 from postgres_server import local_postgres, server_binaries
 
 optuna = pytest.importorskip("optuna", reason="the world search's extra: pip install '.[search]'")
@@ -22,7 +22,6 @@ pytest.importorskip("psycopg2", reason="PostgreSQL's driver: pip install psycopg
 if server_binaries() is None and os.environ.get("CI") != "true":
     pytest.skip("PostgreSQL's server (apt-get install postgresql)", allow_module_level=True)
 
-ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "world_search.py"
 STUDY = "two-workers"
 ACTIONS = "25000"  # enough frames for Table 4's sample: every trial measures a real world
