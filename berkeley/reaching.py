@@ -13,10 +13,11 @@ episodes of at most 100 actions, exploration decaying linearly from epsilon 0.3 
 over the episodes. Chosen on the paper's state. The decay, because a constant epsilon
 can leave a learning seed on a greedy table that misses the ball from many starts in a
 world a little harder than the default (the world search's neighbour, a smaller ball
-margin), while in the default world the two reach alike: the decay costs nothing where
-the constant rate already works. The 1,000 episodes, because 600 left some tables
-below the targets (:data:`MIN_SUCCESS_EACH`). ``benchmarks/bench_reach_settings.py``
-prints the comparisons, each against these defaults in the same run.
+margin), while in the default world both meet the targets: the decay costs nothing
+where the constant rate already works. The 1,000 episodes are a margin over fewer.
+``benchmarks/bench_reach_settings.py`` prints both comparisons (a constant epsilon,
+600 episodes), each against these defaults in the same run and beside the targets
+(:data:`MIN_SUCCESS_EACH`, :data:`MIN_SUCCESS`).
 Success is reaching the ball within 100 actions from each of a fixed set of start
 seeds, under the greedy policy.
 
