@@ -13,8 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
-
-ROOT = Path(__file__).resolve().parents[1]
+from paths import ROOT
 
 
 def _tool(name: str, *args: str, timeout: float = 120) -> subprocess.CompletedProcess:
