@@ -9,18 +9,17 @@ import inspect
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from paths import ROOT
 
 from berkeley import experiment, frames, reproduce, scenario
 from berkeley.config import PanoramaConfig, WorldConfig
 from berkeley.scenario import COURSE, DEFAULT, Scenario, SeriesRules, stored
 from berkeley.world_search import SPACE, world_from_params
 
-ROOT = Path(__file__).resolve().parents[1]
 PIN = ROOT / "scripts" / "pin_scenario.py"
 
 
