@@ -21,7 +21,7 @@ it at the repository's root), and the solutions are written only where asked::
 
 The package never looks for a checkout around itself: an installed package has no
 sources next to it, and the course's sources are the repository's ``exercises/source``.
-``python -m berkeley.grading.generate`` is the same command.
+The command's options and messages live in :mod:`berkeley.cli`, which calls this module.
 
 :func:`solution_functions` runs the solution versions' code in this process and returns
 their functions (for tests and benchmarks of the checks).
@@ -32,8 +32,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import io
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -178,14 +177,3 @@ def solution_functions(source_dir: Path | str) -> dict[str, Callable[..., Any]]:
         exercise_id = path.stem.split("_", 1)[1]
         functions[exercise_id] = namespace[EXERCISES[exercise_id].name]
     return functions
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m berkeley.grading.generate [options]``: ``berkeley exercises [options]``."""
-    from berkeley.cli import main as cli
-
-    return cli(["exercises", *(sys.argv[1:] if argv is None else argv)])
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())
