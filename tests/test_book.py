@@ -248,7 +248,7 @@ def check_page(page: object, problems: PageProblems) -> None:
         assert page.locator("input.anim-slider").count() >= 1, "a live note, no player"
         assert "JupyterLab" in page.locator(LIVE_NOTE).first.text_content()
     cut = page.evaluate(
-        "() => [...document.querySelectorAll('div.cell_input pre, div.cell_output pre')]"
+        "() => [...document.querySelectorAll('article pre')]"
         ".filter(p => p.scrollWidth > p.clientWidth + 1)"
         ".map(p => p.textContent.trim().slice(0, 60))"
     )
