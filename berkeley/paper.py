@@ -46,7 +46,7 @@ TABLE4_EXAMPLES = 2381  # examples counted in Table 4 (the sum of its frequencie
 
 
 def _read(name: str) -> list[dict[str, str]]:
-    text = resources.files("berkeley").joinpath("paper", name).read_text(encoding="utf-8")
+    text = (resources.files("berkeley") / "paper" / name).read_text(encoding="utf-8")
     return list(csv.DictReader(text.splitlines()))
 
 

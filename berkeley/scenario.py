@@ -181,7 +181,7 @@ def _model(kind: type[CameraConfig]) -> str:
 
 def stored() -> dict[str, Scenario]:
     """Every stored scenario (``berkeley/data/scenarios.json``), by name."""
-    text = resources.files("berkeley").joinpath("data", _STORE).read_text(encoding="utf-8")
+    text = (resources.files("berkeley") / "data" / _STORE).read_text(encoding="utf-8")
     return {name: Scenario.from_dict(data) for name, data in json.loads(text).items()}
 
 

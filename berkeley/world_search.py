@@ -247,7 +247,7 @@ def feasible(row: dict[str, Any]) -> bool:
 
 def load_table(name: str = "world_search.csv") -> list[dict[str, Any]]:
     """A table the search wrote as package data, with numbers as numbers."""
-    text = resources.files("berkeley").joinpath("data", name).read_text(encoding="utf-8")
+    text = (resources.files("berkeley") / "data" / name).read_text(encoding="utf-8")
     return [{k: _number(v) for k, v in row.items()} for row in csv.DictReader(text.splitlines())]
 
 
