@@ -36,13 +36,13 @@ SLIDERS: dict[str, list[tuple[str, list[dict[str, object]]]]] = {
     "02_camera.ipynb": [("show_frame", [{"gap": g} for g in (1.6, 0.8, 0.4, 0.0)])],
     "03_selection.ipynb": [
         (
-            "explore_selection",
+            "explore",
             [
-                {"r_threshold": 0.3},
-                {"r_threshold": 0.3, "mode": "absolute"},
-                {"r_threshold": 0.5, "mode": "absolute"},
-                {"r_threshold": 0.5, "data": "ours"},
-                {"r_threshold": 0.5, "min_variation": 0.1},
+                {"r_threshold": 0.3, "min_variation": 0.05, "mode": "signed", "data": "paper"},
+                {"r_threshold": 0.3, "min_variation": 0.05, "mode": "absolute", "data": "paper"},
+                {"r_threshold": 0.5, "min_variation": 0.05, "mode": "absolute", "data": "paper"},
+                {"r_threshold": 0.5, "min_variation": 0.05, "mode": "signed", "data": "ours"},
+                {"r_threshold": 0.5, "min_variation": 0.1, "mode": "signed", "data": "ours"},
             ],
         )
     ],
@@ -66,8 +66,11 @@ def code_cells_until(path: Path, names: list[str]) -> list[str]:
     """The code cells of a notebook up to the last one that defines one of ``names``."""
     cells = json.loads(path.read_text())["cells"]
     code = ["".join(c["source"]) for c in cells if c["cell_type"] == "code"]
-    last = max(i for i, src in enumerate(code) for n in names if f"def {n}(" in src)
-    return code[: last + 1]
+    defined = [i for i, src in enumerate(code) for n in names if f"def {n}(" in src]
+    missing = [n for n in names if not any(f"def {n}(" in src for src in code)]
+    if missing:
+        raise SystemExit(f"{path.name} defines no {', '.join(missing)}: mend SLIDERS")
+    return code[: max(defined) + 1]
 
 
 def shell_running(cells: list[str], folder: Path):
