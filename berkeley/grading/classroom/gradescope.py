@@ -11,11 +11,11 @@ checkout is given (``--source DIR``): nothing here looks for one.
 
 from __future__ import annotations
 
-import contextlib
-import os
-import tempfile
+import io
 import zipfile
 from pathlib import Path
+
+from .outputs import write_atomically
 
 SCRIPTS = ("setup.sh", "run_autograder")
 PROJECT_FILES = ("pyproject.toml", "README.md", "LICENSE")
@@ -50,21 +50,12 @@ def zip_members(source: Path) -> dict[str, Path]:
 
 def write_zip(source: Path | str, path: Path | str) -> Path:
     """Write the autograder zip of the checkout ``source`` to ``path`` (atomically)."""
-    path = Path(path)
     members = zip_members(Path(source))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.close(handle)
-    try:
-        with zipfile.ZipFile(temporary, "w", zipfile.ZIP_DEFLATED) as archive:
-            for name, file in members.items():
-                info = zipfile.ZipInfo(name, date_time=(2001, 6, 1, 0, 0, 0))
-                info.external_attr = EXECUTABLE if name in SCRIPTS else 0o100644 << 16
-                info.compress_type = zipfile.ZIP_DEFLATED
-                archive.writestr(info, file.read_bytes())
-        os.replace(temporary, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
-        raise
-    return path
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
+        for name, file in members.items():
+            info = zipfile.ZipInfo(name, date_time=(2001, 6, 1, 0, 0, 0))
+            info.external_attr = EXECUTABLE if name in SCRIPTS else 0o100644 << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            archive.writestr(info, file.read_bytes())
+    return write_atomically(path, buffer.getvalue())

@@ -42,14 +42,21 @@ def safe_row(row: dict[str, Any]) -> dict[str, Any]:
     return {key: safe_cell(value) for key, value in row.items()}
 
 
-def write_atomically(path: Path | str, text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary file renamed over it."""
+def write_atomically(path: Path | str, content: str | bytes) -> Path:
+    """Write ``content`` (text as UTF-8, or bytes as they are) to ``path`` through a
+    temporary file renamed over it: a reader never sees half a file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
     try:
-        with os.fdopen(handle, "w", encoding="utf-8", errors="backslashreplace", newline="") as f:
-            f.write(text)
+        if isinstance(content, bytes):
+            with os.fdopen(handle, "wb") as binary:
+                binary.write(content)
+        else:
+            with os.fdopen(
+                handle, "w", encoding="utf-8", errors="backslashreplace", newline=""
+            ) as text:
+                text.write(content)
         os.replace(temporary, path)
     except BaseException:
         with contextlib.suppress(OSError):
