@@ -18,14 +18,15 @@ and of :func:`berkeley.frames.table_frames` are its parts (a test keeps
 ``WorldConfig()`` equal to ``DEFAULT.world``).
 
 Changing the default world therefore means: the defaults in :mod:`berkeley.config`,
-a new stored scenario (``scripts/pin_scenario.py NAME``, which writes the current
-defaults under a new name) and :data:`DEFAULT_NAME`. The stored scenarios are never
-edited, only added.
+a new stored scenario (``scripts/pin_scenario.py NAME``, which stores ``WorldConfig()``
+with the default's rules, or the rules its options give) and :data:`DEFAULT_NAME`.
+The stored scenarios are never edited, only added.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from dataclasses import dataclass
 from importlib import resources
@@ -181,6 +182,13 @@ def _model(kind: type[CameraConfig]) -> str:
 
 def stored() -> dict[str, Scenario]:
     """Every stored scenario (``berkeley/data/scenarios.json``), by name."""
+    return dict(_stored())
+
+
+@functools.cache
+def _stored() -> dict[str, Scenario]:
+    """The store, read once per process (scenarios are frozen; :func:`stored` copies the
+    dict)."""
     text = (resources.files("berkeley") / "data" / _STORE).read_text(encoding="utf-8")
     return {name: Scenario.from_dict(data) for name, data in json.loads(text).items()}
 
@@ -194,7 +202,7 @@ def scenario(name: str = DEFAULT_NAME) -> Scenario:
     >>> course.rules.memory, course.frames, course.world.camera.width_px
     (100, 'ball', 48)
     """
-    known = stored()
+    known = _stored()
     if name not in known:
         fail("name", f"the name of a stored scenario, one of {sorted(known)}", name)
     return known[name]

@@ -132,6 +132,13 @@ def test_pinning_stores_what_the_library_does_today() -> None:
     assert today == DEFAULT.replace(name="next", trial=None)
 
 
+def test_pinning_takes_the_rules_its_options_give() -> None:
+    # a new default's rules are given here (the experiment's defaults follow DEFAULT)
+    pinned = _pin_script().current("next", trial=7, memory=None, frames="all")
+    assert pinned.rules == SeriesRules(wall_policy="keep", memory=None, after_touch="respawn")
+    assert (pinned.frames, pinned.trial, pinned.world) == ("all", 7, WorldConfig())
+
+
 def test_a_stored_scenario_is_never_overwritten() -> None:
     done = subprocess.run(
         [sys.executable, str(PIN), scenario.DEFAULT_NAME], capture_output=True, text=True
